@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(droprig VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "build type" FORCE)
+endif()
+
+option(DROPRIG_SANITIZE "build with address+undefined sanitizers" OFF)
+option(DROPRIG_WERROR "treat warnings as errors" OFF)
+
+# strict, explicit flags; no fused multiply-add so results do not depend on contraction
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+if(DROPRIG_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(DROPRIG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(GLES REQUIRED IMPORTED_TARGET glesv2)
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_library(MATH_LIB m REQUIRED)
+
+enable_testing()
+
+add_subdirectory(src)          # droprig_core (model, rig, physics shim, trial)
+add_subdirectory(src/render)   # droprig_render (EGL headless renderer)
+add_subdirectory(montecarlo)   # droprig_mc (campaign driver, HDF5 log)
+add_subdirectory(analysis)     # droprig_report (report, plots)
+add_subdirectory(src/cli)      # the droprig executable
+add_subdirectory(tests)

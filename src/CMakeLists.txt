@@ -1,0 +1,9 @@
+# droprig_core: spec/config, rig model, Bullet shim, trial stepping, loads, metrics.
+file(GLOB DR_CORE_C CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+file(GLOB DR_CORE_CXX CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
+add_library(droprig_core STATIC ${DR_CORE_C} ${DR_CORE_CXX})
+target_include_directories(droprig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(droprig_core PUBLIC DR_VERSION_STRING="${PROJECT_VERSION}")
+# Bullet is private: only src/physics/*.cpp includes its headers
+target_link_libraries(droprig_core PRIVATE PkgConfig::BULLET PUBLIC PkgConfig::YAML ${MATH_LIB})
+set_source_files_properties(${DR_CORE_CXX} PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")

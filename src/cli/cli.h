@@ -1,0 +1,39 @@
+/* cli.h: shared pieces of the droprig command line (argument helpers, exit codes). */
+#ifndef DR_CLI_H
+#define DR_CLI_H
+#include <stddef.h>
+
+#include "spec.h"
+
+enum { DR_EXIT_OK = 0, DR_EXIT_FAIL = 1, DR_EXIT_USAGE = 2 };
+#define DR_MAX_SETS 128
+
+/* common scenario options: -c FILE, --set k=v (repeatable) */
+typedef struct dr_cli_scenario {
+  const char *config;
+  const char *sets[DR_MAX_SETS];
+  int nsets;
+} dr_cli_scenario;
+
+/* consumes argv[*i] (and its value) if it is -c/--config/--set; returns 1 if consumed,
+ * 0 if not, -1 on error (message printed) */
+int dr_cli_scenario_arg(dr_cli_scenario *sc, int argc, char **argv, int *i);
+/* loads the spec; prints the error and returns DR_EXIT_USAGE on bad input */
+int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec);
+int dr_cli_is_help(const char *a);
+/* value of an option that takes one: argv[++*i], or an error message */
+const char *dr_cli_value(int argc, char **argv, int *i);
+/* writes text to path atomically (temp file + rename); 0 ok */
+int dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err, size_t errlen);
+
+int dr_cmd_trial(int argc, char **argv);
+int dr_cmd_rig(int argc, char **argv);
+int dr_cmd_config(int argc, char **argv);
+int dr_cmd_campaign(int argc, char **argv);
+int dr_cmd_replay(int argc, char **argv);
+int dr_cmd_merge(int argc, char **argv);
+int dr_cmd_report(int argc, char **argv);
+int dr_cmd_render(int argc, char **argv);
+int dr_cmd_bench(int argc, char **argv);
+
+#endif

@@ -1,0 +1,77 @@
+/* cli_common.c: argument helpers shared by the droprig commands. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "config.h"
+
+int dr_cli_is_help(const char *a) { return !strcmp(a, "-h") || !strcmp(a, "--help"); }
+
+const char *dr_cli_value(int argc, char **argv, int *i) {
+  if (*i + 1 >= argc) {
+    fprintf(stderr, "droprig: option '%s' needs a value\n", argv[*i]);
+    return NULL;
+  }
+  return argv[++*i];
+}
+
+int dr_cli_scenario_arg(dr_cli_scenario *sc, int argc, char **argv, int *i) {
+  const char *a = argv[*i];
+  if (!strcmp(a, "-c") || !strcmp(a, "--config")) {
+    const char *v = dr_cli_value(argc, argv, i);
+    if (!v) return -1;
+    sc->config = v;
+    return 1;
+  }
+  if (!strcmp(a, "--set") || !strcmp(a, "-s")) {
+    const char *v = dr_cli_value(argc, argv, i);
+    if (!v) return -1;
+    if (sc->nsets >= DR_MAX_SETS) {
+      fprintf(stderr, "droprig: too many --set options (at most %d)\n", DR_MAX_SETS);
+      return -1;
+    }
+    sc->sets[sc->nsets++] = v;
+    return 1;
+  }
+  if (!strncmp(a, "--set=", 6)) {
+    if (sc->nsets >= DR_MAX_SETS) return -1;
+    sc->sets[sc->nsets++] = a + 6;
+    return 1;
+  }
+  return 0;
+}
+
+int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec) {
+  char err[1024];
+  if (dr_config_load_spec(sc->config, sc->sets, sc->nsets, spec, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
+  return DR_EXIT_OK;
+}
+
+int dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err, size_t errlen) {
+  char tmp[4096];
+  snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+  FILE *f = fopen(tmp, "wb");
+  if (!f) {
+    snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+    return -1;
+  }
+  size_t w = fwrite(data, 1, n, f);
+  if (fclose(f) != 0 || w != n) {
+    remove(tmp);
+    snprintf(err, errlen, "%s: write failed", path);
+    return -1;
+  }
+  if (rename(tmp, path) != 0) {
+    remove(tmp);
+    snprintf(err, errlen, "%s: cannot rename into place: %s", path, strerror(errno));
+    return -1;
+  }
+  return 0;
+}

@@ -1,0 +1,209 @@
+/* cmd_trial.c: `droprig trial`, `droprig rig`, `droprig config`. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "config.h"
+#include "rig.h"
+#include "series.h"
+#include "trial.h"
+
+static void trial_help(void) {
+  printf("usage: droprig trial [-c FILE.yaml] [--set key=value ...] [--json] [-o FILE.json]\n"
+         "                     [--series FILE.csv] [--seed S] [--index I]\n\n"
+         "Runs one drop and prints a human summary, or with --json one JSON object.\n"
+         "  -c, --config FILE   scenario file (default: built-in defaults = config/rig/quad7.yaml)\n"
+         "  -s, --set KEY=VAL   override a key (repeatable); `droprig config --keys` lists them\n"
+         "  --json              print the result as one JSON object\n"
+         "  -o FILE             also write the JSON to FILE (written only if the run succeeds)\n"
+         "  --series FILE.csv   write the telemetry time series (telemetry.rate) as CSV\n"
+         "  --seed S, --index I random streams of the trial (noise, gusts)\n");
+}
+
+static void print_summary(const dr_model *m, const dr_result *r) {
+  printf("droprig trial: release %.2f m, roll %.2f pitch %.2f yaw %.2f deg, ground %s\n", m->spec.release_height,
+         m->spec.release_roll, m->spec.release_pitch, m->spec.release_yaw, m->spec.ground_enabled ? "on" : "off");
+  printf("  status            %s\n", dr_status_names[r->status]);
+  printf("  total mass        %.4f kg, inertia diag [%.6f %.6f %.6f] kg m^2\n", r->total_mass, r->inertia[0],
+         r->inertia[4], r->inertia[8]);
+  if (m->spec.ground_enabled) {
+    printf("  fall time         %.4f s\n", r->fall_time);
+    printf("  impact speed      %.3f m/s\n", r->impact_speed);
+    printf("  tilt at impact    %.2f deg (%s), first contact: %s\n", r->tilt_at_impact,
+           dr_orient_names[r->orientation_at_impact], dr_contact_part_names[r->first_contact_part]);
+  }
+  printf("  max tilt          %.3f deg before contact (roll %.3f, pitch %.3f)\n", r->max_tilt, r->max_roll,
+         r->max_pitch);
+  printf("  final tilt        %.2f deg\n", r->final_tilt);
+  if (m->spec.ground_enabled) {
+    printf("  loads             impulse N s   peak force N\n");
+    const double imp[5] = {r->loads_hub_impulse, r->loads_arm_impulse, r->loads_motor_impulse,
+                           r->loads_gear_impulse, r->loads_stage_impulse};
+    const double pk[5] = {r->loads_hub_peak_force, r->loads_arm_peak_force, r->loads_motor_peak_force,
+                          r->loads_gear_peak_force, r->loads_stage_peak_force};
+    for (int c = 0; c < DR_NCLASS; c++) printf("    %-6s        %10.3f  %12.1f\n", dr_class_names[c], imp[c], pk[c]);
+    printf("  gear share        %.1f %% of the impulse\n", 100 * r->loads_gear_share);
+    printf("  arm root moment   %.2f %.2f %.2f %.2f N m (allowable %.2f, %d over)\n", r->loads_arm_root_moment_max[0],
+           r->loads_arm_root_moment_max[1], r->loads_arm_root_moment_max[2], r->loads_arm_root_moment_max[3],
+           m->spec.loads_allowable_arm_moment, r->loads_arms_damaged);
+    printf("  resting force     %.2f N (weight %.2f N)\n", r->rest_force, r->total_mass * m->spec.sim_gravity);
+  }
+  printf("  steps             %d (%d fine), simulated %.3f s\n", r->steps, r->fine_steps, r->sim_time);
+  if (r->warn_nan || r->warn_penetration)
+    printf("  warnings          nan %d, deep penetration %d (max %.3f m)\n", r->warn_nan, r->warn_penetration,
+           r->max_penetration);
+}
+
+int dr_cmd_trial(int argc, char **argv) {
+  dr_cli_scenario sc = {0};
+  int json = 0;
+  const char *out = NULL, *series_path = NULL;
+  unsigned long long seed = 1, index = 0;
+  for (int i = 1; i < argc; i++) {
+    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
+    if (rc < 0) return DR_EXIT_USAGE;
+    if (rc) continue;
+    const char *a = argv[i];
+    if (dr_cli_is_help(a)) {
+      trial_help();
+      return DR_EXIT_OK;
+    } else if (!strcmp(a, "--json")) json = 1;
+    else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "--series")) {
+      if (!(series_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "--seed") || !strcmp(a, "--index")) {
+      const char *v = dr_cli_value(argc, argv, &i);
+      char *end;
+      if (!v) return DR_EXIT_USAGE;
+      unsigned long long x = strtoull(v, &end, 10);
+      if (*end || end == v) {
+        fprintf(stderr, "droprig trial: option '%s': value '%s' is not a non-negative integer\n", a, v);
+        return DR_EXIT_USAGE;
+      }
+      if (!strcmp(a, "--seed")) seed = x;
+      else index = x;
+    } else {
+      fprintf(stderr, "droprig trial: unknown option '%s' (droprig trial --help)\n", a);
+      return DR_EXIT_USAGE;
+    }
+  }
+  dr_spec spec;
+  int rc = dr_cli_load_spec(&sc, &spec);
+  if (rc) return rc;
+  char err[1024];
+  dr_model *model = malloc(sizeof *model);
+  if (dr_model_build(&spec, model, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s: %s\n", sc.config ? sc.config : "(defaults)", err);
+    free(model);
+    return DR_EXIT_USAGE;
+  }
+  dr_series series;
+  dr_series_init(&series);
+  dr_observer obs = dr_series_observer(&series);
+  dr_result r;
+  if (dr_trial_run(model, seed, index, &r, series_path ? &obs : NULL, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s\n", err);
+    free(model);
+    return DR_EXIT_FAIL;
+  }
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *mem = open_memstream(&buf, &len);
+  dr_result_write_json(&r, mem, NULL);
+  fclose(mem);
+  if (json) fputs(buf, stdout);
+  else print_summary(model, &r);
+  int status = DR_EXIT_OK;
+  if (out && dr_cli_write_atomic(out, buf, len, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s\n", err);
+    status = DR_EXIT_FAIL;
+  }
+  if (series_path) {
+    char *sbuf = NULL;
+    size_t slen = 0;
+    FILE *sm = open_memstream(&sbuf, &slen);
+    dr_series_write_csv(&series, sm);
+    fclose(sm);
+    if (dr_cli_write_atomic(series_path, sbuf, slen, err, sizeof err) != 0) {
+      fprintf(stderr, "droprig trial: %s\n", err);
+      status = DR_EXIT_FAIL;
+    }
+    free(sbuf);
+  }
+  free(buf);
+  dr_series_free(&series);
+  free(model);
+  return status;
+}
+
+int dr_cmd_rig(int argc, char **argv) {
+  dr_cli_scenario sc = {0};
+  for (int i = 1; i < argc; i++) {
+    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
+    if (rc < 0) return DR_EXIT_USAGE;
+    if (rc) continue;
+    if (dr_cli_is_help(argv[i])) {
+      printf("usage: droprig rig [-c FILE.yaml] [--set key=value ...]\n\n"
+             "Prints the rig's parts (class, body, mass, position), the bodies' masses, CoMs and\n"
+             "principal inertias, and the system's total mass, CoM and inertia tensor. Inertias are\n"
+             "computed from the part geometry (parallel-axis theorem).\n");
+      return DR_EXIT_OK;
+    }
+    fprintf(stderr, "droprig rig: unknown option '%s'\n", argv[i]);
+    return DR_EXIT_USAGE;
+  }
+  dr_spec spec;
+  int rc = dr_cli_load_spec(&sc, &spec);
+  if (rc) return rc;
+  char err[1024];
+  dr_model *model = malloc(sizeof *model);
+  if (dr_model_build(&spec, model, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig rig: %s\n", err);
+    free(model);
+    return DR_EXIT_USAGE;
+  }
+  dr_model_print(model, stdout);
+  free(model);
+  return DR_EXIT_OK;
+}
+
+int dr_cmd_config(int argc, char **argv) {
+  dr_cli_scenario sc = {0};
+  int keys = 0;
+  for (int i = 1; i < argc; i++) {
+    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
+    if (rc < 0) return DR_EXIT_USAGE;
+    if (rc) continue;
+    if (dr_cli_is_help(argv[i])) {
+      printf("usage: droprig config [-c FILE.yaml] [--set key=value ...] [--keys]\n\n"
+             "Prints the resolved configuration as YAML (every key, with unit and meaning),\n"
+             "or with --keys the list of keys with their ranges.\n");
+      return DR_EXIT_OK;
+    }
+    if (!strcmp(argv[i], "--keys")) keys = 1;
+    else {
+      fprintf(stderr, "droprig config: unknown option '%s'\n", argv[i]);
+      return DR_EXIT_USAGE;
+    }
+  }
+  if (keys) {
+    int n;
+    const dr_spec_key *k = dr_spec_keys(&n);
+    for (int i = 0; i < n; i++) {
+      if (k[i].kind == DR_KIND_E) printf("%-28s one of %-22s %s\n", k[i].key, k[i].choices, k[i].doc);
+      else if (k[i].kind == DR_KIND_B) printf("%-28s true|false %18s %s\n", k[i].key, "", k[i].doc);
+      else printf("%-28s [%g, %g] %s%s  %s\n", k[i].key, k[i].lo, k[i].hi, k[i].unit,
+                  k[i].kind == DR_KIND_V ? " (3-vector)" : "", k[i].doc);
+    }
+    return DR_EXIT_OK;
+  }
+  dr_spec spec;
+  int rc = dr_cli_load_spec(&sc, &spec);
+  if (rc) return rc;
+  dr_spec_dump(&spec, stdout);
+  return DR_EXIT_OK;
+}

@@ -1,0 +1,39 @@
+/* config.h: YAML scenario files -> dr_spec.
+ *
+ * A file is a YAML mapping; nested mappings flatten to dotted keys, so `release: {height: 15}`
+ * and `release.height: 15` are the same key. A top-level `include:` (a path or a list of
+ * paths, relative to the including file) is read first, then the file's own keys override.
+ * Sequences of scalars become "[a, b, c]" (3-vectors, choice lists). Unknown keys are errors
+ * naming file, line, key and value. Sections listed as `extra` (e.g. "dispersions",
+ * "campaign") are kept for the caller instead of being applied to the spec. */
+#ifndef DR_CONFIG_H
+#define DR_CONFIG_H
+#include <stddef.h>
+
+#include "spec.h"
+
+typedef struct dr_config_entry {
+  char key[128];   /* dotted key */
+  char value[512]; /* scalar text or "[a, b, c]" */
+  char file[256];  /* file the entry came from */
+  int line;        /* 1-based line in that file */
+} dr_config_entry;
+
+typedef struct dr_config_doc {
+  int n, cap;
+  dr_config_entry *e;
+  char *text;      /* the top file's text, verbatim */
+} dr_config_doc;
+
+int dr_config_read(const char *path, dr_config_doc *doc, char *err, size_t errlen);
+void dr_config_free(dr_config_doc *doc);
+/* apply entries whose first key component is not in extra (NULL-terminated list) */
+int dr_config_apply(const dr_config_doc *doc, dr_spec *spec, const char *const *extra, char *err,
+                    size_t errlen);
+/* `key=value` from the command line */
+int dr_config_apply_set(dr_spec *spec, const char *assignment, char *err, size_t errlen);
+/* defaults, then path (may be NULL), then the --set list, then validation */
+int dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
+                        char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,87 @@
+/* phys.h: the only door to Bullet. A small C API over one btDiscreteDynamicsWorld; no
+ * Bullet type crosses it. Doubles in, Bullet's single-precision floats inside.
+ *
+ * Contact model: the ground is a large static box. Contacts are Bullet's implicit
+ * spring-damper (setContactStiffnessAndDamping): per contact point the solver uses
+ * ERP = h k / (h k + c) and CFM = 1 / (h k + c), i.e. a unilateral spring k with
+ * dashpot c, integrated implicitly; split impulse is off so the spring acts on
+ * velocity. Friction is Coulomb with two directions; restitution is Bullet's
+ * (product of the pair; vehicle bodies are set to 1 so the ground's value is used). */
+#ifndef DR_PHYS_H
+#define DR_PHYS_H
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct dr_phys dr_phys;
+
+#define DR_PHYS_MAX_SHAPES 24
+
+typedef struct dr_phys_shape {
+  int shape;        /* 0 box, 1 cylinder (axis z), 2 capsule (axis z) */
+  double half[3];   /* m, box half extents; cylinder/capsule: radius, radius, half length */
+  double pos[3];    /* m, relative to the body's centre of mass, body axes */
+  double rot[9];    /* shape axes in body axes (row-major) */
+} dr_phys_shape;
+
+typedef struct dr_phys_body_def {
+  double mass;        /* kg */
+  double inertia[3];  /* kg m^2, principal, body axes */
+  int n_shapes;
+  dr_phys_shape shapes[DR_PHYS_MAX_SHAPES];
+  double pos[3];      /* m, world position of the CoM */
+  double quat[4];     /* body-to-world x, y, z, w */
+  double vel[3];      /* m/s, world */
+  double omega[3];    /* rad/s, world */
+} dr_phys_body_def;
+
+typedef struct dr_phys_world_def {
+  double gravity;           /* m/s^2, acting along -z */
+  int ground;               /* 1 = ground box present */
+  double ground_z;          /* m, world height of the ground surface */
+  double friction;          /* - */
+  double restitution;       /* - */
+  double stiffness;         /* N/m per contact point */
+  double damping;           /* N s/m per contact point */
+  int solver_iterations;
+} dr_phys_world_def;
+
+typedef struct dr_phys_contact {
+  int body;            /* vehicle body index (as returned by dr_phys_add_body) */
+  int child;           /* child shape index in that body's compound */
+  double point[3];     /* m, world, on the vehicle */
+  double impulse[3];   /* N s, world, on the vehicle during the last step (normal + friction) */
+  double normal_impulse; /* N s */
+  double distance;     /* m, signed separation (negative = penetration) */
+} dr_phys_contact;
+
+dr_phys *dr_phys_create(const dr_phys_world_def *def);
+void dr_phys_destroy(dr_phys *p);
+int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def);
+/* prismatic joint: axis = x axis of frame_a (in body a); limits lo..hi (m) along it */
+int dr_phys_add_slider(dr_phys *p, int body_a, int body_b, const double pos_a[3], const double rot_a[9],
+                       const double pos_b[3], const double rot_b[9], double lo, double hi);
+/* hinge between a body and the fixed world, at pivot (body coordinates) about axis (body) */
+int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3]);
+/* velocity motor on a slider: the solver drives the joint rate to `velocity` (m/s) with at
+ * most `max_force` (N), i.e. impulse max_force * h per step */
+void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_force);
+double dr_phys_slider_position(dr_phys *p, int joint); /* m, from current transforms */
+double dr_phys_hinge_angle(dr_phys *p, int joint);       /* rad */
+/* external force (N) at a world point (m) for the next step only */
+void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]);
+void dr_phys_step(dr_phys *p, double h);
+void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]);
+/* translate every body and the ground by -d (keeps the vehicle near the origin) */
+void dr_phys_shift(dr_phys *p, const double d[3]);
+double dr_phys_ground_z(const dr_phys *p);
+/* lowest z of all dynamic bodies' bounding boxes (conservative) */
+double dr_phys_min_z(dr_phys *p);
+/* contacts between vehicle bodies and the ground after the last step; returns the count
+ * (at most max are written) */
+int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,241 @@
+// phys_bullet.cpp: implementation of phys.h on Bullet 3.24 (Debian, single precision).
+#include "phys.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <cassert>
+#include <cmath>
+#include <vector>
+
+namespace {
+constexpr int kMaxBodies = 8;
+constexpr int kGroupGround = 1, kGroupVehicle = 2;
+// vehicle shapes are small (5 mm arms): a tiny margin keeps their geometry exact
+constexpr btScalar kMargin = btScalar(0.0005);
+
+btVector3 V(const double a[3]) { return btVector3(btScalar(a[0]), btScalar(a[1]), btScalar(a[2])); }
+btMatrix3x3 M(const double r[9]) {
+  return btMatrix3x3(btScalar(r[0]), btScalar(r[1]), btScalar(r[2]), btScalar(r[3]), btScalar(r[4]),
+                     btScalar(r[5]), btScalar(r[6]), btScalar(r[7]), btScalar(r[8]));
+}
+void out3(double o[3], const btVector3 &v) { o[0] = v.x(); o[1] = v.y(); o[2] = v.z(); }
+}  // namespace
+
+struct dr_phys {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<btCollisionShape *> shapes;
+  std::vector<btRigidBody *> bodies;        // vehicle bodies, in insertion order
+  std::vector<btTypedConstraint *> joints;
+  btRigidBody *ground = nullptr;
+  btScalar ground_half_z = 5;
+  ~dr_phys() {
+    for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
+    for (btRigidBody *b : bodies) { world.removeRigidBody(b); delete b; }
+    if (ground) { world.removeRigidBody(ground); delete ground; }
+    for (btCollisionShape *s : shapes) delete s;
+  }
+};
+
+extern "C" {
+
+dr_phys *dr_phys_create(const dr_phys_world_def *def) {
+  dr_phys *p = new dr_phys();
+  p->world.setGravity(btVector3(0, 0, btScalar(-def->gravity)));
+  btContactSolverInfo &si = p->world.getSolverInfo();
+  si.m_numIterations = def->solver_iterations;
+  si.m_splitImpulse = 0;  // the contact spring must act on velocities (no position-only push-out)
+  si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  if (def->ground) {
+    // a finite box, not a plane: a plane's infinite AABB is tested against every child all the way down
+    btBoxShape *box = new btBoxShape(btVector3(500, 500, p->ground_half_z));
+    p->shapes.push_back(box);
+    btTransform t;
+    t.setIdentity();
+    t.setOrigin(btVector3(0, 0, btScalar(def->ground_z) - p->ground_half_z));
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, box);
+    ci.m_startWorldTransform = t;
+    p->ground = new btRigidBody(ci);
+    p->ground->setFriction(btScalar(def->friction));
+    p->ground->setRestitution(btScalar(def->restitution));
+    p->ground->setContactStiffnessAndDamping(btScalar(def->stiffness), btScalar(def->damping));
+    p->world.addRigidBody(p->ground, kGroupGround, kGroupVehicle);
+  }
+  return p;
+}
+
+void dr_phys_destroy(dr_phys *p) { delete p; }
+
+int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def) {
+  assert(p->bodies.size() < kMaxBodies);
+  btCompoundShape *cs = new btCompoundShape(false, def->n_shapes);  // flat compound: reliable child indices
+  p->shapes.push_back(cs);
+  for (int i = 0; i < def->n_shapes; i++) {
+    const dr_phys_shape &s = def->shapes[i];
+    btCollisionShape *c = nullptr;
+    if (s.shape == 0) c = new btBoxShape(V(s.half));
+    else if (s.shape == 1) c = new btCylinderShapeZ(btVector3(btScalar(s.half[0]), btScalar(s.half[1]), btScalar(s.half[2])));
+    else c = new btCapsuleShapeZ(btScalar(s.half[0]), btScalar(2 * s.half[2]));
+    if (s.shape != 2) c->setMargin(kMargin);
+    p->shapes.push_back(c);
+    btTransform t(M(s.rot), V(s.pos));
+    cs->addChildShape(t, c);
+  }
+  cs->setMargin(kMargin);
+  btTransform start;
+  start.setIdentity();
+  start.setOrigin(V(def->pos));
+  start.setRotation(btQuaternion(btScalar(def->quat[0]), btScalar(def->quat[1]), btScalar(def->quat[2]),
+                                 btScalar(def->quat[3])));
+  // the inertia comes from the parts, not from btCompoundShape::calculateLocalInertia (a bounding-box guess)
+  btRigidBody::btRigidBodyConstructionInfo ci(btScalar(def->mass), nullptr, cs, V(def->inertia));
+  ci.m_startWorldTransform = start;
+  ci.m_friction = 1;     // pair friction = product: the ground's value applies
+  ci.m_restitution = 1;  // pair restitution = product: the ground's value applies
+  ci.m_linearDamping = 0;
+  ci.m_angularDamping = 0;
+  btRigidBody *b = new btRigidBody(ci);
+  b->setActivationState(DISABLE_DEACTIVATION);
+  b->setLinearVelocity(V(def->vel));
+  b->setAngularVelocity(V(def->omega));
+  // infinite own stiffness and zero own damping: the pair's spring-damper is the ground's
+  b->setContactStiffnessAndDamping(btScalar(BT_LARGE_FLOAT), 0);
+  b->setContactProcessingThreshold(0);
+  p->world.addRigidBody(b, kGroupVehicle, kGroupGround);
+  p->bodies.push_back(b);
+  return int(p->bodies.size()) - 1;
+}
+
+int dr_phys_add_slider(dr_phys *p, int a, int b, const double pos_a[3], const double rot_a[9],
+                       const double pos_b[3], const double rot_b[9], double lo, double hi) {
+  btTransform fa(M(rot_a), V(pos_a)), fb(M(rot_b), V(pos_b));
+  btSliderConstraint *s = new btSliderConstraint(*p->bodies[a], *p->bodies[b], fa, fb, true);
+  s->setLowerLinLimit(btScalar(lo));
+  s->setUpperLinLimit(btScalar(hi));
+  s->setLowerAngLimit(0);
+  s->setUpperAngLimit(0);
+  s->setRestitutionLimLin(0);  // end stops absorb, they do not bounce
+  s->setDampingLimLin(1);
+  s->setPoweredLinMotor(true);
+  s->setTargetLinMotorVelocity(0);
+  s->setMaxLinMotorForce(0);
+  p->world.addConstraint(s, true);
+  p->joints.push_back(s);
+  return int(p->joints.size()) - 1;
+}
+
+int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3]) {
+  btHingeConstraint *h = new btHingeConstraint(*p->bodies[body], V(pivot), V(axis));
+  p->world.addConstraint(h, true);
+  p->joints.push_back(h);
+  return int(p->joints.size()) - 1;
+}
+
+void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_force) {
+  btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
+  s->setTargetLinMotorVelocity(btScalar(velocity));
+  s->setMaxLinMotorForce(btScalar(max_force));
+}
+
+double dr_phys_slider_position(dr_phys *p, int joint) {
+  btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
+  s->calculateTransforms(s->getRigidBodyA().getCenterOfMassTransform(), s->getRigidBodyB().getCenterOfMassTransform());
+  return s->getLinearPos();
+}
+
+double dr_phys_hinge_angle(dr_phys *p, int joint) {
+  btHingeConstraint *h = static_cast<btHingeConstraint *>(p->joints[size_t(joint)]);
+  return h->getHingeAngle();
+}
+
+void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]) {
+  btRigidBody *b = p->bodies[size_t(body)];
+  b->applyForce(V(f), V(point) - b->getCenterOfMassPosition());
+}
+
+void dr_phys_step(dr_phys *p, double h) {
+  // maxSubSteps = 0: exactly one step of h, no interpolation
+  p->world.stepSimulation(btScalar(h), 0, btScalar(h));
+}
+
+void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]) {
+  const btRigidBody *b = p->bodies[size_t(body)];
+  const btTransform &t = b->getCenterOfMassTransform();
+  if (pos) out3(pos, t.getOrigin());
+  if (quat) {
+    btQuaternion q = t.getRotation();
+    quat[0] = q.x(); quat[1] = q.y(); quat[2] = q.z(); quat[3] = q.w();
+  }
+  if (vel) out3(vel, b->getLinearVelocity());
+  if (omega) out3(omega, b->getAngularVelocity());
+}
+
+void dr_phys_shift(dr_phys *p, const double d[3]) {
+  btVector3 s = V(d);
+  for (btRigidBody *b : p->bodies) {
+    btTransform t = b->getCenterOfMassTransform();
+    t.setOrigin(t.getOrigin() - s);
+    b->setCenterOfMassTransform(t);
+  }
+  if (p->ground) {
+    btTransform t = p->ground->getWorldTransform();
+    t.setOrigin(t.getOrigin() - s);
+    p->ground->setWorldTransform(t);
+    p->ground->setInterpolationWorldTransform(t);
+  }
+}
+
+double dr_phys_ground_z(const dr_phys *p) {
+  if (!p->ground) return -1e30;
+  return p->ground->getWorldTransform().getOrigin().z() + p->ground_half_z;
+}
+
+double dr_phys_min_z(dr_phys *p) {
+  double z = 1e30;
+  for (btRigidBody *b : p->bodies) {
+    btVector3 lo, hi;
+    b->getCollisionShape()->getAabb(b->getCenterOfMassTransform(), lo, hi);
+    if (lo.z() < z) z = lo.z();
+  }
+  return z;
+}
+
+int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {
+  int n = 0;
+  int nm = p->dispatcher.getNumManifolds();
+  for (int m = 0; m < nm; m++) {
+    btPersistentManifold *pm = p->dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject *b0 = pm->getBody0(), *b1 = pm->getBody1();
+    bool veh0 = (b1 == p->ground);
+    if (!veh0 && b0 != p->ground) continue;
+    const btCollisionObject *veh = veh0 ? b0 : b1;
+    int body = -1;
+    for (size_t i = 0; i < p->bodies.size(); i++)
+      if (p->bodies[i] == veh) body = int(i);
+    if (body < 0) continue;
+    for (int c = 0; c < pm->getNumContacts(); c++) {
+      const btManifoldPoint &pt = pm->getContactPoint(c);
+      if (n < max) {
+        dr_phys_contact &o = out[n];
+        o.body = body;
+        // the child index sits on the side of the compound: check which body is body0
+        o.child = veh0 ? pt.m_index0 : pt.m_index1;
+        // the normal points from body1 to body0; impulses push body0 along it
+        btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                      pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+        if (!veh0) j = -j;
+        out3(o.impulse, j);
+        out3(o.point, veh0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+        o.normal_impulse = pt.m_appliedImpulse;
+        o.distance = pt.getDistance();
+      }
+      n++;
+    }
+  }
+  return n;
+}
+
+}  // extern "C"

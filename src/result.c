@@ -1,0 +1,122 @@
+/* result.c: the generated table of result fields and the nested JSON writer. */
+#include "result.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+const char *const dr_status_names[4] = {"ok", "nan", "no_contact", "error"};
+const char *const dr_orient_names[4] = {"none", "upright", "side", "inverted"};
+const char *const dr_contact_part_names[DR_NCLASS + 1] = {"hub", "arm", "motor", "gear", "stage", "none"};
+
+#define F_D(n, p, u, doc) {p, DR_RES_D, 1, offsetof(dr_result, n), NULL, 0, u, doc},
+#define F_I(n, p, u, doc) {p, DR_RES_I, 1, offsetof(dr_result, n), NULL, 0, u, doc},
+#define F_N(n, p, nm, cnt, doc) {p, DR_RES_N, 1, offsetof(dr_result, n), nm, cnt, "-", doc},
+#define F_A(n, p, cnt, u, doc) {p, DR_RES_A, cnt, offsetof(dr_result, n), NULL, 0, u, doc},
+static const dr_result_field fields[] = {DR_RESULT_FIELDS(F_D, F_I, F_N, F_A)};
+#define NFIELDS ((int)(sizeof fields / sizeof fields[0]))
+
+const dr_result_field *dr_result_fields(int *n) {
+  *n = NFIELDS;
+  return fields;
+}
+
+void dr_result_init(dr_result *r) {
+  memset(r, 0, sizeof *r);
+  for (int i = 0; i < NFIELDS; i++)
+    if (fields[i].kind == DR_RES_D || fields[i].kind == DR_RES_A)
+      for (int c = 0; c < fields[i].count; c++) dr_result_set(r, &fields[i], c, NAN);
+}
+
+double dr_result_get(const dr_result *r, const dr_result_field *f, int c) {
+  const char *b = (const char *)r + f->offset;
+  if (f->kind == DR_RES_D || f->kind == DR_RES_A) return ((const double *)b)[c];
+  return *(const int *)b;
+}
+
+void dr_result_set(dr_result *r, const dr_result_field *f, int c, double v) {
+  char *b = (char *)r + f->offset;
+  if (f->kind == DR_RES_D || f->kind == DR_RES_A) ((double *)b)[c] = v;
+  else *(int *)b = (int)v;
+}
+
+static void put_num(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, "%.17g", v);
+  else fputs("null", f); /* JSON has no NaN */
+}
+
+/* number of leading path components shared by a and b */
+static int common_depth(const char *a, const char *b) {
+  int d = 0;
+  for (;;) {
+    size_t la = strcspn(a, "."), lb = strcspn(b, ".");
+    if (!a[la] || !b[lb]) return d; /* a leaf never counts as a shared object */
+    if (la != lb || strncmp(a, b, la) != 0) return d;
+    a += la + 1;
+    b += lb + 1;
+    d++;
+  }
+}
+
+static int depth_of(const char *p) {
+  int d = 0;
+  for (; *p; p++) d += *p == '.';
+  return d;
+}
+
+static const char *component(const char *p, int k, size_t *len) {
+  for (int i = 0; i < k; i++) p = strchr(p, '.') + 1;
+  *len = strcspn(p, ".");
+  return p;
+}
+
+void dr_result_write_json(const dr_result *r, FILE *f, const char *extra_json) {
+  fputc('{', f);
+  const char *prev = NULL;
+  int open = 0; /* objects open below the root */
+  for (int i = 0; i < NFIELDS; i++) {
+    const dr_result_field *fd = &fields[i];
+    int keep = prev ? common_depth(prev, fd->path) : 0;
+    for (; open > keep; open--) fputc('}', f);
+    if (prev) fputc(',', f);
+    int depth = depth_of(fd->path);
+    for (; open < depth; open++) {
+      size_t len;
+      const char *c = component(fd->path, open, &len);
+      fprintf(f, "\"%.*s\":{", (int)len, c);
+    }
+    size_t len;
+    const char *leaf = component(fd->path, depth, &len);
+    fprintf(f, "\"%.*s\":", (int)len, leaf);
+    if (fd->kind == DR_RES_N) {
+      int v = (int)dr_result_get(r, fd, 0);
+      fprintf(f, "\"%s\"", (v >= 0 && v < fd->nnames) ? fd->names[v] : "?");
+    } else if (fd->kind == DR_RES_I) {
+      fprintf(f, "%d", (int)dr_result_get(r, fd, 0));
+    } else if (fd->kind == DR_RES_D) {
+      put_num(f, dr_result_get(r, fd, 0));
+    } else if (fd->count == 9) { /* 3x3 as rows */
+      fputc('[', f);
+      for (int rr = 0; rr < 3; rr++) {
+        fprintf(f, "%s[", rr ? "," : "");
+        for (int c = 0; c < 3; c++) {
+          if (c) fputc(',', f);
+          put_num(f, dr_result_get(r, fd, rr * 3 + c));
+        }
+        fputc(']', f);
+      }
+      fputc(']', f);
+    } else {
+      fputc('[', f);
+      for (int c = 0; c < fd->count; c++) {
+        if (c) fputc(',', f);
+        put_num(f, dr_result_get(r, fd, c));
+      }
+      fputc(']', f);
+    }
+    prev = fd->path;
+  }
+  for (; open > 0; open--) fputc('}', f);
+  if (extra_json && extra_json[0]) fprintf(f, ",%s", extra_json);
+  fputs("}\n", f);
+}

@@ -1,0 +1,91 @@
+/* result.h: the per-trial result, every field listed once.
+ *
+ * DR_RESULT_FIELDS drives the dr_result struct, the JSON of `droprig trial --json`
+ * (dotted paths nest: "loads.hub.impulse" -> {"loads": {"hub": {"impulse": ...}}}), the
+ * HDF5 /trials columns (dots become underscores) and the report's table columns.
+ * Kinds: D double, I int, N enum int printed as a name (names table), A double array.
+ * D(name, path, unit, doc)  I(name, path, unit, doc)  N(name, path, names, count, doc)
+ * A(name, path, count, unit, doc) */
+#ifndef DR_RESULT_H
+#define DR_RESULT_H
+#include <stdio.h>
+
+#include "rig.h"
+
+enum { DR_STATUS_OK = 0, DR_STATUS_NAN = 1, DR_STATUS_NO_CONTACT = 2, DR_STATUS_ERROR = 3 };
+enum { DR_ORIENT_NONE = 0, DR_ORIENT_UPRIGHT = 1, DR_ORIENT_SIDE = 2, DR_ORIENT_INVERTED = 3 };
+extern const char *const dr_status_names[4];
+extern const char *const dr_orient_names[4];
+extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then "none" */
+
+#define DR_RESULT_FIELDS(D, I, N, A)                                                                \
+  N(status, "status", dr_status_names, 4, "ok, nan (numerical blow-up), no_contact, error")         \
+  D(fall_time, "fall_time", "s", "release to first contact")                                        \
+  D(impact_speed, "impact_speed", "m/s", "speed of the system CoM just before first contact")       \
+  D(tilt_at_impact, "tilt_at_impact", "deg", "angle between body z and world z at first contact")   \
+  D(max_tilt, "max_tilt", "deg", "largest tilt from release to first contact")                      \
+  D(max_roll, "max_roll", "deg", "largest |roll| from release to first contact")                    \
+  D(max_pitch, "max_pitch", "deg", "largest |pitch| from release to first contact")                 \
+  D(final_tilt, "final_tilt", "deg", "tilt at the end of the run")                                  \
+  N(first_contact_part, "first_contact_part", dr_contact_part_names, DR_NCLASS + 1,                 \
+    "part class that touched the ground first")                                                     \
+  N(orientation_at_impact, "orientation_at_impact", dr_orient_names, 4,                             \
+    "upright / side / inverted at first contact (metrics.upright_tilt, metrics.inverted_tilt)")    \
+  D(total_mass, "total_mass", "kg", "mass of all bodies")                                           \
+  A(com, "com", 3, "m", "system CoM relative to the hub centre, body axes, stage centred")          \
+  A(inertia, "inertia", 9, "kg m^2", "system inertia about its CoM, body axes, stage centred")      \
+  D(loads_hub_impulse, "loads.hub.impulse", "N s", "ground impulse on the hub over the run")        \
+  D(loads_hub_peak_force, "loads.hub.peak_force", "N", "peak force on the hub (loads.force_window)")\
+  D(loads_arm_impulse, "loads.arm.impulse", "N s", "ground impulse on the four arms")               \
+  D(loads_arm_peak_force, "loads.arm.peak_force", "N", "peak force on the arms")                    \
+  D(loads_motor_impulse, "loads.motor.impulse", "N s", "ground impulse on the four motors")         \
+  D(loads_motor_peak_force, "loads.motor.peak_force", "N", "peak force on the motors")              \
+  D(loads_gear_impulse, "loads.gear.impulse", "N s", "ground impulse on the landing gear")          \
+  D(loads_gear_peak_force, "loads.gear.peak_force", "N", "peak force on the landing gear")          \
+  D(loads_stage_impulse, "loads.stage.impulse", "N s", "ground impulse on stage, carriages, battery")\
+  D(loads_stage_peak_force, "loads.stage.peak_force", "N", "peak force on the stage group")         \
+  A(loads_arm_root_moment_max, "loads.arm_root_moment_max", 4, "N m",                               \
+    "peak bending moment at each arm root from contacts on that arm and its motor")               \
+  I(loads_arms_damaged, "loads.arms_damaged", "-", "arms over loads.allowable_arm_moment")          \
+  D(loads_gear_share, "loads.gear_share", "-", "gear impulse / sum of the class impulses")          \
+  A(loads_total_impulse, "loads.total_impulse", 3, "N s", "summed ground impulse on the vehicle")   \
+  D(loads_peak_total_force, "loads.peak_total_force", "N", "peak of the total ground force")        \
+  D(compression_time, "compression_time", "s", "first contact until the system CoM stops descending") \
+  D(rest_force, "rest_force", "N", "mean vertical ground force over the last 0.2 s")                \
+  D(sim_time, "sim_time", "s", "simulated time")                                                    \
+  I(steps, "steps", "-", "physics steps taken (fine sub-steps counted singly)")                     \
+  I(fine_steps, "fine_steps", "-", "of which fine sub-steps near the ground")                       \
+  I(warn_nan, "warnings.nan", "-", "non-finite state detected (the run stops)")                     \
+  I(warn_penetration, "warnings.penetration", "-", "steps with a contact deeper than 5 cm")         \
+  D(max_penetration, "max_penetration", "m", "deepest contact penetration")
+
+#define DR_RES_DECL_D(n, p, u, doc) double n;
+#define DR_RES_DECL_I(n, p, u, doc) int n;
+#define DR_RES_DECL_N(n, p, names, cnt, doc) int n;
+#define DR_RES_DECL_A(n, p, cnt, u, doc) double n[cnt];
+typedef struct dr_result {
+  DR_RESULT_FIELDS(DR_RES_DECL_D, DR_RES_DECL_I, DR_RES_DECL_N, DR_RES_DECL_A)
+} dr_result;
+
+typedef enum { DR_RES_D, DR_RES_I, DR_RES_N, DR_RES_A } dr_res_kind;
+typedef struct dr_result_field {
+  const char *path;              /* dotted JSON path */
+  dr_res_kind kind;
+  int count;                     /* array length (A), 1 otherwise */
+  size_t offset;                 /* in dr_result */
+  const char *const *names;      /* N: value names */
+  int nnames;
+  const char *unit;
+  const char *doc;
+} dr_result_field;
+
+const dr_result_field *dr_result_fields(int *n);
+void dr_result_init(dr_result *r);
+/* value of field f, component c, as double (N and I as their integer value) */
+double dr_result_get(const dr_result *r, const dr_result_field *f, int c);
+void dr_result_set(dr_result *r, const dr_result_field *f, int c, double v);
+/* one JSON object (nested by path); extra fields from a caller can be added through `extra`
+ * (already formatted `"key": value` pairs, comma separated, or NULL) */
+void dr_result_write_json(const dr_result *r, FILE *f, const char *extra_json);
+
+#endif

@@ -1,0 +1,285 @@
+/* sim.c: trial state set-up and stepping (release, re-centring, sub-stepping, contacts). */
+#include "sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "loads.h"
+#include "result.h"
+#include "mathx.h"
+
+/* re-centre once the vehicle is this far from the physics origin */
+#define DR_RECENTER_DIST 1.0
+
+static void body_world_pose(const dr_model *m, int b, const double R[9], const double ob[3],
+                            double off_x, double off_y, double out[3]) {
+  double c[3];
+  v3_copy(c, m->body[b].com);
+  if (b >= DR_BODY_CARRIAGE_X) c[0] += off_x;
+  if (b >= DR_BODY_CARRIAGE_Y) c[1] += off_y;
+  m3_apply(out, R, c);
+  v3_add(out, out, ob);
+}
+
+static void add_shapes(const dr_model *m, int b, dr_phys_body_def *d) {
+  d->n_shapes = 0;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    if (p->body != b) continue;
+    dr_phys_shape *sh = &d->shapes[d->n_shapes++];
+    sh->shape = p->shape;
+    v3_copy(sh->half, p->half);
+    v3_sub(sh->pos, p->pos, m->body[b].com);
+    memcpy(sh->rot, p->rot, sizeof sh->rot);
+  }
+}
+
+/* lowest point of the vehicle relative to O_B for attitude R and stage offsets */
+static double lowest_rel(const dr_model *m, const double R[9], double off_x, double off_y) {
+  double zmin = 1e30;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    double c[3];
+    v3_copy(c, p->pos);
+    if (p->body >= DR_BODY_CARRIAGE_X) c[0] += off_x;
+    if (p->body >= DR_BODY_CARRIAGE_Y) c[1] += off_y;
+    double cw[3];
+    m3_apply(cw, R, c);
+    double z = dr_part_lowest_z(p, R, cw);
+    if (z < zmin) zmin = z;
+  }
+  return zmin;
+}
+
+static void read_kinematics(const dr_model *m, dr_state *s) {
+  double msum = 0, c[3] = {0, 0, 0}, cv[3] = {0, 0, 0};
+  for (int b = 0; b < DR_NBODY; b++) {
+    double p[3];
+    dr_phys_get_body(s->phys, b, p, s->quat[b], s->vel[b], s->omega[b]);
+    v3_add(s->pos[b], p, s->origin);
+    v3_axpy(c, m->body[b].mass, s->pos[b]);
+    v3_axpy(cv, m->body[b].mass, s->vel[b]);
+    msum += m->body[b].mass;
+  }
+  v3_scale(s->com, c, 1 / msum);
+  v3_scale(s->com_vel, cv, 1 / msum);
+  quat_to_m3(s->R, s->quat[0]);
+  m3_to_euler(s->R, &s->roll, &s->pitch, &s->yaw);
+  s->tilt = m3_tilt(s->R);
+  s->stage_pos[0] = dr_phys_slider_position(s->phys, s->joint_x);
+  s->stage_pos[1] = dr_phys_slider_position(s->phys, s->joint_y);
+  s->ground_z = m->spec.ground_enabled ? dr_phys_ground_z(s->phys) + s->origin[2] : -INFINITY;
+}
+
+int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, char *err, size_t errlen) {
+  (void)seed;
+  memset(s, 0, sizeof *s);
+  const dr_spec *sp = &m->spec;
+  double q[4], R[9];
+  quat_from_euler(q, m->roll0, m->pitch0, m->yaw0);
+  quat_to_m3(R, q);
+  double off_x = sp->stage_drive == DR_DRIVE_HOLD ? sp->stage_offset_x : 0.0;
+  double off_y = sp->stage_drive == DR_DRIVE_HOLD ? sp->stage_offset_y : 0.0;
+  /* place O_B so that the lowest point is release.height above the ground (z = 0) */
+  double ob[3] = {0, 0, sp->release_height - lowest_rel(m, R, off_x, off_y)};
+  double frame_world[3];
+  body_world_pose(m, DR_BODY_FRAME, R, ob, off_x, off_y, frame_world);
+  if (sp->sim_recenter) v3_copy(s->origin, frame_world);
+  dr_phys_world_def wd = {sp->sim_gravity, sp->ground_enabled, 0.0 - s->origin[2], sp->ground_friction,
+                          sp->ground_restitution, sp->ground_stiffness, sp->ground_damping,
+                          sp->sim_solver_iterations};
+  s->phys = dr_phys_create(&wd);
+  if (!s->phys) {
+    snprintf(err, errlen, "cannot create the physics world");
+    return -1;
+  }
+  double w_world[3];
+  m3_apply(w_world, R, m->omega0);
+  for (int b = 0; b < DR_NBODY; b++) {
+    dr_phys_body_def d;
+    memset(&d, 0, sizeof d);
+    d.mass = m->body[b].mass;
+    v3_copy(d.inertia, m->body[b].inertia);
+    add_shapes(m, b, &d);
+    double pw[3];
+    body_world_pose(m, b, R, ob, off_x, off_y, pw);
+    v3_sub(d.pos, pw, s->origin);
+    memcpy(d.quat, q, sizeof q);
+    /* rigid-body velocity field about the frame CoM */
+    double r[3], wxr[3];
+    v3_sub(r, pw, frame_world);
+    v3_cross(wxr, w_world, r);
+    v3_add(d.vel, sp->release_velocity, wxr);
+    v3_copy(d.omega, w_world);
+    int id = dr_phys_add_body(s->phys, &d);
+    if (id != b) {
+      snprintf(err, errlen, "internal: body order");
+      return -1;
+    }
+  }
+  double I3[9];
+  m3_identity(I3);
+  double rz[9];
+  m3_rot_z(rz, DR_PI / 2);
+  double pa[3], zero[3] = {0, 0, 0};
+  double tr = sp->stage_travel;
+  v3_sub(pa, m->body[DR_BODY_CARRIAGE_X].com, m->body[DR_BODY_FRAME].com);
+  pa[0] += 0; /* slider coordinate 0 = centred carriage */
+  /* the carriage starts at its offset: the joint frame in A is at the centred position */
+  s->joint_x = dr_phys_add_slider(s->phys, DR_BODY_FRAME, DR_BODY_CARRIAGE_X, pa, I3, zero, I3, -tr, tr);
+  v3_sub(pa, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
+  s->joint_y = dr_phys_add_slider(s->phys, DR_BODY_CARRIAGE_X, DR_BODY_CARRIAGE_Y, pa, rz, zero, rz, -tr, tr);
+  s->stage_target[0] = off_x;
+  s->stage_target[1] = off_y;
+  s->first_class = DR_NCLASS;
+  s->compression_time = NAN;
+  s->status = DR_STATUS_OK;
+  read_kinematics(m, s);
+  return 0;
+}
+
+void dr_state_free(dr_state *s) {
+  if (s->phys) dr_phys_destroy(s->phys);
+  s->phys = NULL;
+}
+
+double dr_state_clearance(const dr_model *m, const dr_state *s) {
+  double ob[3], rel[3];
+  /* O_B from the frame CoM */
+  m3_apply(rel, s->R, m->body[0].com);
+  v3_sub(ob, s->pos[0], rel);
+  return ob[2] + lowest_rel(m, s->R, s->stage_pos[0], s->stage_pos[1]) - s->ground_z;
+}
+
+void dr_state_angular_momentum(const dr_model *m, const dr_state *s, double L[3]) {
+  v3_set(L, 0, 0, 0);
+  for (int b = 0; b < DR_NBODY; b++) {
+    double Rb[9], Rt[9], Iw[9], tmp[9], Ib[9] = {0};
+    quat_to_m3(Rb, s->quat[b]);
+    Ib[0] = m->body[b].inertia[0];
+    Ib[4] = m->body[b].inertia[1];
+    Ib[8] = m->body[b].inertia[2];
+    m3_transpose(Rt, Rb);
+    m3_mul(tmp, Rb, Ib);
+    m3_mul(Iw, tmp, Rt);
+    double Lw[3], r[3], v[3], rxv[3];
+    m3_apply(Lw, Iw, s->omega[b]);
+    v3_add(L, L, Lw);
+    v3_sub(r, s->pos[b], s->com);
+    v3_sub(v, s->vel[b], s->com_vel);
+    v3_cross(rxv, r, v);
+    v3_axpy(L, m->body[b].mass, rxv);
+  }
+}
+
+double dr_state_end_time(const dr_model *m, const dr_state *s) {
+  const dr_spec *sp = &m->spec;
+  if (!sp->ground_enabled) return sp->sim_duration;
+  if (s->contact_seen) return fmin(sp->sim_duration, s->t_first + sp->sim_after_contact);
+  return sp->sim_duration;
+}
+
+static void drive_stage(const dr_model *m, dr_state *s) {
+  const dr_spec *sp = &m->spec;
+  double rate[2] = {0, 0};
+  if (sp->stage_drive == DR_DRIVE_SINE) {
+    double w = 2 * DR_PI / sp->stage_sine_period;
+    s->stage_target[0] = sp->stage_offset_x * sin(w * s->t);
+    s->stage_target[1] = sp->stage_offset_y * sin(w * s->t);
+    rate[0] = sp->stage_offset_x * w * cos(w * s->t);
+    rate[1] = sp->stage_offset_y * w * cos(w * s->t);
+  }
+  int j[2] = {s->joint_x, s->joint_y};
+  for (int a = 0; a < 2; a++) {
+    double pos = dr_phys_slider_position(s->phys, j[a]);
+    double v = rate[a] + sp->stage_hold_gain * (s->stage_target[a] - pos);
+    dr_phys_slider_drive(s->phys, j[a], v, sp->stage_hold_force);
+  }
+}
+
+static int state_finite(const dr_state *s) {
+  for (int b = 0; b < DR_NBODY; b++)
+    for (int i = 0; i < 3; i++)
+      if (!isfinite(s->pos[b][i]) || !isfinite(s->vel[b][i]) || !isfinite(s->omega[b][i])) return 0;
+  return 1;
+}
+
+/* should this step be split? near the ground and moving, or in the first moments of contact */
+static int want_fine(const dr_model *m, const dr_state *s) {
+  if (!m->spec.ground_enabled || m->spec.sim_contact_substeps <= 1) return 0;
+  double speed = v3_norm(s->vel[0]) + v3_norm(s->omega[0]) * m->reach;
+  double gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
+  if (gap < 3.0 * speed * m->dt + 0.005) {
+    if (!s->in_contact) return 1;
+    return speed > 0.05 || s->t - s->t_first < 0.05;
+  }
+  return 0;
+}
+
+int dr_step(const dr_model *m, dr_state *s) {
+  if (s->done) return 1;
+  const dr_spec *sp = &m->spec;
+  int n = want_fine(m, s) ? sp->sim_contact_substeps : 1;
+  double h = m->dt / n;
+  double t_end_rest = -1;
+  for (int k = 0; k < n; k++) {
+    drive_stage(m, s);
+    double v_before[3];
+    v3_copy(v_before, s->com_vel);
+    double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
+    dr_phys_step(s->phys, h);
+    s->nsub++;
+    if (n > 1) s->nfine++;
+    read_kinematics(m, s);
+    s->n_contacts = dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
+    if (s->n_contacts > DR_MAX_CONTACTS) s->n_contacts = DR_MAX_CONTACTS;
+    double Jz = dr_loads_accumulate(m, s, h);
+    if (Jz > 0 && !s->contact_seen) {
+      s->contact_seen = 1;
+      s->t_first = s->t + 0.5 * h; /* the crossing lies within this step */
+      v3_copy(s->v_impact, v_before);
+      s->tilt_impact = tilt_before;
+      s->roll_impact = roll_before;
+      s->pitch_impact = pitch_before;
+    }
+    s->in_contact = Jz > 0;
+    s->t += h;
+    if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)
+      s->compression_time = s->t - s->t_first;
+    if (!s->contact_seen) {
+      if (s->tilt > s->max_tilt) s->max_tilt = s->tilt;
+      if (fabs(s->roll) > s->max_roll) s->max_roll = fabs(s->roll);
+      if (fabs(s->pitch) > s->max_pitch) s->max_pitch = fabs(s->pitch);
+    }
+    t_end_rest = dr_state_end_time(m, s) - 0.2;
+    if (s->contact_seen && s->t > t_end_rest + 1e-12) {
+      s->rest_Jz += Jz;
+      s->rest_T += h;
+    }
+    if (!state_finite(s)) {
+      s->warn_nan++;
+      s->status = DR_STATUS_NAN;
+      s->done = 1;
+      return 1;
+    }
+  }
+  s->nstep++;
+  dr_loads_close_window(m, s, 0);
+  if (sp->sim_recenter) {
+    double p[3];
+    dr_phys_get_body(s->phys, DR_BODY_FRAME, p, NULL, NULL, NULL);
+    if (v3_norm(p) > DR_RECENTER_DIST) {
+      dr_phys_shift(s->phys, p);
+      v3_add(s->origin, s->origin, p);
+    }
+  }
+  /* the end test uses whole steps so runs with different dt end at the same time */
+  double t_end = dr_state_end_time(m, s);
+  if (s->t >= t_end - 1e-9) {
+    s->done = 1;
+    if (sp->ground_enabled && !s->contact_seen) s->status = DR_STATUS_NO_CONTACT;
+    dr_loads_close_window(m, s, 1);
+  }
+  return s->done;
+}

@@ -1,0 +1,75 @@
+/* sim.h: the mutable state of one trial and the step function.
+ *
+ *   dr_model (immutable, shared by threads) + dr_state (one per trial)
+ *   dr_step(const dr_model*, dr_state*) advances sim.dt.
+ *
+ * Precision: Bullet here is single precision, so the physics world is re-centred on the
+ * vehicle (state->origin holds the world position of the physics origin, in double) and
+ * the ground moves instead. Impacts: while the vehicle is near the ground and moving, one
+ * step is split into sim.contact_substeps sub-steps so that the compliant contact is
+ * resolved over many steps and the peak force converges. */
+#ifndef DR_SIM_H
+#define DR_SIM_H
+#include <stdint.h>
+
+#include "physics/phys.h"
+#include "rig.h"
+
+#define DR_MAX_CONTACTS 64
+
+typedef struct dr_state {
+  dr_phys *phys;
+  int joint_x, joint_y;            /* stage sliders */
+  double t;                        /* s since release */
+  long nstep;                      /* coarse steps done */
+  long nsub;                       /* physics steps done (fine sub-steps counted singly) */
+  long nfine;                      /* fine sub-steps done */
+  double origin[3];                /* m, world position of the physics origin */
+  /* kinematics after the last step, world ENU (origin added) */
+  double pos[DR_NBODY][3];         /* m, body CoM */
+  double quat[DR_NBODY][4];        /* body-to-world */
+  double vel[DR_NBODY][3];         /* m/s */
+  double omega[DR_NBODY][3];       /* rad/s, world axes */
+  double R[9];                     /* frame body-to-world */
+  double com[3], com_vel[3];       /* m, m/s, system CoM */
+  double roll, pitch, yaw, tilt;   /* rad, frame attitude */
+  double stage_pos[2];             /* m, carriage positions x, y (slider coordinates) */
+  double stage_target[2];          /* m, commanded positions */
+  double ground_z;                 /* m, world height of the ground (0) */
+  /* contact and loads */
+  int contact_seen;                /* first contact happened */
+  double t_first;                  /* s, time of first contact */
+  int first_class;                 /* part class of the first contact, DR_NCLASS = none */
+  double v_impact[3];              /* m/s, system CoM velocity just before first contact */
+  double tilt_impact, roll_impact, pitch_impact; /* rad */
+  int in_contact;                  /* last physics step had ground impulse */
+  double compression_time;         /* s, first contact until the CoM stops descending; NAN until then */
+  double J_class[DR_NCLASS][3];    /* N s, summed impulse per part class */
+  double J_total[3];               /* N s */
+  double bin_J[DR_NCLASS + 1][3];  /* N s, impulse in the current force window (last = total) */
+  double bin_M[DR_NARM][3];        /* N m s, arm-root bending impulse-moment in the window */
+  int bin_fill;                    /* coarse steps in the current window */
+  double peak_force[DR_NCLASS + 1];/* N */
+  double peak_moment[DR_NARM];     /* N m */
+  double rest_Jz, rest_T;          /* N s, s: vertical impulse and time in the resting window */
+  double max_tilt, max_roll, max_pitch; /* rad, before first contact */
+  double max_penetration;          /* m */
+  int warn_nan, warn_penetration;
+  int done;                        /* the run has ended */
+  int status;                      /* DR_STATUS_* */
+  int n_contacts;                  /* contacts after the last physics step */
+  dr_phys_contact contacts[DR_MAX_CONTACTS];
+} dr_state;
+
+int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, char *err, size_t errlen);
+void dr_state_free(dr_state *s);
+/* advance one sim.dt; returns 1 when the run has ended (s->done), else 0 */
+int dr_step(const dr_model *m, dr_state *s);
+/* height of the vehicle's lowest point above the ground (m), from the part geometry */
+double dr_state_clearance(const dr_model *m, const dr_state *s);
+/* total angular momentum about the system CoM (world axes) */
+void dr_state_angular_momentum(const dr_model *m, const dr_state *s, double L[3]);
+/* time at which the run ends, given the state so far */
+double dr_state_end_time(const dr_model *m, const dr_state *s);
+
+#endif

@@ -1,0 +1,259 @@
+/* spec.c: defaults, key table, value parsing, validation, dump and comparison of dr_spec,
+ * all generated from DR_SPEC_FIELDS. */
+#include "spec.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+dr_spec dr_default_spec(void) {
+  dr_spec s;
+  memset(&s, 0, sizeof s);
+#define DEF_F(n, k, d, lo, hi, u, doc) s.n = (d);
+#define DEF_I(n, k, d, lo, hi, u, doc) s.n = (d);
+#define DEF_B(n, k, d, doc) s.n = (d);
+#define DEF_E(n, k, d, ch, doc) s.n = (d);
+#define DEF_V(n, k, d0, d1, d2, lo, hi, u, doc) s.n[0] = (d0); s.n[1] = (d1); s.n[2] = (d2);
+  DR_SPEC_FIELDS(DEF_F, DEF_I, DEF_B, DEF_E, DEF_V)
+  return s;
+}
+
+#define KEY_F(n, k, d, lo, hi, u, doc) {k, DR_KIND_F, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
+#define KEY_I(n, k, d, lo, hi, u, doc) {k, DR_KIND_I, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
+#define KEY_B(n, k, d, doc) {k, DR_KIND_B, offsetof(dr_spec, n), 0, 1, NULL, "-", doc},
+#define KEY_E(n, k, d, ch, doc) {k, DR_KIND_E, offsetof(dr_spec, n), 0, 0, ch, "-", doc},
+#define KEY_V(n, k, d0, d1, d2, lo, hi, u, doc) {k, DR_KIND_V, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
+static const dr_spec_key dr_keys[] = {DR_SPEC_FIELDS(KEY_F, KEY_I, KEY_B, KEY_E, KEY_V)};
+#define DR_NKEYS ((int)(sizeof dr_keys / sizeof dr_keys[0]))
+
+const dr_spec_key *dr_spec_keys(int *n) {
+  *n = DR_NKEYS;
+  return dr_keys;
+}
+
+const dr_spec_key *dr_spec_find(const char *key) {
+  for (int i = 0; i < DR_NKEYS; i++)
+    if (strcmp(dr_keys[i].key, key) == 0) return &dr_keys[i];
+  return NULL;
+}
+
+static double *fptr(dr_spec *s, const dr_spec_key *k) { return (double *)((char *)s + k->offset); }
+static int *iptr(dr_spec *s, const dr_spec_key *k) { return (int *)((char *)s + k->offset); }
+
+static int parse_double(const char *text, double *out) {
+  char *end;
+  errno = 0;
+  double v = strtod(text, &end);
+  while (*end == ' ' || *end == '\t') end++;
+  if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+  *out = v;
+  return 0;
+}
+
+static int choice_index(const char *choices, const char *text) {
+  int idx = 0;
+  size_t len = strlen(text);
+  for (const char *p = choices; *p; idx++) {
+    const char *bar = strchr(p, '|');
+    size_t n = bar ? (size_t)(bar - p) : strlen(p);
+    if (n == len && strncmp(p, text, n) == 0) return idx;
+    if (!bar) break;
+    p = bar + 1;
+  }
+  return -1;
+}
+
+const char *dr_spec_choice_name(const dr_spec_key *k, int value, char *buf, size_t buflen) {
+  const char *p = k->choices;
+  for (int idx = 0; p && *p; idx++) {
+    const char *bar = strchr(p, '|');
+    size_t n = bar ? (size_t)(bar - p) : strlen(p);
+    if (idx == value) {
+      if (n >= buflen) n = buflen - 1;
+      memcpy(buf, p, n);
+      buf[n] = '\0';
+      return buf;
+    }
+    if (!bar) break;
+    p = bar + 1;
+  }
+  snprintf(buf, buflen, "?");
+  return buf;
+}
+
+static int range_error(const dr_spec_key *k, const char *text, const char *source, char *err,
+                       size_t errlen) {
+  snprintf(err, errlen, "%s: key '%s': value '%s' is out of range [%g, %g] %s", source, k->key,
+           text, k->lo, k->hi, k->unit);
+  return -1;
+}
+
+int dr_spec_set_component(dr_spec *s, const dr_spec_key *k, int comp, const char *text,
+                          const char *source, char *err, size_t errlen) {
+  double v;
+  switch (k->kind) {
+    case DR_KIND_F:
+    case DR_KIND_V:
+      if (parse_double(text, &v) != 0) {
+        snprintf(err, errlen, "%s: key '%s': value '%s' is not a number (expected %s)", source,
+                 k->key, text, k->unit);
+        return -1;
+      }
+      if (v < k->lo || v > k->hi) return range_error(k, text, source, err, errlen);
+      fptr(s, k)[k->kind == DR_KIND_V ? comp : 0] = v;
+      return 0;
+    case DR_KIND_I: {
+      char *end;
+      errno = 0;
+      long n = strtol(text, &end, 10);
+      if (end == text || *end != '\0' || errno == ERANGE) {
+        snprintf(err, errlen, "%s: key '%s': value '%s' is not an integer", source, k->key, text);
+        return -1;
+      }
+      if (n < k->lo || n > k->hi) return range_error(k, text, source, err, errlen);
+      *iptr(s, k) = (int)n;
+      return 0;
+    }
+    case DR_KIND_B:
+      if (!strcmp(text, "true") || !strcmp(text, "on") || !strcmp(text, "yes") || !strcmp(text, "1"))
+        *iptr(s, k) = 1;
+      else if (!strcmp(text, "false") || !strcmp(text, "off") || !strcmp(text, "no") ||
+               !strcmp(text, "0"))
+        *iptr(s, k) = 0;
+      else {
+        snprintf(err, errlen, "%s: key '%s': value '%s' is not a boolean (true or false)", source,
+                 k->key, text);
+        return -1;
+      }
+      return 0;
+    case DR_KIND_E: {
+      int idx = choice_index(k->choices, text);
+      if (idx < 0) {
+        snprintf(err, errlen, "%s: key '%s': value '%s' is not one of %s", source, k->key, text,
+                 k->choices);
+        return -1;
+      }
+      *iptr(s, k) = idx;
+      return 0;
+    }
+  }
+  return -1;
+}
+
+/* vectors from text take "[a, b, c]" or "a,b,c" */
+int dr_spec_set(dr_spec *s, const dr_spec_key *k, const char *text, const char *source, char *err,
+                size_t errlen) {
+  if (k->kind != DR_KIND_V) return dr_spec_set_component(s, k, 0, text, source, err, errlen);
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", text);
+  char *p = buf;
+  if (*p == '[') p++;
+  char *close = strrchr(p, ']');
+  if (close) *close = '\0';
+  int comp = 0;
+  for (char *tok = strtok(p, ","); tok; tok = strtok(NULL, ",")) {
+    while (*tok == ' ') tok++;
+    if (comp >= 3) break;
+    if (dr_spec_set_component(s, k, comp, tok, source, err, errlen) != 0) return -1;
+    comp++;
+  }
+  if (comp != 3) {
+    snprintf(err, errlen, "%s: key '%s': value '%s' is not a 3-vector [x, y, z]", source, k->key,
+             text);
+    return -1;
+  }
+  return 0;
+}
+
+double dr_spec_get(const dr_spec *s, const dr_spec_key *k, int comp) {
+  const char *base = (const char *)s + k->offset;
+  switch (k->kind) {
+    case DR_KIND_F: return *(const double *)base;
+    case DR_KIND_V: return ((const double *)base)[comp];
+    default: return *(const int *)base;
+  }
+}
+
+void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v) {
+  switch (k->kind) {
+    case DR_KIND_F: *fptr(s, k) = v; break;
+    case DR_KIND_V: fptr(s, k)[comp] = v; break;
+    default: *iptr(s, k) = (int)lround(v); break;
+  }
+}
+
+int dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t errlen) {
+  /* a dispersed value is checked against the same ranges as a typed one */
+  char text[64];
+  for (int i = 0; i < DR_NKEYS; i++) {
+    const dr_spec_key *k = &dr_keys[i];
+    int ncomp = k->kind == DR_KIND_V ? 3 : 1;
+    for (int c = 0; c < ncomp; c++) {
+      double v = dr_spec_get(s, k, c);
+      if (k->kind == DR_KIND_F || k->kind == DR_KIND_V || k->kind == DR_KIND_I) {
+        if (!(v >= k->lo && v <= k->hi)) {
+          snprintf(text, sizeof text, "%.9g", v);
+          return range_error(k, text, source, err, errlen);
+        }
+      }
+    }
+  }
+  if (fabs(s->stage_offset_x) > s->stage_travel + 1e-12 ||
+      fabs(s->stage_offset_y) > s->stage_travel + 1e-12) {
+    const char *key = fabs(s->stage_offset_x) > s->stage_travel ? "stage.offset_x" : "stage.offset_y";
+    double v = fabs(s->stage_offset_x) > s->stage_travel ? s->stage_offset_x : s->stage_offset_y;
+    snprintf(err, errlen, "%s: key '%s': value '%g' m is beyond the stage travel (stage.travel = %g m)",
+             source, key, v, s->stage_travel);
+    return -1;
+  }
+  double win = s->loads_force_window / s->sim_dt;
+  if (fabs(win - floor(win + 0.5)) > 1e-6 || win < 0.5) {
+    snprintf(err, errlen, "%s: key 'loads.force_window': value '%g' s is not a whole multiple of sim.dt = %g s",
+             source, s->loads_force_window, s->sim_dt);
+    return -1;
+  }
+  if (s->rig_gear_spread + s->rig_gear_radius <= 0.0) {
+    snprintf(err, errlen, "%s: key 'rig.gear_spread': value '%g' invalid", source, s->rig_gear_spread);
+    return -1;
+  }
+  if (s->rig_arm_root >= s->rig_arm_length) {
+    snprintf(err, errlen, "%s: key 'rig.arm_root': value '%g' m is not inside the arm (rig.arm_length = %g m)",
+             source, s->rig_arm_root, s->rig_arm_length);
+    return -1;
+  }
+  return 0;
+}
+
+int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_key) {
+  for (int i = 0; i < DR_NKEYS; i++) {
+    const dr_spec_key *k = &dr_keys[i];
+    int ncomp = k->kind == DR_KIND_V ? 3 : 1;
+    for (int c = 0; c < ncomp; c++)
+      if (dr_spec_get(a, k, c) != dr_spec_get(b, k, c)) {
+        if (first_diff_key) *first_diff_key = k->key;
+        return 0;
+      }
+  }
+  return 1;
+}
+
+void dr_spec_dump(const dr_spec *s, FILE *f) {
+  char buf[64];
+  for (int i = 0; i < DR_NKEYS; i++) {
+    const dr_spec_key *k = &dr_keys[i];
+    switch (k->kind) {
+      case DR_KIND_F: fprintf(f, "%s: %.17g", k->key, dr_spec_get(s, k, 0)); break;
+      case DR_KIND_I: fprintf(f, "%s: %d", k->key, (int)dr_spec_get(s, k, 0)); break;
+      case DR_KIND_B: fprintf(f, "%s: %s", k->key, dr_spec_get(s, k, 0) != 0 ? "true" : "false"); break;
+      case DR_KIND_E:
+        fprintf(f, "%s: %s", k->key, dr_spec_choice_name(k, (int)dr_spec_get(s, k, 0), buf, sizeof buf));
+        break;
+      case DR_KIND_V:
+        fprintf(f, "%s: [%.17g, %.17g, %.17g]", k->key, dr_spec_get(s, k, 0), dr_spec_get(s, k, 1),
+                dr_spec_get(s, k, 2));
+        break;
+    }
+    fprintf(f, "  # %s; %s\n", k->unit, k->doc);
+  }
+}

@@ -1,0 +1,171 @@
+/* spec.h: the scenario specification, every configuration key listed once.
+ *
+ * DR_SPEC_FIELDS is the single list of keys. From it are generated: the dr_spec struct,
+ * dr_default_spec(), the key table used by the YAML loader and `--set key=value`, the
+ * dump printed by `droprig config`, and dr_spec_equal(). Values are SI except where the
+ * unit column says deg or deg/s (angles are degrees only at the user interface; they
+ * are converted when the model is built).
+ *
+ * Kinds: F double, I int, B bool, E enum (choices separated by '|'), V 3-vector.
+ * F(name, key, default, min, max, unit, doc)
+ * I(name, key, default, min, max, unit, doc)
+ * B(name, key, default, doc)
+ * E(name, key, default_index, "a|b|c", doc)
+ * V(name, key, d0, d1, d2, min, max, unit, doc)   (min/max apply to each component)
+ */
+#ifndef DR_SPEC_H
+#define DR_SPEC_H
+#include <stddef.h>
+#include <stdio.h>
+
+/* enum values of E fields, in the order of their choice strings */
+enum { DR_DRIVE_HOLD = 0, DR_DRIVE_SINE = 1 };
+enum { DR_MOUNT_UNDER = 0, DR_MOUNT_OVER = 1 };
+enum { DR_FIXTURE_FREE = 0, DR_FIXTURE_PIVOT_ROLL = 1 };
+enum { DR_MODE_OFF = 0, DR_MODE_CENTER = 1, DR_MODE_ROLL_ONLY = 2, DR_MODE_ROLL_PITCH = 3 };
+enum { DR_LAW_MAP = 0, DR_LAW_PID = 1 };
+enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
+
+#define DR_SPEC_FIELDS(F, I, B, E, V)                                                              \
+  /* release */                                                                                    \
+  F(release_height, "release.height", 15.0, 1e-6, 1e4, "m",                                        \
+    "height of the vehicle's lowest point above the ground at release")                           \
+  F(release_roll, "release.roll", 0.0, -180.0, 180.0, "deg", "initial roll, about body x")          \
+  F(release_pitch, "release.pitch", 0.0, -90.0, 90.0, "deg", "initial pitch, about body y")         \
+  F(release_yaw, "release.yaw", 0.0, -180.0, 180.0, "deg", "initial yaw, about world z")            \
+  V(release_omega, "release.omega", 0.0, 0.0, 0.0, -7200.0, 7200.0, "deg/s",                       \
+    "initial body rates p, q, r (body FLU axes)")                                                  \
+  V(release_velocity, "release.velocity", 0.0, 0.0, 0.0, -200.0, 200.0, "m/s",                     \
+    "initial velocity of the vehicle (world ENU)")                                                 \
+  /* simulation */                                                                                 \
+  F(sim_dt, "sim.dt", 0.001, 1e-5, 0.01, "s", "base time step")                                    \
+  F(sim_gravity, "sim.gravity", 9.81, 0.0, 100.0, "m/s^2", "gravitational acceleration (down)")    \
+  F(sim_after_contact, "sim.after_contact", 1.0, 0.0, 60.0, "s",                                   \
+    "time simulated after first contact")                                                          \
+  F(sim_duration, "sim.duration", 30.0, 1e-3, 600.0, "s",                                          \
+    "maximum simulated time; with ground.enabled=false the run lasts exactly this long")          \
+  I(sim_contact_substeps, "sim.contact_substeps", 10, 1, 1000, "-",                                \
+    "sub-steps per sim.dt while an impact is resolved (vehicle near the ground and moving)")     \
+  I(sim_solver_iterations, "sim.solver_iterations", 20, 1, 1000, "-",                              \
+    "sequential-impulse solver iterations per step")                                               \
+  B(sim_recenter, "sim.recenter", 1,                                                               \
+    "keep the vehicle near the physics-world origin (the ground moves instead): single precision")\
+  /* ground */                                                                                     \
+  B(ground_enabled, "ground.enabled", 1, "false = vacuum free fall for sim.duration seconds")      \
+  F(ground_friction, "ground.friction", 0.6, 0.0, 10.0, "-", "Coulomb friction coefficient")       \
+  F(ground_restitution, "ground.restitution", 0.0, 0.0, 1.0, "-",                                  \
+    "Bullet restitution (velocity bounce); 0 lets the spring-damper set the rebound")             \
+  F(ground_stiffness, "ground.stiffness", 5.0e4, 1.0e2, 1.0e9, "N/m",                              \
+    "contact stiffness per contact point (implicit spring, Bullet ERP/CFM)")                      \
+  F(ground_damping, "ground.damping", 100.0, 0.0, 1.0e7, "N s/m",                                  \
+    "contact damping per contact point")                                                           \
+  /* stage (the two-axis CoM shifting stage) */                                                    \
+  E(stage_mount, "stage.mount", DR_MOUNT_UNDER, "under|over",                                      \
+    "stage under-slung below the hub (the paper's design) or on top of the hub")                  \
+  F(stage_travel, "stage.travel", 0.020, 1e-4, 0.040, "m",                                         \
+    "half travel of each axis: end stops at +-travel (hardware 20 mm, paper's simulation 40 mm)") \
+  F(stage_offset_x, "stage.offset_x", 0.0, -0.040, 0.040, "m",                                     \
+    "commanded carriage offset along body x (hold: position; sine: amplitude)")                   \
+  F(stage_offset_y, "stage.offset_y", 0.0, -0.040, 0.040, "m",                                     \
+    "commanded carriage offset along body y (hold: position; sine: amplitude)")                   \
+  E(stage_drive, "stage.drive", DR_DRIVE_HOLD, "hold|sine",                                        \
+    "open-loop stage drive: hold the offsets, or a sine of that amplitude (tests, demos)")        \
+  F(stage_sine_period, "stage.sine_period", 1.0, 1e-3, 1e3, "s", "period of the sine drive")       \
+  F(stage_hold_force, "stage.hold_force", 4.5, 0.0, 1e3, "N",                                      \
+    "force limit of the carriage drive (A4988 + NEMA-14 through a 6 mm pinion: 2.3-4.5 N)")       \
+  F(stage_hold_gain, "stage.hold_gain", 200.0, 1.0, 1e5, "1/s",                                    \
+    "position-servo gain: carriage velocity command = gain x position error")                     \
+  /* rig geometry and masses: defaults are config/rig/quad7.yaml */                                \
+  F(rig_hub_mass, "rig.hub_mass", 0.20, 1e-4, 100.0, "kg",                                         \
+    "hub: plates, flight controller, ESC, wiring")                                                 \
+  V(rig_hub_size, "rig.hub_size", 0.100, 0.060, 0.040, 1e-3, 2.0, "m", "hub box, full size x y z") \
+  F(rig_arm_length, "rig.arm_length", 0.150, 0.02, 2.0, "m",                                       \
+    "hub centre to motor axis (half the motor-to-motor diagonal)")                                 \
+  F(rig_arm_root, "rig.arm_root", 0.035, 0.0, 1.0, "m",                                            \
+    "hub centre to arm root (where the root bending moment is taken)")                            \
+  F(rig_arm_mass, "rig.arm_mass", 0.035, 1e-4, 10.0, "kg", "mass of one arm")                      \
+  F(rig_arm_width, "rig.arm_width", 0.014, 1e-3, 0.5, "m", "arm width")                            \
+  F(rig_arm_thickness, "rig.arm_thickness", 0.005, 1e-3, 0.5, "m", "arm thickness")                \
+  F(rig_motor_mass, "rig.motor_mass", 0.045, 1e-4, 10.0, "kg",                                     \
+    "motor with stopped propeller (mass lumped at the motor)")                                    \
+  F(rig_motor_radius, "rig.motor_radius", 0.0145, 1e-3, 0.5, "m", "motor bell radius")             \
+  F(rig_motor_height, "rig.motor_height", 0.030, 1e-3, 0.5, "m", "motor height above the arm")     \
+  F(rig_gear_mass, "rig.gear_mass", 0.015, 1e-4, 10.0, "kg", "mass of one landing-gear leg")       \
+  F(rig_gear_length, "rig.gear_length", 0.120, 1e-3, 2.0, "m",                                     \
+    "leg length below the hub's bottom plate")                                                     \
+  F(rig_gear_radius, "rig.gear_radius", 0.005, 5e-4, 0.5, "m", "leg radius (rounded foot)")        \
+  F(rig_gear_spread, "rig.gear_spread", 0.080, 0.0, 2.0, "m",                                      \
+    "hub centre to leg axis, legs on the arm diagonals")                                           \
+  F(rig_stage_mass, "rig.stage_mass", 0.020, 1e-4, 10.0, "kg",                                     \
+    "stage guide frame (fixed to the airframe)")                                                   \
+  V(rig_stage_size, "rig.stage_size", 0.077, 0.077, 0.010, 1e-3, 1.0, "m",                         \
+    "stage guide frame, full size (77 x 77 mm footprint)")                                         \
+  F(rig_carriage_mass, "rig.carriage_mass", 0.14, 1e-4, 10.0, "kg", "mass of each carriage")       \
+  V(rig_carriage_size, "rig.carriage_size", 0.070, 0.070, 0.010, 1e-3, 1.0, "m",                   \
+    "carriage plate, full size")                                                                   \
+  F(battery_mass, "battery.mass", 0.20, 1e-4, 10.0, "kg", "battery: the shifting mass m_s")        \
+  V(battery_size, "battery.size", 0.075, 0.035, 0.035, 1e-3, 1.0, "m", "battery box, full size")   \
+  /* loads */                                                                                      \
+  F(loads_force_window, "loads.force_window", 0.001, 1e-5, 1.0, "s",                               \
+    "peak force = largest impulse in a window of this width / width (a multiple of sim.dt)")      \
+  F(loads_allowable_arm_moment, "loads.allowable_arm_moment", 8.0, 0.0, 1e6, "N m",                \
+    "allowable arm-root bending moment; above it the arm is flagged damaged")                   \
+  /* metrics */                                                                                    \
+  F(metrics_upright_tilt, "metrics.upright_tilt", 30.0, 0.0, 180.0, "deg",                         \
+    "orientation class at impact: tilt below this is upright")                                    \
+  F(metrics_inverted_tilt, "metrics.inverted_tilt", 120.0, 0.0, 180.0, "deg",                      \
+    "orientation class at impact: tilt above this is inverted (between: side)")                   \
+  F(metrics_retention_tilt, "metrics.retention_tilt", 30.0, 0.0, 180.0, "deg",                     \
+    "stability retained: tilt stays below this from release to first contact")                    \
+  F(metrics_settle_band, "metrics.settle_band", 5.0, 0.0, 180.0, "deg",                            \
+    "settling time: from release until the tilt stays inside this band until contact")          \
+  /* telemetry */                                                                                  \
+  F(telemetry_rate, "telemetry.rate", 10.0, 0.1, 10000.0, "Hz",                                    \
+    "sample rate of the attitude/stage time series (paper: ~10 Hz)")
+
+#define DR_SPEC_DECL_F(n, k, d, lo, hi, u, doc) double n;
+#define DR_SPEC_DECL_I(n, k, d, lo, hi, u, doc) int n;
+#define DR_SPEC_DECL_B(n, k, d, doc) int n;
+#define DR_SPEC_DECL_E(n, k, d, ch, doc) int n;
+#define DR_SPEC_DECL_V(n, k, d0, d1, d2, lo, hi, u, doc) double n[3];
+
+/* A complete, validated-on-load scenario: every field has the unit of its key. */
+typedef struct dr_spec {
+  DR_SPEC_FIELDS(DR_SPEC_DECL_F, DR_SPEC_DECL_I, DR_SPEC_DECL_B, DR_SPEC_DECL_E, DR_SPEC_DECL_V)
+} dr_spec;
+
+typedef enum { DR_KIND_F, DR_KIND_I, DR_KIND_B, DR_KIND_E, DR_KIND_V } dr_kind;
+
+/* one row of the generated key table */
+typedef struct dr_spec_key {
+  const char *key;     /* dotted config key */
+  dr_kind kind;
+  size_t offset;       /* offset of the field in dr_spec */
+  double lo, hi;       /* allowed range (F, I, V) */
+  const char *choices; /* E: "a|b|c" */
+  const char *unit;
+  const char *doc;
+} dr_spec_key;
+
+dr_spec dr_default_spec(void);
+const dr_spec_key *dr_spec_keys(int *n);
+const dr_spec_key *dr_spec_find(const char *key);
+/* parse a scalar text value (YAML scalar or --set text) into field k; 0 ok, else an error
+ * message naming source, key and value in err */
+int dr_spec_set(dr_spec *s, const dr_spec_key *k, const char *text, const char *source, char *err,
+                size_t errlen);
+/* set one component of a vector field */
+int dr_spec_set_component(dr_spec *s, const dr_spec_key *k, int comp, const char *text,
+                          const char *source, char *err, size_t errlen);
+/* read a field as double (V: component comp) for dispersions and reports */
+double dr_spec_get(const dr_spec *s, const dr_spec_key *k, int comp);
+void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v);
+/* cross-field checks (e.g. offsets within travel); 0 ok */
+int dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t errlen);
+int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_key);
+/* write every key as YAML (key: value  # unit, doc) */
+void dr_spec_dump(const dr_spec *s, FILE *f);
+/* name of an enum value, or "?" */
+const char *dr_spec_choice_name(const dr_spec_key *k, int value, char *buf, size_t buflen);
+
+#endif

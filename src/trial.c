@@ -1,0 +1,77 @@
+/* trial.c: run one drop and turn the final state into a dr_result. */
+#include "trial.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "mathx.h"
+
+static int orientation_class(const dr_spec *sp, double tilt_deg) {
+  if (tilt_deg < sp->metrics_upright_tilt) return DR_ORIENT_UPRIGHT;
+  if (tilt_deg > sp->metrics_inverted_tilt) return DR_ORIENT_INVERTED;
+  return DR_ORIENT_SIDE;
+}
+
+void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r) {
+  const dr_spec *sp = &m->spec;
+  dr_result_init(r);
+  r->status = s->status;
+  r->total_mass = m->total_mass;
+  memcpy(r->inertia, m->inertia, sizeof r->inertia);
+  memcpy(r->com, m->com, sizeof r->com);
+  r->max_tilt = s->max_tilt / DR_DEG;
+  r->max_roll = s->max_roll / DR_DEG;
+  r->max_pitch = s->max_pitch / DR_DEG;
+  r->final_tilt = s->tilt / DR_DEG;
+  r->first_contact_part = s->first_class;
+  r->orientation_at_impact = DR_ORIENT_NONE;
+  if (s->contact_seen) {
+    r->fall_time = s->t_first;
+    r->impact_speed = v3_norm(s->v_impact);
+    r->tilt_at_impact = s->tilt_impact / DR_DEG;
+    r->orientation_at_impact = orientation_class(sp, r->tilt_at_impact);
+  }
+  double *imp[DR_NCLASS] = {&r->loads_hub_impulse, &r->loads_arm_impulse, &r->loads_motor_impulse,
+                            &r->loads_gear_impulse, &r->loads_stage_impulse};
+  double *pk[DR_NCLASS] = {&r->loads_hub_peak_force, &r->loads_arm_peak_force, &r->loads_motor_peak_force,
+                           &r->loads_gear_peak_force, &r->loads_stage_peak_force};
+  double sum = 0;
+  for (int c = 0; c < DR_NCLASS; c++) {
+    *imp[c] = v3_norm(s->J_class[c]);
+    *pk[c] = s->peak_force[c];
+    sum += *imp[c];
+  }
+  r->loads_gear_share = sum > 0 ? r->loads_gear_impulse / sum : NAN;
+  r->loads_peak_total_force = s->peak_force[DR_NCLASS];
+  memcpy(r->loads_total_impulse, s->J_total, sizeof r->loads_total_impulse);
+  r->loads_arms_damaged = 0;
+  for (int a = 0; a < DR_NARM; a++) {
+    r->loads_arm_root_moment_max[a] = s->peak_moment[a];
+    if (s->peak_moment[a] > sp->loads_allowable_arm_moment) r->loads_arms_damaged++;
+  }
+  r->compression_time = s->compression_time;
+  r->rest_force = s->rest_T > 0 ? s->rest_Jz / s->rest_T : NAN;
+  r->sim_time = s->t;
+  r->steps = (int)s->nsub;
+  r->fine_steps = (int)s->nfine;
+  r->warn_nan = s->warn_nan;
+  r->warn_penetration = s->warn_penetration;
+  r->max_penetration = s->max_penetration;
+}
+
+int dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
+                 const dr_observer *obs, char *err, size_t errlen) {
+  (void)index;
+  dr_state s;
+  if (dr_state_init(m, &s, seed, err, errlen) != 0) {
+    dr_state_free(&s);
+    return -1;
+  }
+  if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
+  while (!dr_step(m, &s))
+    if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
+  if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
+  dr_trial_collect(m, &s, r);
+  dr_state_free(&s);
+  return 0;
+}

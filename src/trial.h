@@ -1,0 +1,23 @@
+/* trial.h: one drop, from model to result. A trial is a pure function of
+ * (model, campaign seed, trial index); an observer sees every step (series, render). */
+#ifndef DR_TRIAL_H
+#define DR_TRIAL_H
+#include <stdint.h>
+
+#include "result.h"
+#include "sim.h"
+
+typedef struct dr_observer {
+  void *user;
+  /* called once after initialisation (t = 0) and after every sim.dt */
+  void (*on_step)(void *user, const dr_model *m, const dr_state *s);
+} dr_observer;
+
+/* runs the trial to its end; returns 0, or -1 with err for set-up failures.
+ * Numerical trouble is not an error: it ends the run with result->status = nan. */
+int dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
+                 const dr_observer *obs, char *err, size_t errlen);
+/* fill r from a finished state */
+void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r);
+
+#endif

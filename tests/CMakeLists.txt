@@ -1,0 +1,15 @@
+# each module owns a fragment here, so tests are registered next to each other
+# but edited independently. dr_add_test(NAME SOURCE LIBS...) builds and registers one.
+function(dr_add_test name src)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
+endfunction()
+
+include(core.cmake OPTIONAL)
+include(render.cmake OPTIONAL)
+include(mc.cmake OPTIONAL)
+include(analysis.cmake OPTIONAL)
