@@ -23,6 +23,10 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
   m3_apply(rel, s->R, m->body[0].com);
   v3_sub(ob, s->pos[0], rel);
   int deep = 0;
+  /* per-part loads belong to the impact: after loads.impact_window the vehicle tumbles or
+     rests and the loads no longer converge trajectory by trajectory (see docs/physics.md) */
+  int in_window = !s->contact_seen || s->t - s->t_first <= m->spec.loads_impact_window;
+  for (int c = 0; c <= DR_NCLASS; c++) v3_set(s->step_J[c], 0, 0, 0);
   for (int i = 0; i < s->n_contacts; i++) {
     const dr_phys_contact *c = &s->contacts[i];
     if (-c->distance > s->max_penetration) s->max_penetration = -c->distance;
@@ -31,16 +35,20 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
     int k = dr_part_of_child(m, c->body, c->child);
     if (k < 0) continue; /* cannot happen for a flat compound; counted nowhere rather than guessed */
     const dr_part *p = &m->parts[k];
-    v3_add(s->J_class[p->cls], s->J_class[p->cls], c->impulse);
-    v3_add(s->bin_J[p->cls], s->bin_J[p->cls], c->impulse);
-    v3_add(s->bin_J[DR_NCLASS], s->bin_J[DR_NCLASS], c->impulse);
     v3_add(s->J_total, s->J_total, c->impulse);
+    v3_add(s->step_J[p->cls], s->step_J[p->cls], c->impulse);
+    v3_add(s->step_J[DR_NCLASS], s->step_J[DR_NCLASS], c->impulse);
+    if (in_window) {
+      v3_add(s->J_class[p->cls], s->J_class[p->cls], c->impulse);
+      v3_add(s->bin_J[p->cls], s->bin_J[p->cls], c->impulse);
+      v3_add(s->bin_J[DR_NCLASS], s->bin_J[DR_NCLASS], c->impulse);
+    }
     Jz += c->impulse[2];
     if (c->normal_impulse > best) {
       best = c->normal_impulse;
       best_class = p->cls;
     }
-    if ((p->cls == DR_CLASS_ARM || p->cls == DR_CLASS_MOTOR) && p->arm >= 0) {
+    if (in_window && (p->cls == DR_CLASS_ARM || p->cls == DR_CLASS_MOTOR) && p->arm >= 0) {
       double root[3], a[3], r[3], pt[3], M[3];
       m3_apply(root, s->R, m->arm_root[p->arm]);
       v3_add(root, root, ob);

@@ -3,7 +3,8 @@
  *
  * Each contact point carries the child index of the compound shape it touched; the
  * child is a tagged part (hub, arm_i, motor_i, gear_i, stage, carriage, battery).
- * Impulse per class = |sum of impulse vectors| over the run. Peak force = largest
+ * Per-part loads count over the impact: from first contact for loads.impact_window.
+ * Impulse per class = |sum of impulse vectors| in that window. Peak force = largest
  * |impulse in one window of loads.force_window| / window, so it does not depend on the
  * (sub-)step size once the impact is resolved. Arm-root moment of arm i = bending part
  * (perpendicular to the arm axis) of sum (p - root_i) x J over contacts on arm_i and

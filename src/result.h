@@ -34,7 +34,7 @@ extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then 
   D(total_mass, "total_mass", "kg", "mass of all bodies")                                           \
   A(com, "com", 3, "m", "system CoM relative to the hub centre, body axes, stage centred")          \
   A(inertia, "inertia", 9, "kg m^2", "system inertia about its CoM, body axes, stage centred")      \
-  D(loads_hub_impulse, "loads.hub.impulse", "N s", "ground impulse on the hub over the run")        \
+  D(loads_hub_impulse, "loads.hub.impulse", "N s", "ground impulse on the hub in loads.impact_window")        \
   D(loads_hub_peak_force, "loads.hub.peak_force", "N", "peak force on the hub (loads.force_window)")\
   D(loads_arm_impulse, "loads.arm.impulse", "N s", "ground impulse on the four arms")               \
   D(loads_arm_peak_force, "loads.arm.peak_force", "N", "peak force on the arms")                    \
@@ -48,7 +48,7 @@ extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then 
     "peak bending moment at each arm root from contacts on that arm and its motor")               \
   I(loads_arms_damaged, "loads.arms_damaged", "-", "arms over loads.allowable_arm_moment")          \
   D(loads_gear_share, "loads.gear_share", "-", "gear impulse / sum of the class impulses")          \
-  A(loads_total_impulse, "loads.total_impulse", 3, "N s", "summed ground impulse on the vehicle")   \
+  A(loads_total_impulse, "loads.total_impulse", 3, "N s", "summed ground impulse on the vehicle over the whole run")   \
   D(loads_peak_total_force, "loads.peak_total_force", "N", "peak of the total ground force")        \
   D(compression_time, "compression_time", "s", "first contact until the system CoM stops descending") \
   D(rest_force, "rest_force", "N", "mean vertical ground force over the last 0.2 s")                \

@@ -6,7 +6,7 @@
  * 128-bit Philox block for counter (c >> 1), so the value of draw c depends only on
  * (key, c): no hidden state, any trial replays alone, thread count cannot change results.
  *
- * Key derivation: key = fmix(fmix(seed) + ((trial << 16) | stream)), fmix = splitmix64's
+ * Key derivation: key = fmix(fmix(seed + golden) + ((trial << 16) | stream)), fmix = splitmix64's
  * bijective finalizer. For one seed, distinct (trial < 2^48, stream < 2^16) pairs therefore
  * get distinct keys (no accidental stream sharing inside a campaign).
  *

@@ -57,7 +57,7 @@ static void on_step(void *user, const dr_model *m, const dr_state *st) {
 }
 
 dr_observer dr_series_observer(dr_series *s) {
-  dr_observer o = {s, on_step};
+  dr_observer o = {s, on_step, NULL};
   return o;
 }
 
@@ -67,6 +67,44 @@ int dr_series_write_csv(const dr_series *s, FILE *f) {
   fputc('\n', f);
   for (int i = 0; i < s->n; i++) {
     for (int c = 0; c < DR_SERIES_NCHAN; c++) fprintf(f, "%s%.9g", c ? "," : "", s->data[(size_t)i * DR_SERIES_NCHAN + c]);
+    fputc('\n', f);
+  }
+  return ferror(f) ? -1 : 0;
+}
+
+void dr_contact_log_init(dr_contact_log *c) {
+  c->n = c->cap = 0;
+  c->data = NULL;
+}
+
+void dr_contact_log_free(dr_contact_log *c) {
+  free(c->data);
+  dr_contact_log_init(c);
+}
+
+void dr_contact_log_substep(dr_contact_log *c, const dr_state *s, double h) {
+  if (s->step_J[DR_NCLASS][2] == 0 && !s->in_contact) return;
+  if (c->n == c->cap) {
+    int cap = c->cap ? 2 * c->cap : 1024;
+    double *d = realloc(c->data, (size_t)cap * DR_CONTACT_LOG_NCOL * sizeof *d);
+    if (!d) return;
+    c->data = d;
+    c->cap = cap;
+  }
+  double *row = &c->data[(size_t)c->n++ * DR_CONTACT_LOG_NCOL];
+  row[0] = s->t;
+  row[1] = h;
+  for (int i = 0; i < 3; i++) row[2 + i] = s->step_J[DR_NCLASS][i] / h;
+  for (int k = 0; k < DR_NCLASS; k++) row[5 + k] = v3_norm(s->step_J[k]) / h;
+}
+
+int dr_contact_log_write_csv(const dr_contact_log *c, FILE *f) {
+  fprintf(f, "t_s,h_s,fx_N,fy_N,fz_N");
+  for (int k = 0; k < DR_NCLASS; k++) fprintf(f, ",%s_N", dr_class_names[k]);
+  fputc('\n', f);
+  for (int i = 0; i < c->n; i++) {
+    const double *row = &c->data[(size_t)i * DR_CONTACT_LOG_NCOL];
+    for (int k = 0; k < DR_CONTACT_LOG_NCOL; k++) fprintf(f, "%s%.9g", k ? "," : "", row[k]);
     fputc('\n', f);
   }
   return ferror(f) ? -1 : 0;

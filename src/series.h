@@ -23,3 +23,15 @@ dr_observer dr_series_observer(dr_series *s);
 int dr_series_write_csv(const dr_series *s, FILE *f);
 
 #endif
+
+/* contact history: one row per physics (sub-)step with ground contact:
+ * t, h, total force x y z, force magnitude per part class (N = impulse / h) */
+typedef struct dr_contact_log {
+  int n, cap;
+  double *data; /* rows of 2 + 3 + DR_NCLASS */
+} dr_contact_log;
+#define DR_CONTACT_LOG_NCOL (5 + DR_NCLASS)
+void dr_contact_log_init(dr_contact_log *c);
+void dr_contact_log_free(dr_contact_log *c);
+void dr_contact_log_substep(dr_contact_log *c, const dr_state *s, double h);
+int dr_contact_log_write_csv(const dr_contact_log *c, FILE *f);

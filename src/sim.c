@@ -205,6 +205,9 @@ static int state_finite(const dr_state *s) {
   return 1;
 }
 
+/* the ground plane joins the world when the vehicle is within this gap (m) plus 3 steps of travel */
+#define DR_GROUND_ACTIVE_GAP 2.0
+
 /* should this step be split? near the ground and moving, or in the first moments of contact */
 static int want_fine(const dr_model *m, const dr_state *s) {
   if (!m->spec.ground_enabled || m->spec.sim_contact_substeps <= 1) return 0;
@@ -220,6 +223,11 @@ static int want_fine(const dr_model *m, const dr_state *s) {
 int dr_step(const dr_model *m, dr_state *s) {
   if (s->done) return 1;
   const dr_spec *sp = &m->spec;
+  if (sp->ground_enabled) {
+    double speed = v3_norm(s->vel[0]) + v3_norm(s->omega[0]) * m->reach;
+    double gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
+    dr_phys_ground_active(s->phys, gap < DR_GROUND_ACTIVE_GAP + 3 * speed * m->dt);
+  }
   int n = want_fine(m, s) ? sp->sim_contact_substeps : 1;
   double h = m->dt / n;
   double t_end_rest = -1;
@@ -244,6 +252,7 @@ int dr_step(const dr_model *m, dr_state *s) {
       s->pitch_impact = pitch_before;
     }
     s->in_contact = Jz > 0;
+    if (s->on_substep) s->on_substep(s->substep_user, m, s, h);
     s->t += h;
     if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)
       s->compression_time = s->t - s->t_first;

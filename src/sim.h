@@ -17,6 +17,7 @@
 
 #define DR_MAX_CONTACTS 64
 
+struct dr_state;
 typedef struct dr_state {
   dr_phys *phys;
   int joint_x, joint_y;            /* stage sliders */
@@ -57,6 +58,9 @@ typedef struct dr_state {
   int warn_nan, warn_penetration;
   int done;                        /* the run has ended */
   int status;                      /* DR_STATUS_* */
+  double step_J[DR_NCLASS + 1][3]; /* N s, impulse per class in the last physics step (last = total) */
+  void (*on_substep)(void *user, const struct dr_model *m, const struct dr_state *s, double h);
+  void *substep_user;              /* observer hook for contact histories (NULL = none) */
   int n_contacts;                  /* contacts after the last physics step */
   dr_phys_contact contacts[DR_MAX_CONTACTS];
 } dr_state;

@@ -57,7 +57,7 @@ enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
     "Bullet restitution (velocity bounce); 0 lets the spring-damper set the rebound")             \
   F(ground_stiffness, "ground.stiffness", 5.0e4, 1.0e2, 1.0e9, "N/m",                              \
     "contact stiffness per contact point (implicit spring, Bullet ERP/CFM)")                      \
-  F(ground_damping, "ground.damping", 100.0, 0.0, 1.0e7, "N s/m",                                  \
+  F(ground_damping, "ground.damping", 200.0, 0.0, 1.0e7, "N s/m",                                  \
     "contact damping per contact point")                                                           \
   /* stage (the two-axis CoM shifting stage) */                                                    \
   E(stage_mount, "stage.mount", DR_MOUNT_UNDER, "under|over",                                      \
@@ -108,6 +108,8 @@ enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
   /* loads */                                                                                      \
   F(loads_force_window, "loads.force_window", 0.001, 1e-5, 1.0, "s",                               \
     "peak force = largest impulse in a window of this width / width (a multiple of sim.dt)")      \
+  F(loads_impact_window, "loads.impact_window", 0.2, 1e-3, 600.0, "s",                            \
+    "per-part impulses, peak forces and arm moments count from first contact for this long")    \
   F(loads_allowable_arm_moment, "loads.allowable_arm_moment", 8.0, 0.0, 1e6, "N m",                \
     "allowable arm-root bending moment; above it the arm is flagged damaged")                   \
   /* metrics */                                                                                    \

@@ -67,6 +67,10 @@ int dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
     dr_state_free(&s);
     return -1;
   }
+  if (obs && obs->on_substep) {
+    s.on_substep = obs->on_substep;
+    s.substep_user = obs->user;
+  }
   if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
   while (!dr_step(m, &s))
     if (obs && obs->on_step) obs->on_step(obs->user, m, &s);

@@ -11,6 +11,8 @@ typedef struct dr_observer {
   void *user;
   /* called once after initialisation (t = 0) and after every sim.dt */
   void (*on_step)(void *user, const dr_model *m, const dr_state *s);
+  /* optional: called after every physics (sub-)step of length h, for contact histories */
+  void (*on_substep)(void *user, const dr_model *m, const dr_state *s, double h);
 } dr_observer;
 
 /* runs the trial to its end; returns 0, or -1 with err for set-up failures.

@@ -9,7 +9,9 @@ function(dr_add_test name src)
     "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
 endfunction()
 
-include(core.cmake OPTIONAL)
-include(render.cmake OPTIONAL)
-include(mc.cmake OPTIONAL)
-include(analysis.cmake OPTIONAL)
+# DR_SKIP_TEST_FRAGMENTS (developers only, e.g. "render;mc") leaves fragments out of a build
+foreach(fragment core render mc analysis)
+  if(NOT fragment IN_LIST DR_SKIP_TEST_FRAGMENTS)
+    include(${fragment}.cmake OPTIONAL)
+  endif()
+endforeach()

@@ -20,6 +20,7 @@ static void trial_help(void) {
          "  --json              print the result as one JSON object\n"
          "  -o FILE             also write the JSON to FILE (written only if the run succeeds)\n"
          "  --series FILE.csv   write the telemetry time series (telemetry.rate) as CSV\n"
+         "  --impact FILE.csv   write the ground force of every physics step in contact as CSV\n"
          "  --seed S, --index I random streams of the trial (noise, gusts)\n");
 }
 
@@ -57,10 +58,26 @@ static void print_summary(const dr_model *m, const dr_result *r) {
            r->max_penetration);
 }
 
+typedef struct trial_recorders {
+  dr_series series;
+  dr_observer series_obs;
+  dr_contact_log contacts;
+} trial_recorders;
+
+static void rec_step(void *user, const dr_model *m, const dr_state *s) {
+  trial_recorders *r = user;
+  r->series_obs.on_step(r->series_obs.user, m, s);
+}
+
+static void rec_substep(void *user, const dr_model *m, const dr_state *s, double h) {
+  (void)m;
+  dr_contact_log_substep(&((trial_recorders *)user)->contacts, s, h);
+}
+
 int dr_cmd_trial(int argc, char **argv) {
   dr_cli_scenario sc = {0};
   int json = 0;
-  const char *out = NULL, *series_path = NULL;
+  const char *out = NULL, *series_path = NULL, *impact_path = NULL;
   unsigned long long seed = 1, index = 0;
   for (int i = 1; i < argc; i++) {
     int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
@@ -73,6 +90,8 @@ int dr_cmd_trial(int argc, char **argv) {
     } else if (!strcmp(a, "--json")) json = 1;
     else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
       if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "--impact")) {
+      if (!(impact_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
     } else if (!strcmp(a, "--series")) {
       if (!(series_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
     } else if (!strcmp(a, "--seed") || !strcmp(a, "--index")) {
@@ -101,11 +120,13 @@ int dr_cmd_trial(int argc, char **argv) {
     free(model);
     return DR_EXIT_USAGE;
   }
-  dr_series series;
-  dr_series_init(&series);
-  dr_observer obs = dr_series_observer(&series);
+  trial_recorders rec;
+  dr_series_init(&rec.series);
+  dr_contact_log_init(&rec.contacts);
+  rec.series_obs = dr_series_observer(&rec.series);
+  dr_observer obs = {&rec, rec_step, rec_substep};
   dr_result r;
-  if (dr_trial_run(model, seed, index, &r, series_path ? &obs : NULL, err, sizeof err) != 0) {
+  if (dr_trial_run(model, seed, index, &r, (series_path || impact_path) ? &obs : NULL, err, sizeof err) != 0) {
     fprintf(stderr, "droprig trial: %s\n", err);
     free(model);
     return DR_EXIT_FAIL;
@@ -126,7 +147,7 @@ int dr_cmd_trial(int argc, char **argv) {
     char *sbuf = NULL;
     size_t slen = 0;
     FILE *sm = open_memstream(&sbuf, &slen);
-    dr_series_write_csv(&series, sm);
+    dr_series_write_csv(&rec.series, sm);
     fclose(sm);
     if (dr_cli_write_atomic(series_path, sbuf, slen, err, sizeof err) != 0) {
       fprintf(stderr, "droprig trial: %s\n", err);
@@ -134,8 +155,21 @@ int dr_cmd_trial(int argc, char **argv) {
     }
     free(sbuf);
   }
+  if (impact_path) {
+    char *sbuf = NULL;
+    size_t slen = 0;
+    FILE *sm = open_memstream(&sbuf, &slen);
+    dr_contact_log_write_csv(&rec.contacts, sm);
+    fclose(sm);
+    if (dr_cli_write_atomic(impact_path, sbuf, slen, err, sizeof err) != 0) {
+      fprintf(stderr, "droprig trial: %s\n", err);
+      status = DR_EXIT_FAIL;
+    }
+    free(sbuf);
+  }
   free(buf);
-  dr_series_free(&series);
+  dr_series_free(&rec.series);
+  dr_contact_log_free(&rec.contacts);
   free(model);
   return status;
 }

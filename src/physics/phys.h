@@ -1,7 +1,7 @@
 /* phys.h: the only door to Bullet. A small C API over one btDiscreteDynamicsWorld; no
  * Bullet type crosses it. Doubles in, Bullet's single-precision floats inside.
  *
- * Contact model: the ground is a large static box. Contacts are Bullet's implicit
+ * Contact model: the ground is a static plane, in the world only while active. Contacts are Bullet's implicit
  * spring-damper (setContactStiffnessAndDamping): per contact point the solver uses
  * ERP = h k / (h k + c) and CFM = 1 / (h k + c), i.e. a unilateral spring k with
  * dashpot c, integrated implicitly; split impulse is off so the spring acts on
@@ -75,6 +75,8 @@ void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], doubl
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
+/* put the ground plane into the world (on) or take it out; it starts out */
+void dr_phys_ground_active(dr_phys *p, int on);
 /* lowest z of all dynamic bodies' bounding boxes (conservative) */
 double dr_phys_min_z(dr_phys *p);
 /* contacts between vehicle bodies and the ground after the last step; returns the count

@@ -31,11 +31,11 @@ struct dr_phys {
   std::vector<btRigidBody *> bodies;        // vehicle bodies, in insertion order
   std::vector<btTypedConstraint *> joints;
   btRigidBody *ground = nullptr;
-  btScalar ground_half_z = 5;
+  bool ground_in_world = false;
   ~dr_phys() {
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
     for (btRigidBody *b : bodies) { world.removeRigidBody(b); delete b; }
-    if (ground) { world.removeRigidBody(ground); delete ground; }
+    if (ground) { if (ground_in_world) world.removeRigidBody(ground); delete ground; }
     for (btCollisionShape *s : shapes) delete s;
   }
 };
@@ -50,19 +50,22 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
   si.m_splitImpulse = 0;  // the contact spring must act on velocities (no position-only push-out)
   si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
   if (def->ground) {
-    // a finite box, not a plane: a plane's infinite AABB is tested against every child all the way down
-    btBoxShape *box = new btBoxShape(btVector3(500, 500, p->ground_half_z));
-    p->shapes.push_back(box);
+    // a plane, not a box: plane-vs-convex finds the exact support point at any depth, where
+    // box-vs-capsule (GJK/EPA) returns noisy witness points once a foot sinks deeper than its
+    // radius and the manifold then collects extra points, each with its own spring. The plane's
+    // infinite AABB would be tested against every child all the way down, so it joins the world
+    // only near the ground (dr_phys_ground_active).
+    btStaticPlaneShape *plane = new btStaticPlaneShape(btVector3(0, 0, 1), 0);
+    p->shapes.push_back(plane);
     btTransform t;
     t.setIdentity();
-    t.setOrigin(btVector3(0, 0, btScalar(def->ground_z) - p->ground_half_z));
-    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, box);
+    t.setOrigin(btVector3(0, 0, btScalar(def->ground_z)));
+    btRigidBody::btRigidBodyConstructionInfo ci(0, nullptr, plane);
     ci.m_startWorldTransform = t;
     p->ground = new btRigidBody(ci);
     p->ground->setFriction(btScalar(def->friction));
     p->ground->setRestitution(btScalar(def->restitution));
     p->ground->setContactStiffnessAndDamping(btScalar(def->stiffness), btScalar(def->damping));
-    p->world.addRigidBody(p->ground, kGroupGround, kGroupVehicle);
   }
   return p;
 }
@@ -98,6 +101,10 @@ int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def) {
   ci.m_linearDamping = 0;
   ci.m_angularDamping = 0;
   btRigidBody *b = new btRigidBody(ci);
+  // Bullet's gyroscopic term (flag 8, default) never reached the velocities in this build: a
+  // lone tumbling body kept its world rates and lost 12% of |L| in 2 s. dr_phys_step carries the
+  // spin angular momentum over the rotation itself, so Bullet's is off to avoid counting twice.
+  b->setFlags(0);
   b->setActivationState(DISABLE_DEACTIVATION);
   b->setLinearVelocity(V(def->vel));
   b->setAngularVelocity(V(def->omega));
@@ -157,8 +164,24 @@ void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double p
 }
 
 void dr_phys_step(dr_phys *p, double h) {
+  // world inertia of each body before the step (Bullet solves with it)
+  btMatrix3x3 I_old[kMaxBodies];
+  for (size_t i = 0; i < p->bodies.size(); i++) {
+    const btRigidBody *b = p->bodies[i];
+    const btMatrix3x3 &R = b->getCenterOfMassTransform().getBasis();
+    btVector3 inv = b->getInvInertiaDiagLocal();
+    btMatrix3x3 D(1 / inv.x(), 0, 0, 0, 1 / inv.y(), 0, 0, 0, 1 / inv.z());
+    I_old[i] = R * D * R.transpose();
+  }
   // maxSubSteps = 0: exactly one step of h, no interpolation
   p->world.stepSimulation(btScalar(h), 0, btScalar(h));
+  // torque-free rotation keeps L = I_world w: re-express it with the rotated inertia
+  // (the gyroscopic effect, exact for the spin part whatever the step)
+  for (size_t i = 0; i < p->bodies.size(); i++) {
+    btRigidBody *b = p->bodies[i];
+    btVector3 L = I_old[i] * b->getAngularVelocity();
+    b->setAngularVelocity(b->getInvInertiaTensorWorld() * L);
+  }
 }
 
 void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]) {
@@ -190,7 +213,14 @@ void dr_phys_shift(dr_phys *p, const double d[3]) {
 
 double dr_phys_ground_z(const dr_phys *p) {
   if (!p->ground) return -1e30;
-  return p->ground->getWorldTransform().getOrigin().z() + p->ground_half_z;
+  return p->ground->getWorldTransform().getOrigin().z();
+}
+
+void dr_phys_ground_active(dr_phys *p, int on) {
+  if (!p->ground || bool(on) == p->ground_in_world) return;
+  if (on) p->world.addRigidBody(p->ground, kGroupGround, kGroupVehicle);
+  else p->world.removeRigidBody(p->ground);
+  p->ground_in_world = bool(on);
 }
 
 double dr_phys_min_z(dr_phys *p) {

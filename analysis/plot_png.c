@@ -1,0 +1,52 @@
+/* plot_png.c: PNG output through stdio, so that errors carry the path and errno. */
+#include <assert.h>
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "plot_canvas.h"
+
+typedef struct png_sink {
+  FILE *f;
+  int errnum; /* errno of the first failed write */
+} png_sink;
+
+static cairo_status_t sink_write(void *closure, const unsigned char *data, unsigned int len) {
+  png_sink *k = closure;
+  if (fwrite(data, 1, len, k->f) == len) return CAIRO_STATUS_SUCCESS;
+  if (!k->errnum) k->errnum = errno ? errno : EIO;
+  return CAIRO_STATUS_WRITE_ERROR;
+}
+
+int dr_canvas_write(dr_canvas *c, const char *path, char *err, size_t errlen) {
+  png_sink k = {NULL, 0};
+  cairo_status_t st;
+  int closed;
+  assert(path);
+  st = cairo_status(c->cr);
+  if (st != CAIRO_STATUS_SUCCESS) {
+    dr_err(err, errlen, "drawing %s failed: %s", path, cairo_status_to_string(st));
+    dr_canvas_close(c);
+    return -1;
+  }
+  cairo_surface_flush(c->surface);
+  errno = 0;
+  k.f = fopen(path, "wb");
+  if (!k.f) {
+    dr_err(err, errlen, "cannot open %s for writing: %s", path, strerror(errno));
+    dr_canvas_close(c);
+    return -1;
+  }
+  st = cairo_surface_write_to_png_stream(c->surface, sink_write, &k);
+  dr_canvas_close(c);
+  errno = 0;
+  closed = fclose(k.f) == 0;
+  if (!closed && !k.errnum) k.errnum = errno ? errno : EIO;
+  if (st != CAIRO_STATUS_SUCCESS || !closed) {
+    if (k.errnum) dr_err(err, errlen, "cannot write %s: %s", path, strerror(k.errnum));
+    else dr_err(err, errlen, "cannot write %s: %s", path, cairo_status_to_string(st));
+    remove(path); /* no truncated PNG left behind */
+    return -1;
+  }
+  return 0;
+}

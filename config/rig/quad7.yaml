@@ -1,0 +1,38 @@
+# quad7.yaml: the 7-inch X quadcopter with the under-slung CoM-shifting stage of
+# ../shared/reference/com-shifting-paper.txt (section 2). These values are also
+# droprig's built-in defaults (a test checks that this file and the defaults agree).
+# Masses: paper section 2 -> airframe ~0.60 kg without battery, CoM module ~0.28 kg
+# (two stacked carriages ~0.14 kg each), 4S battery ~0.20 kg: total 1.08 kg.
+# The airframe's 0.60 kg is split over its parts below (our estimate for a 7" frame):
+# hub 0.20 + arms 4 x 0.035 + motors 4 x 0.045 + gear 4 x 0.015 + stage guide 0.02 = 0.60.
+rig:
+  hub_mass: 0.20          # kg: plates, FC, 4-in-1 ESC, wiring (estimate)
+  hub_size: [0.100, 0.060, 0.040]   # m, full box size x y z (estimate)
+  arm_length: 0.150       # m, hub centre to motor axis: 0.30 m motor-to-motor diagonal (7" frames: 0.28-0.32)
+  arm_root: 0.035         # m, where the arm leaves the hub (root bending moment taken here)
+  arm_mass: 0.035         # kg, one carbon arm (estimate)
+  arm_width: 0.014        # m
+  arm_thickness: 0.005    # m
+  motor_mass: 0.045       # kg, 2806-class motor (~0.035) + stopped 7" prop (~0.010)
+  motor_radius: 0.0145    # m, bell radius
+  motor_height: 0.030     # m
+  gear_mass: 0.015        # kg, one landing-gear leg
+  gear_length: 0.120      # m below the hub: clears the under-slung stack (65 mm) plus impact deflection
+  gear_radius: 0.005      # m, leg radius; the rounded foot touches the ground
+  gear_spread: 0.080      # m, hub centre to leg axis, on the arm diagonals
+  stage_mass: 0.020       # kg, stage guide frame fixed to the airframe
+  stage_size: [0.077, 0.077, 0.010] # m, paper: 77 x 77 mm footprint
+  carriage_mass: 0.14     # kg each, paper: two stacked carriages ~0.14 kg each
+  carriage_size: [0.070, 0.070, 0.010]  # m (estimate)
+battery:
+  mass: 0.20              # kg, paper: 4S pack ~0.20 kg = the shifting mass m_s
+  size: [0.075, 0.035, 0.035]  # m, a 4S 1300-1500 mAh pack (~73 x 35 x 36 mm)
+stage:
+  mount: under            # paper: under-slung below the frame
+  travel: 0.020           # m, paper: hardware |x_s|, |y_s| <= 20 mm (its free-fall simulation: 40 mm)
+  hold_force: 4.5         # N, paper: 2.3-4.5 N carriage force (NEMA-14 0.02-0.03 N m, eta 0.7-0.9, 6 mm pinion)
+ground:
+  friction: 0.6           # -, dry soil / grass (estimate)
+  restitution: 0.0        # Bullet's bounce off: the spring-damper sets the rebound
+  stiffness: 5.0e4        # N/m per contact point (physics.md: k = 5e4 -> ~4 kN, ~15 ms for one spring)
+  damping: 200.0          # N s/m per contact point: upright drop from 15 m rebounds with e ~ 0.16

@@ -1,0 +1,30 @@
+/* camera.c: default and vehicle-following cameras. */
+#include "render.h"
+
+#define DR_FOLLOW_DISTANCE 1.5f   /* m, default eye-to-vehicle distance */
+#define DR_FOLLOW_MIN_CLEAR 0.15f /* m, target kept at least this far above the ground */
+
+dr_render_camera dr_default_render_camera(void) {
+  dr_render_camera c;
+  c.target[0] = c.target[1] = c.target[2] = 0.0f;
+  c.distance = 2.0f;
+  c.azimuth_deg = 30.0f;
+  c.elevation_deg = 20.0f;
+  c.fov_deg = 45.0f;
+  return c;
+}
+
+dr_render_camera dr_render_follow_camera(const dr_render_scene *scene, const dr_render_frame *frame, float distance) {
+  dr_render_camera c = dr_default_render_camera();
+  float zmin = (scene ? scene->ground_z : 0.0f) + DR_FOLLOW_MIN_CLEAR;
+  if (frame && (!scene || scene->n_bodies > 0)) {
+    c.target[0] = (float)frame->body_pos[0][0];
+    c.target[1] = (float)frame->body_pos[0][1];
+    c.target[2] = (float)frame->body_pos[0][2];
+  }
+  /* near impact the vehicle is at the ground: lifting the target keeps the ground in the lower
+     part of the view instead of the camera sliding under it */
+  if (c.target[2] < zmin) c.target[2] = zmin;
+  c.distance = distance > 0.0f ? distance : DR_FOLLOW_DISTANCE;
+  return c;
+}

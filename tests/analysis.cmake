@@ -1,0 +1,6 @@
+# analysis module: plots (PNG via cairo)
+dr_add_test(test_plot ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.c droprig_report)
+# the test releases fontconfig's process-wide caches at exit so that LeakSanitizer
+# (DROPRIG_SANITIZE) reports only our own leaks; libfontconfig-dev comes with cairo's
+pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+target_link_libraries(test_plot PRIVATE PkgConfig::FONTCONFIG)

@@ -1,0 +1,525 @@
+/* test_h5log.c: campaign HDF5 file: round trip, overwrite refusal, sort/dedupe on finish,
+ * resume after a real SIGKILL, timeseries, summary, bad-file errors, h5dump. Files are
+ * written in the current directory (ctest: the build's tests/ folder). */
+#define _POSIX_C_SOURCE 200809L
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+#include "dr_test.h"
+#include "h5log.h"
+
+enum { C_INDEX, C_STATUS, C_X, C_M, C_FLAGS };
+
+static void make_schema(dr_schema *s) {
+  dr_schema_init(s);
+  ENSURE(dr_schema_add(s, "index", DR_COL_I32, 1, "", "trial index") == C_INDEX);
+  ENSURE(dr_schema_add(s, "status", DR_COL_I32, 1, "", "0 ok, else failure code") == C_STATUS);
+  ENSURE(dr_schema_add(s, "x", DR_COL_F64, 1, "m", "drop height") == C_X);
+  ENSURE(dr_schema_add(s, "m", DR_COL_F64, 9, "kg m^2", "inertia, row-major 3x3") == C_M);
+  ENSURE(dr_schema_add(s, "flags", DR_COL_I32, 3, "", "three flags") == C_FLAGS);
+  dr_schema_finish(s);
+}
+
+static void fill_row(const dr_schema *s, void *rows, size_t i, int index, int status) {
+  *dr_row_i32(s, rows, i, C_INDEX) = index;
+  *dr_row_i32(s, rows, i, C_STATUS) = status;
+  *dr_row_f64(s, rows, i, C_X) = 0.5 * index;
+  for (int k = 0; k < 9; k++) dr_row_f64(s, rows, i, C_M)[k] = index + 0.1 * k;
+  int *f = dr_row_i32(s, rows, i, C_FLAGS);
+  f[0] = index;
+  f[1] = -index;
+  f[2] = 7;
+}
+
+/* n rows with indices first..first+n-1, zeroed padding */
+static void *make_rows(const dr_schema *s, int first, size_t n) {
+  void *rows = calloc(n, s->row_size);
+  if (!rows) abort();
+  for (size_t i = 0; i < n; i++) fill_row(s, rows, i, first + (int)i, (first + (int)i) % 3);
+  return rows;
+}
+
+static dr_h5_meta make_meta(int n_trials) {
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = "campaign:\n  trials: 1000\n  seed: 12345\n";
+  m.seed = UINT64_C(0xFEEDFACECAFEBEEF); /* > INT64_MAX: checks the unsigned round trip */
+  m.n_trials = n_trials;
+  m.shard = "2/4";
+  return m;
+}
+
+static int contains(const char *s, const char *sub) { return strstr(s, sub) != NULL; }
+
+static void test_schema(void) {
+  dr_schema s;
+  make_schema(&s);
+  ENSURE(s.ncols == 5);
+  ENSURE(s.cols[C_INDEX].offset == 0 && s.cols[C_STATUS].offset == 8);
+  ENSURE(s.cols[C_X].offset == 16 && s.cols[C_M].offset == 24);
+  ENSURE(s.cols[C_FLAGS].offset == 96 && s.row_size == 112);
+  ENSURE(dr_schema_find(&s, "m") == C_M && dr_schema_find(&s, "nope") == -1);
+  ENSURE(dr_schema_add(&s, "x", DR_COL_F64, 1, "", "") == -1);          /* duplicate */
+  ENSURE(dr_schema_add(&s, "bad", 7, 1, "", "") == -1);                 /* unknown type */
+  ENSURE(dr_schema_add(&s, "bad", DR_COL_F64, 0, "", "") == -1);        /* count */
+  ENSURE(dr_schema_add(&s, "u", DR_COL_F64, 1, "0123456789abcdef", "") == -1); /* unit too long */
+  ENSURE(s.row_size == 112); /* failed adds leave a finished schema alone */
+}
+
+static void test_roundtrip(void) {
+  const char *path = "test_h5log_basic.h5";
+  char err[512] = "";
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(600);
+  meta.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (!h) {
+    fprintf(stderr, "%s\n", err);
+    return;
+  }
+  ENSURE(dr_h5_n_trials(h) == 600 && strcmp(dr_h5_path(h), path) == 0);
+  void *rows = make_rows(&s, 0, 600);
+  for (int b = 0; b < 6; b++) {
+    ENSURE(dr_h5_append(h, (char *)rows + (size_t)b * 100 * s.row_size, 100, err, sizeof err) == 0);
+    ENSURE(dr_h5_flush(h, err, sizeof err) == 0);
+  }
+  /* out-of-range index is refused and names the value */
+  void *bad = make_rows(&s, 600, 1);
+  ENSURE(dr_h5_append(h, bad, 1, err, sizeof err) != 0);
+  ENSURE(contains(err, path) && contains(err, "600"));
+  free(bad);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+
+  dr_schema got;
+  void *back = NULL;
+  size_t n = 0;
+  ENSURE(dr_h5_read_trials(path, &got, &back, &n, err, sizeof err) == 0);
+  ENSURE(n == 600);
+  ENSURE(dr_schema_equal(&got, &s));
+  ENSURE(got.row_size == s.row_size);
+  ENSURE(strcmp(got.cols[C_M].unit, "kg m^2") == 0);
+  ENSURE(strcmp(got.cols[C_X].doc, "drop height") == 0);
+  ENSURE(back && n == 600 && memcmp(back, rows, 600 * s.row_size) == 0);
+  free(back);
+  free(rows);
+
+  dr_h5_meta_read mr;
+  ENSURE(dr_h5_read_meta(path, &mr, err, sizeof err) == 0);
+  ENSURE(strcmp(mr.version, "0.1.0-test") == 0);
+  ENSURE(strcmp(mr.config_yaml, meta.config_yaml) == 0);
+  ENSURE(strcmp(mr.created, "2024-05-01T12:34:56Z") == 0);
+  ENSURE(strcmp(mr.shard, "2/4") == 0);
+  ENSURE(mr.seed == UINT64_C(0xFEEDFACECAFEBEEF));
+  ENSURE(mr.n_trials == 600 && mr.format_version == 1);
+  dr_h5_meta_read_free(&mr);
+
+  /* default created = now, ISO-8601 UTC */
+  meta.created = NULL;
+  meta.shard = NULL;
+  ENSURE(dr_h5_create("test_h5log_now.h5", 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (h) ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  ENSURE(dr_h5_read_meta("test_h5log_now.h5", &mr, err, sizeof err) == 0);
+  ENSURE(mr.created && strlen(mr.created) == 20 && mr.created[10] == 'T' && mr.created[19] == 'Z');
+  ENSURE(mr.shard && strcmp(mr.shard, "0/1") == 0);
+  dr_h5_meta_read_free(&mr);
+  ENSURE(dr_h5_read_trials("test_h5log_now.h5", &got, &back, &n, err, sizeof err) == 0);
+  ENSURE(n == 0 && back == NULL);
+}
+
+static int read_file(const char *path, char *buf, size_t cap, size_t *len) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return -1;
+  *len = fread(buf, 1, cap, f);
+  fclose(f);
+  return 0;
+}
+
+static void test_refuse_overwrite(void) {
+  const char *path = "test_h5log_exists.h5";
+  const char *precious = "precious results, not HDF5\n";
+  FILE *f = fopen(path, "wb");
+  ENSURE(f != NULL);
+  if (!f) return;
+  fputs(precious, f);
+  fclose(f);
+  struct stat before, after;
+  ENSURE(stat(path, &before) == 0);
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(10);
+  dr_h5 *h = (dr_h5 *)&s; /* must become NULL */
+  char err[512] = "";
+  ENSURE(dr_h5_create(path, 0, &meta, &s, &h, err, sizeof err) != 0);
+  ENSURE(h == NULL);
+  ENSURE(contains(err, path) && contains(err, "exists; use --force"));
+  ENSURE(stat(path, &after) == 0);
+  ENSURE(after.st_size == before.st_size);
+  ENSURE(after.st_mtim.tv_sec == before.st_mtim.tv_sec &&
+         after.st_mtim.tv_nsec == before.st_mtim.tv_nsec);
+  char buf[256];
+  size_t len = 0;
+  ENSURE(read_file(path, buf, sizeof buf, &len) == 0);
+  ENSURE(len == strlen(precious) && memcmp(buf, precious, len) == 0);
+
+  /* a config far above HDF5's 64 KiB compact-attribute limit (strings are variable-length) */
+  enum { BIG = 300000 };
+  char *big = malloc(BIG + 1);
+  if (!big) abort();
+  for (size_t i = 0; i < BIG; i++) big[i] = (i % 61 == 60) ? '\n' : (char)('a' + i % 26);
+  big[BIG] = '\0';
+  meta.config_yaml = big;
+  ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0); /* --force */
+  if (!h) {
+    free(big);
+    return;
+  }
+  void *rows = make_rows(&s, 0, 10);
+  ENSURE(dr_h5_append(h, rows, 10, err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  dr_schema got;
+  void *back = NULL;
+  size_t n = 0;
+  ENSURE(dr_h5_read_trials(path, &got, &back, &n, err, sizeof err) == 0);
+  ENSURE(n == 10 && back && memcmp(back, rows, 10 * s.row_size) == 0);
+  free(back);
+  free(rows);
+  dr_h5_meta_read mr;
+  ENSURE(dr_h5_read_meta(path, &mr, err, sizeof err) == 0);
+  ENSURE(mr.config_yaml && strcmp(mr.config_yaml, big) == 0);
+  dr_h5_meta_read_free(&mr);
+  free(big);
+}
+
+static void test_sort_dedupe_on_finish(void) {
+  const char *path = "test_h5log_dedupe.h5";
+  char err[512] = "";
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(10);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (!h) return;
+  static const int order[] = {5, 3, 3, 9, 0, 5, 3};
+  enum { N = sizeof order / sizeof order[0] };
+  void *rows = calloc(N, s.row_size);
+  for (size_t i = 0; i < N; i++) fill_row(&s, rows, i, order[i], 100 + (int)i); /* status = position */
+  ENSURE(dr_h5_append(h, rows, 3, err, sizeof err) == 0);
+  ENSURE(dr_h5_flush(h, err, sizeof err) == 0);
+  ENSURE(dr_h5_append(h, (char *)rows + 3 * s.row_size, N - 3, err, sizeof err) == 0);
+  void *all = NULL;
+  size_t n = 0;
+  ENSURE(dr_h5_read_all(h, &all, &n, err, sizeof err) == 0);
+  ENSURE(n == 4);
+  free(all);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  dr_schema got;
+  ENSURE(dr_h5_read_trials(path, &got, &all, &n, err, sizeof err) == 0);
+  ENSURE(n == 4);
+  if (n == 4) {
+    static const int want_index[] = {0, 3, 5, 9}, want_status[] = {104, 101, 100, 103};
+    for (size_t i = 0; i < 4; i++) {
+      ENSURE(*dr_row_i32(&got, all, i, C_INDEX) == want_index[i]);
+      ENSURE(*dr_row_i32(&got, all, i, C_STATUS) == want_status[i]); /* first row kept */
+      ENSURE(*dr_row_f64(&got, all, i, C_X) == 0.5 * want_index[i]);
+    }
+  }
+  free(all);
+  /* the in-memory helper does the same */
+  size_t m = N;
+  ENSURE(dr_rows_sort_dedupe(&s, rows, &m) == 0 && m == 4);
+  ENSURE(*dr_row_i32(&s, rows, 1, C_INDEX) == 3 && *dr_row_i32(&s, rows, 1, C_STATUS) == 101);
+  free(rows);
+}
+
+/* child: flush 300 rows (and a timeseries), leave 100 rows pending, SIGKILL itself */
+static void killed_writer(const char *path, const dr_schema *s) {
+  char err[512];
+  dr_h5_meta meta = make_meta(1000);
+  dr_h5 *h = NULL;
+  if (dr_h5_create(path, 1, &meta, s, &h, err, sizeof err) != 0) _exit(3);
+  void *rows = make_rows(s, 0, 400);
+  double ts[6] = {1, 2, 3, 4, 5, 6};
+  const char *names[3] = {"t", "z", "vz"};
+  for (int b = 0; b < 3; b++) {
+    if (b == 1 && dr_h5_write_timeseries(h, 7, 2, 3, ts, names, NULL, err, sizeof err) != 0)
+      _exit(4);
+    if (dr_h5_append(h, (char *)rows + (size_t)b * 100 * s->row_size, 100, err, sizeof err) != 0)
+      _exit(5);
+    if (dr_h5_flush(h, err, sizeof err) != 0) _exit(6);
+  }
+  /* pending: appended and a timeseries written, never flushed */
+  if (dr_h5_write_timeseries(h, 350, 2, 3, ts, names, NULL, err, sizeof err) != 0) _exit(7);
+  if (dr_h5_append(h, (char *)rows + 300 * s->row_size, 100, err, sizeof err) != 0) _exit(8);
+  raise(SIGKILL);
+  _exit(9);
+}
+
+static void test_resume_after_sigkill(void) {
+  const char *path = "test_h5log_killed.h5";
+  dr_schema s;
+  make_schema(&s);
+  fflush(NULL);
+  pid_t pid = fork();
+  ENSURE(pid >= 0);
+  if (pid < 0) return;
+  if (pid == 0) killed_writer(path, &s);
+  int wst = 0;
+  ENSURE(waitpid(pid, &wst, 0) == pid);
+  ENSURE(WIFSIGNALED(wst) && WTERMSIG(wst) == SIGKILL);
+  if (!(WIFSIGNALED(wst) && WTERMSIG(wst) == SIGKILL)) {
+    fprintf(stderr, "child status %d\n", WIFEXITED(wst) ? WEXITSTATUS(wst) : -1);
+    return;
+  }
+
+  char err[512] = "";
+  /* a different configuration is refused clearly */
+  dr_schema other;
+  make_schema(&other);
+  other.cols[C_X].type = DR_COL_I32;
+  dr_schema_finish(&other);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_open_resume(path, &other, &h, NULL, err, sizeof err) != 0 && h == NULL);
+  ENSURE(contains(err, path) && contains(err, "column 2") && contains(err, "'x'"));
+  fprintf(stderr, "   expected error: %s\n", err);
+
+  unsigned char *done = NULL;
+  ENSURE(dr_h5_open_resume(path, &s, &h, &done, err, sizeof err) == 0);
+  if (!h) {
+    fprintf(stderr, "%s\n", err);
+    return;
+  }
+  ENSURE(dr_h5_n_trials(h) == 1000);
+  int ndone = 0, prefix = 1;
+  for (int i = 0; i < 1000; i++) {
+    ndone += done[i];
+    if (done[i] != (i < 300)) prefix = 0;
+  }
+  ENSURE(ndone == 300 && prefix); /* exactly the flushed rows */
+  free(done);
+  void *all = NULL, *want = make_rows(&s, 0, 1000);
+  size_t n = 0;
+  ENSURE(dr_h5_read_all(h, &all, &n, err, sizeof err) == 0);
+  ENSURE(n == 300 && all && memcmp(all, want, 300 * s.row_size) == 0);
+  free(all);
+  /* finish the campaign: rows in a scrambled order, one trial rerun twice */
+  for (int i = 999; i >= 300; i -= 100) {
+    int lo = i - 99;
+    ENSURE(dr_h5_append(h, (char *)want + (size_t)lo * s.row_size, 100, err, sizeof err) == 0);
+  }
+  ENSURE(dr_h5_append(h, (char *)want + 500 * s.row_size, 1, err, sizeof err) == 0);
+  double ts[6] = {1, 2, 3, 4, 5, 6};
+  const char *names[3] = {"t", "z", "vz"};
+  ENSURE(dr_h5_write_timeseries(h, 350, 2, 3, ts, names, NULL, err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+
+  /* a run that was never killed gives the identical table */
+  dr_h5_meta meta = make_meta(1000);
+  ENSURE(dr_h5_create("test_h5log_fresh.h5", 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (h) {
+    ENSURE(dr_h5_append(h, want, 1000, err, sizeof err) == 0);
+    ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  }
+  dr_schema g1, g2;
+  void *r1 = NULL, *r2 = NULL;
+  size_t n1 = 0, n2 = 0;
+  ENSURE(dr_h5_read_trials(path, &g1, &r1, &n1, err, sizeof err) == 0);
+  ENSURE(dr_h5_read_trials("test_h5log_fresh.h5", &g2, &r2, &n2, err, sizeof err) == 0);
+  ENSURE(n1 == 1000 && n2 == 1000 && dr_schema_equal(&g1, &g2));
+  ENSURE(r1 && r2 && memcmp(r1, r2, 1000 * s.row_size) == 0);
+  ENSURE(r1 && memcmp(r1, want, 1000 * s.row_size) == 0);
+  free(r1);
+  free(r2);
+  free(want);
+  int *idx = NULL, nts = 0;
+  ENSURE(dr_h5_list_timeseries(path, &idx, &nts, err, sizeof err) == 0);
+  ENSURE(nts == 2 && idx && idx[0] == 7 && idx[1] == 350);
+  free(idx);
+}
+
+static void test_timeseries(void) {
+  const char *path = "test_h5log_ts.h5";
+  char err[512] = "";
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(20);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (!h) return;
+  enum { NS = 5000, NC = 4 };
+  double *data = malloc(NS * NC * sizeof *data);
+  if (!data) abort();
+  for (int i = 0; i < NS * NC; i++) data[i] = 0.001 * i - 3.0;
+  const char *names[NC] = {"t", "z", "vz", "load"};
+  const char *units[NC] = {"s", "m", "m/s", "N"};
+  ENSURE(dr_h5_write_timeseries(h, 12, NS, NC, data, names, units, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_timeseries(h, 4, 2, NC, data, names, NULL, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_timeseries(h, 4, 3, NC, data, names, units, err, sizeof err) == 0); /* rerun */
+  ENSURE(dr_h5_write_timeseries(h, 20, 3, NC, data, names, units, err, sizeof err) != 0);
+  ENSURE(contains(err, "20"));
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+
+  int *idx = NULL, n = 0;
+  ENSURE(dr_h5_list_timeseries(path, &idx, &n, err, sizeof err) == 0);
+  ENSURE(n == 2 && idx && idx[0] == 4 && idx[1] == 12);
+  free(idx);
+  dr_h5_timeseries ts;
+  ENSURE(dr_h5_read_timeseries(path, 12, &ts, err, sizeof err) == 0);
+  ENSURE(ts.index == 12 && ts.nsamples == NS && ts.nchan == NC);
+  ENSURE(ts.data && memcmp(ts.data, data, NS * NC * sizeof *data) == 0);
+  for (int c = 0; c < NC && ts.names && ts.units; c++) {
+    ENSURE(strcmp(ts.names[c], names[c]) == 0);
+    ENSURE(strcmp(ts.units[c], units[c]) == 0);
+  }
+  dr_h5_timeseries_free(&ts);
+  ENSURE(dr_h5_read_timeseries(path, 4, &ts, err, sizeof err) == 0);
+  ENSURE(ts.nsamples == 3 && ts.units && strcmp(ts.units[2], "m/s") == 0);
+  dr_h5_timeseries_free(&ts);
+  ENSURE(dr_h5_read_timeseries(path, 5, &ts, err, sizeof err) != 0);
+  ENSURE(contains(err, path) && contains(err, "/timeseries/5"));
+  free(data);
+}
+
+static void test_summary_and_attrs(void) {
+  const char *path = "test_h5log_summary.h5";
+  char err[512] = "";
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(5);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0);
+  if (!h) return;
+  dr_schema ss;
+  dr_schema_init(&ss);
+  dr_schema_add(&ss, "height", DR_COL_F64, 1, "m", "drop height bin");
+  dr_schema_add(&ss, "retained", DR_COL_I32, 1, "", "trials retained");
+  dr_schema_add(&ss, "ci", DR_COL_F64, 2, "", "Wilson 95% interval");
+  dr_schema_finish(&ss);
+  void *rows = calloc(3, ss.row_size);
+  for (size_t i = 0; i < 3; i++) {
+    *dr_row_f64(&ss, rows, i, 0) = 1.0 + (double)i;
+    *dr_row_i32(&ss, rows, i, 1) = 10 - (int)i;
+    dr_row_f64(&ss, rows, i, 2)[0] = 0.1 * (double)i;
+    dr_row_f64(&ss, rows, i, 2)[1] = 0.9;
+  }
+  ENSURE(dr_h5_write_summary_table(h, "retention", &ss, rows, 3, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_summary_table(h, "retention", &ss, rows, 3, err, sizeof err) == 0); /* replace */
+  ENSURE(dr_h5_write_summary_table(h, "a/b", &ss, rows, 3, err, sizeof err) != 0);
+  ENSURE(dr_h5_write_attr_str(h, "/summary", "verdict", "pass", err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_f64(h, "/summary/retention", "z", 1.959964, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_int(h, "/", "n_done", 5, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_str(h, "/nowhere", "x", "y", err, sizeof err) != 0);
+  ENSURE(contains(err, "/nowhere"));
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  dr_schema got;
+  void *back = NULL;
+  size_t n = 0;
+  ENSURE(dr_h5_read_table(path, "/summary/retention", &got, &back, &n, err, sizeof err) == 0);
+  ENSURE(n == 3 && dr_schema_equal(&got, &ss) && back && memcmp(back, rows, 3 * ss.row_size) == 0);
+  ENSURE(strcmp(got.cols[2].doc, "Wilson 95% interval") == 0);
+  free(back);
+  free(rows);
+  char *v = NULL;
+  ENSURE(dr_h5_read_attr_str(path, "/summary", "verdict", &v, err, sizeof err) == 0);
+  ENSURE(v && strcmp(v, "pass") == 0);
+  free(v);
+  double z = 0, nd = 0;
+  ENSURE(dr_h5_read_attr_f64(path, "/summary/retention", "z", &z, err, sizeof err) == 0);
+  ENSURE(z == 1.959964);
+  ENSURE(dr_h5_read_attr_f64(path, "/", "n_done", &nd, err, sizeof err) == 0 && nd == 5.0);
+  ENSURE(dr_h5_read_attr_f64(path, "/", "missing", &z, err, sizeof err) != 0);
+  ENSURE(contains(err, "missing"));
+}
+
+static void test_bad_files(void) {
+  char err[512] = "";
+  dr_schema s, got;
+  make_schema(&s);
+  void *rows = NULL;
+  size_t n = 0;
+  const char *text = "test_h5log_text.h5";
+  FILE *f = fopen(text, "wb");
+  if (f) {
+    fputs("index,status\n0,0\n", f);
+    fclose(f);
+  }
+  ENSURE(dr_h5_read_trials(text, &got, &rows, &n, err, sizeof err) != 0);
+  ENSURE(contains(err, text) && contains(err, "not a droprig campaign file"));
+  fprintf(stderr, "   expected error: %s\n", err);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_open_resume(text, &s, &h, NULL, err, sizeof err) != 0 && h == NULL);
+  ENSURE(contains(err, "not a droprig campaign file"));
+
+  /* a foreign HDF5 file: valid, but no /trials */
+  const char *foreign = "test_h5log_foreign.h5";
+  hid_t fid = H5Fcreate(foreign, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ENSURE(fid >= 0);
+  if (fid >= 0) {
+    hid_t g = H5Gcreate2(fid, "/data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(g);
+    H5Fclose(fid);
+  }
+  ENSURE(dr_h5_read_trials(foreign, &got, &rows, &n, err, sizeof err) != 0);
+  ENSURE(contains(err, foreign) && contains(err, "not a droprig campaign file (no /trials dataset)"));
+  fprintf(stderr, "   expected error: %s\n", err);
+  dr_h5_meta_read mr;
+  ENSURE(dr_h5_read_meta(foreign, &mr, err, sizeof err) != 0);
+  ENSURE(dr_h5_open_resume(foreign, &s, &h, NULL, err, sizeof err) != 0);
+  ENSURE(contains(err, "no /trials dataset"));
+  int *idx = NULL, nts = 0;
+  ENSURE(dr_h5_list_timeseries(foreign, &idx, &nts, err, sizeof err) != 0);
+
+  ENSURE(dr_h5_read_trials("test_h5log_does_not_exist.h5", &got, &rows, &n, err, sizeof err) != 0);
+  ENSURE(contains(err, "test_h5log_does_not_exist.h5") && contains(err, "No such file"));
+  ENSURE(dr_h5_open_resume("test_h5log_does_not_exist.h5", &s, &h, NULL, err, sizeof err) != 0);
+
+  /* a bad schema for create: column 0 must be index */
+  dr_schema bad;
+  dr_schema_init(&bad);
+  dr_schema_add(&bad, "status", DR_COL_I32, 1, "", "");
+  dr_schema_add(&bad, "index", DR_COL_I32, 1, "", "");
+  dr_schema_finish(&bad);
+  dr_h5_meta meta = make_meta(3);
+  ENSURE(dr_h5_create("test_h5log_badschema.h5", 1, &meta, &bad, &h, err, sizeof err) != 0);
+  ENSURE(contains(err, "index"));
+  ENSURE(access("test_h5log_badschema.h5", F_OK) != 0); /* nothing left behind */
+}
+
+static void test_h5dump(void) {
+  if (access("/usr/bin/h5dump", X_OK) != 0) {
+    fprintf(stderr, "   /usr/bin/h5dump not installed, skipped\n");
+    return;
+  }
+  ENSURE(system("/usr/bin/h5dump -H test_h5log_basic.h5 > test_h5log_dump.txt 2>&1") == 0);
+  ENSURE(system("/usr/bin/h5dump -H test_h5log_killed.h5 > /dev/null 2>&1") == 0);
+  ENSURE(system("/usr/bin/h5dump -d /timeseries/12 -H test_h5log_ts.h5 > /dev/null 2>&1") == 0);
+  char buf[16384];
+  size_t len = 0;
+  ENSURE(read_file("test_h5log_dump.txt", buf, sizeof buf - 1, &len) == 0);
+  buf[len] = '\0';
+  ENSURE(contains(buf, "DATASET \"trials\"") && contains(buf, "H5T_ARRAY { [9] H5T_IEEE_F64LE }"));
+}
+
+int main(void) {
+  RUN_TEST(test_schema);
+  RUN_TEST(test_roundtrip);
+  RUN_TEST(test_refuse_overwrite);
+  RUN_TEST(test_sort_dedupe_on_finish);
+  RUN_TEST(test_resume_after_sigkill);
+  RUN_TEST(test_timeseries);
+  RUN_TEST(test_summary_and_attrs);
+  RUN_TEST(test_bad_files);
+  RUN_TEST(test_h5dump);
+  return TEST_SUMMARY();
+}
