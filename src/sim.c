@@ -194,7 +194,7 @@ static void drive_stage(const dr_model *m, dr_state *s) {
   for (int a = 0; a < 2; a++) {
     double pos = dr_phys_slider_position(s->phys, j[a]);
     double v = rate[a] + sp->stage_hold_gain * (s->stage_target[a] - pos);
-    dr_phys_slider_drive(s->phys, j[a], v, sp->stage_hold_force);
+    dr_phys_slider_drive(s->phys, j[a], v, sp->stage_force_limit);
   }
 }
 

@@ -25,6 +25,7 @@ enum { DR_FIXTURE_FREE = 0, DR_FIXTURE_PIVOT_ROLL = 1 };
 enum { DR_MODE_OFF = 0, DR_MODE_CENTER = 1, DR_MODE_ROLL_ONLY = 2, DR_MODE_ROLL_PITCH = 3 };
 enum { DR_LAW_MAP = 0, DR_LAW_PID = 1 };
 enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
+enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
 
 #define DR_SPEC_FIELDS(F, I, B, E, V)                                                              \
   /* release */                                                                                    \
@@ -71,10 +72,76 @@ enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
   E(stage_drive, "stage.drive", DR_DRIVE_HOLD, "hold|sine",                                        \
     "open-loop stage drive: hold the offsets, or a sine of that amplitude (tests, demos)")        \
   F(stage_sine_period, "stage.sine_period", 1.0, 1e-3, 1e3, "s", "period of the sine drive")       \
-  F(stage_hold_force, "stage.hold_force", 4.5, 0.0, 1e3, "N",                                      \
-    "force limit of the carriage drive (A4988 + NEMA-14 through a 6 mm pinion: 2.3-4.5 N)")       \
+  F(stage_force_limit, "stage.force_limit", 4.5, 0.0, 1e3, "N",                                    \
+    "carriage drive force limit (NEMA-14 0.02-0.03 N m, eta 0.7-0.9, 6 mm pinion: 2.3-4.5 N)")    \
   F(stage_hold_gain, "stage.hold_gain", 200.0, 1.0, 1e5, "1/s",                                    \
-    "position-servo gain: carriage velocity command = gain x position error")                     \
+    "carriage follows the stepper rotor: velocity command = rotor rate + gain x lag")             \
+  F(stage_pinion_radius, "stage.pinion_radius", 0.006, 1e-4, 0.1, "m",                             \
+    "rack pinion radius (paper: r_p = 6 mm, 37.7 mm per revolution)")                             \
+  I(stage_microsteps, "stage.microsteps", 16, 1, 256, "-", "A4988 microstepping (paper: 16x)")     \
+  I(stage_steps_per_rev, "stage.steps_per_rev", 200, 1, 10000, "-", "full steps per revolution (1.8 deg)") \
+  F(stage_max_step_rate, "stage.max_step_rate", 20000.0, 1.0, 1e6, "1/s",                          \
+    "largest microstep rate (paper: ~17 kHz for 20 mm in 0.1 s)")                                 \
+  F(stage_max_accel, "stage.max_accel", 15.0, 0.01, 1e4, "m/s^2",                                  \
+    "acceleration limit of the step scheduler (paper: 10-20 m/s^2)")                             \
+  B(stage_homing, "stage.homing", 1, "home to the centre before release (else the counter starts at 0 wherever the carriage is)") \
+  F(stage_supply_voltage, "stage.supply_voltage", 14.8, 0.0, 100.0, "V", "driver supply (4S pack)")  \
+  F(stage_current_move, "stage.current_move", 0.5, 0.0, 10.0, "A",                                 \
+    "supply current per axis while stepping (eq. 24: E = sum V I t)")                             \
+  F(stage_current_hold, "stage.current_hold", 0.1, 0.0, 10.0, "A",                                 \
+    "supply current per axis while holding")                                                      \
+  /* fixture */                                                                                     \
+  E(fixture_type, "fixture.type", DR_FIXTURE_FREE, "free|pivot_roll",                              \
+    "free flight, or the paper's roll test rig: a hinge about body x through the hub centre")     \
+  F(fixture_pivot_damping, "fixture.pivot_damping", 0.0005, 0.0, 10.0, "N m s/rad",                \
+    "viscous friction of the pivot bearing")                                                      \
+  /* aerodynamics */                                                                               \
+  B(aero_enabled, "aero.enabled", 1, "quadratic drag on every part (false = vacuum)")              \
+  E(aero_model, "aero.model", DR_AERO_PARTS, "parts|point",                                        \
+    "per-part drag at each part centre, or one drag force at the system CoM (reference)")        \
+  F(aero_rho, "aero.rho", 1.225, 0.0, 10.0, "kg/m^3", "air density (ISA sea level)")               \
+  F(aero_point_cda, "aero.point_cda", 0.04, 0.0, 10.0, "m^2", "Cd x A of the point model")         \
+  F(aero_cd_box, "aero.cd_box", 1.1, 0.0, 5.0, "-", "Cd of flat faces: hub, stage, carriages, battery") \
+  F(aero_cd_arm, "aero.cd_arm", 1.2, 0.0, 5.0, "-", "Cd of the arms")                             \
+  F(aero_cd_cylinder, "aero.cd_cylinder", 0.9, 0.0, 5.0, "-", "Cd of motors and gear legs")        \
+  F(aero_cd_prop, "aero.cd_prop", 1.2, 0.0, 5.0, "-", "Cd of a stopped propeller, flow normal to the disc") \
+  F(aero_prop_area, "aero.prop_area", 0.0027, 0.0, 1.0, "m^2",                                     \
+    "blade area of one stopped 7-inch propeller (2 x 89 mm x 15 mm); 0 = no props")               \
+  V(aero_wind, "aero.wind", 0.0, 0.0, 0.0, -100.0, 100.0, "m/s", "steady wind (world ENU)")        \
+  E(aero_gust, "aero.gust", DR_GUST_NONE, "none|dryden",                                           \
+    "gusts: none, or first-order Dryden-like filtered noise per axis from the trial's seed")     \
+  F(aero_gust_sigma, "aero.gust_sigma", 1.0, 0.0, 50.0, "m/s", "gust standard deviation")          \
+  F(aero_gust_length, "aero.gust_length", 30.0, 0.1, 1e4, "m", "gust length scale")                \
+  /* sensing */                                                                                    \
+  F(imu_rate, "imu.rate", 1000.0, 1.0, 1e5, "Hz", "IMU sample rate")                               \
+  F(imu_gyro_noise, "imu.gyro_noise", 0.005, 0.0, 10.0, "deg/s/sqrt(Hz)", "gyro noise density")    \
+  V(imu_gyro_bias, "imu.gyro_bias", 0.1, -0.1, 0.05, -100.0, 100.0, "deg/s", "gyro bias (body axes)") \
+  F(imu_accel_noise, "imu.accel_noise", 0.002, 0.0, 10.0, "m/s^2/sqrt(Hz)", "accelerometer noise density") \
+  V(imu_accel_bias, "imu.accel_bias", 0.0, 0.0, 0.0, -10.0, 10.0, "m/s^2", "accelerometer bias (body axes)") \
+  F(imu_latency, "imu.latency", 0.002, 0.0, 1.0, "s", "delay from measurement to the estimator")   \
+  F(estimator_accel_gain, "estimator.accel_gain", 2.0, 0.0, 100.0, "1/s",                          \
+    "complementary-filter gain of the accelerometer tilt correction")                            \
+  F(estimator_accel_gate, "estimator.accel_gate", 0.1, 0.0, 10.0, "-",                             \
+    "trust the accelerometer only while ||a| - g| < gate g (never in free fall)")                \
+  F(estimator_calib_time, "estimator.calib_time", 1.0, 0.0, 60.0, "s",                             \
+    "still time before release used for gyro offset calibration")                                \
+  /* controller */                                                                                 \
+  E(controller_mode, "controller.mode", DR_MODE_OFF, "off|center|roll_only|roll_pitch",            \
+    "off: stage locked; center: held at centre; roll_only: y follows roll; roll_pitch: both")     \
+  E(controller_law, "controller.law", DR_LAW_MAP, "map|pid",                                        \
+    "eq. 3 linear saturating angle-to-position map, or PID (section 6.4)")                       \
+  F(controller_rate, "controller.rate", 200.0, 1.0, 1e5, "Hz", "control loop rate")                \
+  F(controller_theta_max, "controller.theta_max", 20.0, 0.01, 180.0, "deg",                        \
+    "map: tilt that commands full travel")                                                         \
+  F(controller_kp, "controller.kp", 0.06, 0.0, 1e3, "m/rad", "PID proportional gain (angle)")       \
+  F(controller_ki, "controller.ki", 0.0, 0.0, 1e3, "m/(rad s)", "PID integral gain")               \
+  F(controller_kd, "controller.kd", 0.006, 0.0, 1e3, "m s/rad", "PID derivative gain (on the gyro rate)") \
+  F(controller_lpf, "controller.lpf", 20.0, 0.01, 1e4, "Hz", "angle low-pass cutoff")              \
+  F(controller_out_lpf, "controller.out_lpf", 10.0, 0.01, 1e4, "Hz", "output low-pass cutoff")    \
+  F(controller_latch_in, "controller.latch_in", 1.0, 0.0, 90.0, "deg",                              \
+    "Schmitt centre latch: below this tilt the stage is held at centre")                          \
+  F(controller_latch_out, "controller.latch_out", 2.0, 0.0, 90.0, "deg",                            \
+    "Schmitt centre latch: above this tilt the stage is released to track")                      \
   /* rig geometry and masses: defaults are config/rig/quad7.yaml */                                \
   F(rig_hub_mass, "rig.hub_mass", 0.20, 1e-4, 100.0, "kg",                                         \
     "hub: plates, flight controller, ESC, wiring")                                                 \

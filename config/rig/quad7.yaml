@@ -30,7 +30,7 @@ battery:
 stage:
   mount: under            # paper: under-slung below the frame
   travel: 0.020           # m, paper: hardware |x_s|, |y_s| <= 20 mm (its free-fall simulation: 40 mm)
-  hold_force: 4.5         # N, paper: 2.3-4.5 N carriage force (NEMA-14 0.02-0.03 N m, eta 0.7-0.9, 6 mm pinion)
+  force_limit: 4.5        # N, paper: 2.3-4.5 N carriage force (NEMA-14 0.02-0.03 N m, eta 0.7-0.9, 6 mm pinion)
 ground:
   friction: 0.6           # -, dry soil / grass (estimate)
   restitution: 0.0        # Bullet's bounce off: the spring-damper sets the rebound

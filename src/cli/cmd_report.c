@@ -1,0 +1,11 @@
+/* cmd_report.c: placeholder until its module lands: says so plainly. */
+#include <stdio.h>
+
+#include "cli.h"
+
+int dr_cmd_report(int argc, char **argv) {
+  (void)argc;
+  (void)argv;
+  fprintf(stderr, "droprig report: not available in this build yet\n");
+  return DR_EXIT_FAIL;
+}
