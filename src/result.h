@@ -31,6 +31,18 @@ extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then 
     "part class that touched the ground first")                                                     \
   N(orientation_at_impact, "orientation_at_impact", dr_orient_names, 4,                             \
     "upright / side / inverted at first contact (metrics.upright_tilt, metrics.inverted_tilt)")    \
+  I(retained, "retained", "-",                                                                      \
+    "1 if the tilt stayed below metrics.retention_tilt from release to first contact")            \
+  D(settling_time, "settling_time", "s",                                                            \
+    "release until the tilt stays inside metrics.settle_band until contact (NaN: never)")         \
+  D(stage_energy, "stage.energy", "J", "electrical energy of both axes, eq. 24 (sum V I t)")        \
+  D(stage_work, "stage.work", "J", "mechanical work of the carriage drives (sum |F v| dt)")         \
+  D(stage_peak_force, "stage.peak_force", "N", "largest carriage drive force")                     \
+  I(stage_missed_steps, "stage.missed_steps", "-", "microsteps lost to pole slip (force limit)")   \
+  D(stage_max_offset, "stage.max_offset", "m", "largest carriage offset from centre, either axis")  \
+  D(pivot_torque, "pivot_torque", "N m",                                                            \
+    "pivot fixture: static gravity torque about the hinge (hinge held 0.3 s, minus its reaction)") \
+  D(aero_cda, "aero_cda", "m^2", "Cd x A of the vehicle at release, along the fall")                \
   D(total_mass, "total_mass", "kg", "mass of all bodies")                                           \
   A(com, "com", 3, "m", "system CoM relative to the hub centre, body axes, stage centred")          \
   A(inertia, "inertia", 9, "kg m^2", "system inertia about its CoM, body axes, stage centred")      \

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "aero.h"
 #include "loads.h"
 #include "result.h"
 #include "mathx.h"
@@ -72,9 +73,14 @@ static void read_kinematics(const dr_model *m, dr_state *s) {
   s->ground_z = m->spec.ground_enabled ? dr_phys_ground_z(s->phys) + s->origin[2] : -INFINITY;
 }
 
-int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, char *err, size_t errlen) {
-  (void)seed;
+int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, char *err, size_t errlen) {
+  return dr_state_init_ex(m, s, seed, index, 0, err, errlen);
+}
+
+int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
+                     char *err, size_t errlen) {
   memset(s, 0, sizeof *s);
+  s->pivot_locked = pivot_locked;
   const dr_spec *sp = &m->spec;
   double q[4], R[9];
   quat_from_euler(q, m->roll0, m->pitch0, m->yaw0);
@@ -130,12 +136,26 @@ int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, char *err, size
   s->joint_x = dr_phys_add_slider(s->phys, DR_BODY_FRAME, DR_BODY_CARRIAGE_X, pa, I3, zero, I3, -tr, tr);
   v3_sub(pa, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
   s->joint_y = dr_phys_add_slider(s->phys, DR_BODY_CARRIAGE_X, DR_BODY_CARRIAGE_Y, pa, rz, zero, rz, -tr, tr);
+  s->joint_pivot = -1;
+  s->pivot_torque = NAN;
+  if (sp->fixture_type == DR_FIXTURE_PIVOT_ROLL) {
+    /* the paper's roll rig: a hinge about body x through the hub centre O_B */
+    double pivot[3], axis[3] = {1, 0, 0};
+    v3_scale(pivot, m->body[DR_BODY_FRAME].com, -1.0);
+    s->joint_pivot = dr_phys_add_world_hinge(s->phys, DR_BODY_FRAME, pivot, axis, s->pivot_locked);
+    double com[3], I[9];
+    dr_model_inertia_at(m, off_x, off_y, com, I);
+    s->pivot_inertia = I[0] + m->total_mass * (com[1] * com[1] + com[2] * com[2]);
+  }
   s->stage_target[0] = off_x;
   s->stage_target[1] = off_y;
+  s->gust_rng = dr_rng_make(seed, index, DR_RNG_STREAM_GUST);
   s->first_class = DR_NCLASS;
   s->compression_time = NAN;
   s->status = DR_STATUS_OK;
   read_kinematics(m, s);
+  const double down[3] = {0, 0, -1};
+  s->cda_release = dr_aero_cda(m, s, down);
   return 0;
 }
 
@@ -233,11 +253,28 @@ int dr_step(const dr_model *m, dr_state *s) {
   double t_end_rest = -1;
   for (int k = 0; k < n; k++) {
     drive_stage(m, s);
+    dr_aero_gust_step(m, s, h);
+    dr_aero_apply(m, s);
+    if (s->joint_pivot >= 0 && sp->fixture_pivot_damping > 0) {
+      /* bearing friction about the hinge (body x) */
+      double ax[3] = {s->R[0], s->R[3], s->R[6]}, tq[3], zero[3] = {0, 0, 0};
+      v3_scale(tq, ax, -sp->fixture_pivot_damping * v3_dot(s->omega[0], ax));
+      dr_phys_apply_force_torque(s->phys, DR_BODY_FRAME, zero, tq);
+    }
+
     double v_before[3];
     v3_copy(v_before, s->com_vel);
     double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
     dr_phys_step(s->phys, h);
     s->nsub++;
+    if (s->joint_pivot >= 0) {
+      /* the hinge holds against gravity: the gravity torque about the pivot is minus its torque */
+      double ob[3], rel[3], ax[3] = {s->R[0], s->R[3], s->R[6]};
+      m3_apply(rel, s->R, m->body[0].com);
+      v3_sub(ob, s->pos[0], rel);
+      v3_sub(ob, ob, s->origin);
+      s->pivot_torque = -dr_phys_hinge_torque(s->phys, s->joint_pivot, ob, ax);
+    }
     if (n > 1) s->nfine++;
     read_kinematics(m, s);
     s->n_contacts = dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
@@ -257,6 +294,7 @@ int dr_step(const dr_model *m, dr_state *s) {
     if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)
       s->compression_time = s->t - s->t_first;
     if (!s->contact_seen) {
+      if (s->tilt > sp->metrics_settle_band * DR_DEG) s->last_out_of_band = s->t;
       if (s->tilt > s->max_tilt) s->max_tilt = s->tilt;
       if (fabs(s->roll) > s->max_roll) s->max_roll = fabs(s->roll);
       if (fabs(s->pitch) > s->max_pitch) s->max_pitch = fabs(s->pitch);

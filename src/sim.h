@@ -14,6 +14,7 @@
 
 #include "physics/phys.h"
 #include "rig.h"
+#include "rng.h"
 
 #define DR_MAX_CONTACTS 64
 
@@ -37,6 +38,16 @@ typedef struct dr_state {
   double stage_pos[2];             /* m, carriage positions x, y (slider coordinates) */
   double stage_target[2];          /* m, commanded positions */
   double ground_z;                 /* m, world height of the ground (0) */
+  /* fixture and metrics */
+  int joint_pivot;                 /* hinge of the pivot fixture, -1 = free */
+  double pivot_inertia;            /* kg m^2, system inertia about the hinge at release */
+  int pivot_locked;                /* the pivot hinge is held (static torque measurement) */
+  double pivot_torque;             /* N m, gravity torque about the hinge, from its reaction (NAN: free) */
+  double cda_release;              /* m^2, Cd A along the fall at release */
+  double last_out_of_band;         /* s, last time before contact with tilt > metrics.settle_band */
+  /* air */
+  double gust[3];                  /* m/s, gust velocity (world) */
+  dr_rng gust_rng;                 /* the trial's gust stream */
   /* contact and loads */
   int contact_seen;                /* first contact happened */
   double t_first;                  /* s, time of first contact */
@@ -65,7 +76,11 @@ typedef struct dr_state {
   dr_phys_contact contacts[DR_MAX_CONTACTS];
 } dr_state;
 
-int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, char *err, size_t errlen);
+/* seed and index select the trial's random streams (gusts, sensor noise) */
+int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, char *err, size_t errlen);
+/* as dr_state_init; pivot_locked holds the pivot fixture's hinge still */
+int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
+                     char *err, size_t errlen);
 void dr_state_free(dr_state *s);
 /* advance one sim.dt; returns 1 when the run has ended (s->done), else 0 */
 int dr_step(const dr_model *m, dr_state *s);

@@ -24,6 +24,12 @@ void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r) {
   r->max_pitch = s->max_pitch / DR_DEG;
   r->final_tilt = s->tilt / DR_DEG;
   r->first_contact_part = s->first_class;
+  r->retained = s->max_tilt < sp->metrics_retention_tilt * DR_DEG;
+  /* settled if the tilt is inside the band at the end of the flight phase */
+  double tilt_end = s->contact_seen ? s->tilt_impact : s->tilt;
+  r->settling_time = tilt_end <= sp->metrics_settle_band * DR_DEG ? s->last_out_of_band : NAN;
+  r->pivot_torque = NAN;
+  r->aero_cda = s->cda_release;
   r->orientation_at_impact = DR_ORIENT_NONE;
   if (s->contact_seen) {
     r->fall_time = s->t_first;
@@ -59,11 +65,24 @@ void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r) {
   r->max_penetration = s->max_penetration;
 }
 
+/* the pivot rig's static torque: hold the hinge still for 0.3 s (warm-started impulses converge) and read its reaction */
+static double pivot_static_torque(const dr_model *m, uint64_t seed, uint64_t index, char *err, size_t errlen) {
+  dr_state s;
+  double tau = NAN;
+  if (dr_state_init_ex(m, &s, seed, index, 1, err, errlen) == 0) {
+    for (int i = 0; i < 300 && !s.done; i++) dr_step(m, &s);
+    tau = s.pivot_torque;
+  }
+  dr_state_free(&s);
+  return tau;
+}
+
 int dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
                  const dr_observer *obs, char *err, size_t errlen) {
-  (void)index;
+  double static_torque = NAN;
+  if (m->spec.fixture_type == DR_FIXTURE_PIVOT_ROLL) static_torque = pivot_static_torque(m, seed, index, err, errlen);
   dr_state s;
-  if (dr_state_init(m, &s, seed, err, errlen) != 0) {
+  if (dr_state_init(m, &s, seed, index, err, errlen) != 0) {
     dr_state_free(&s);
     return -1;
   }
@@ -76,6 +95,7 @@ int dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
     if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
   if (obs && obs->on_step) obs->on_step(obs->user, m, &s);
   dr_trial_collect(m, &s, r);
+  r->pivot_torque = static_torque;
   dr_state_free(&s);
   return 0;
 }

@@ -59,7 +59,7 @@ static void impulse_balance(const char *const *sets, int n, const char *label) {
   dr_model *m = tu_model(sets, n);
   dr_state s;
   char err[256];
-  ENSURE(dr_state_init(m, &s, 1, err, sizeof err) == 0);
+  ENSURE(dr_state_init(m, &s, 1, 0, err, sizeof err) == 0);
   double v_first[3] = {0, 0, 0}, t_first = 0;
   int seen = 0;
   while (!dr_step(m, &s)) {

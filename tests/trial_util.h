@@ -7,11 +7,20 @@
 #include "config.h"
 #include "trial.h"
 
-/* builds the model from defaults + sets; aborts the test on bad input (a test bug) */
+/* Tests built on tu_model compare with vacuum analytics (free fall, impulse balance,
+ * reaction rotation), so they start from aero.enabled=false; a test that wants air
+ * passes aero.enabled=true, which overrides it. */
+static const char *const tu_base_sets[] = {"aero.enabled=false"};
+
+/* builds the model from defaults + base + sets; aborts the test on bad input (a test bug) */
 static inline dr_model *tu_model(const char *const *sets, int n) {
   dr_spec sp;
   char err[1024];
-  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
+  const char *all[64];
+  int na = 0;
+  for (size_t i = 0; i < sizeof tu_base_sets / sizeof tu_base_sets[0]; i++) all[na++] = tu_base_sets[i];
+  for (int i = 0; i < n && na < 64; i++) all[na++] = sets[i];
+  if (dr_config_load_spec(NULL, all, na, &sp, err, sizeof err) != 0) {
     fprintf(stderr, "test config error: %s\n", err);
     exit(3);
   }

@@ -61,8 +61,12 @@ int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def);
 /* prismatic joint: axis = x axis of frame_a (in body a); limits lo..hi (m) along it */
 int dr_phys_add_slider(dr_phys *p, int body_a, int body_b, const double pos_a[3], const double rot_a[9],
                        const double pos_b[3], const double rot_b[9], double lo, double hi);
-/* hinge between a body and the fixed world, at pivot (body coordinates) about axis (body) */
-int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3]);
+/* hinge between a body and the fixed world, at pivot (body coordinates) about axis (body);
+ * locked: a motor holds the hinge angle (for static torque measurements) */
+int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3], int locked);
+/* torque (N m) the hinge applied to its body during the last step, about the world axis
+ * through the pivot point (world), from Bullet's joint feedback */
+double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], const double axis_world[3]);
 /* velocity motor on a slider: the solver drives the joint rate to `velocity` (m/s) with at
  * most `max_force` (N), i.e. impulse max_force * h per step */
 void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_force);
@@ -70,6 +74,8 @@ double dr_phys_slider_position(dr_phys *p, int joint); /* m, from current transf
 double dr_phys_hinge_angle(dr_phys *p, int joint);       /* rad */
 /* external force (N) at a world point (m) for the next step only */
 void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]);
+/* external force (N, through the CoM) and torque (N m) for the next step only */
+void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]);
 void dr_phys_step(dr_phys *p, double h);
 void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */

@@ -30,10 +30,12 @@ struct dr_phys {
   std::vector<btCollisionShape *> shapes;
   std::vector<btRigidBody *> bodies;        // vehicle bodies, in insertion order
   std::vector<btTypedConstraint *> joints;
+  std::vector<btJointFeedback *> feedback;
   btRigidBody *ground = nullptr;
   bool ground_in_world = false;
   ~dr_phys() {
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
+    for (btJointFeedback *f : feedback) delete f;
     for (btRigidBody *b : bodies) { world.removeRigidBody(b); delete b; }
     if (ground) { if (ground_in_world) world.removeRigidBody(ground); delete ground; }
     for (btCollisionShape *s : shapes) delete s;
@@ -134,8 +136,13 @@ int dr_phys_add_slider(dr_phys *p, int a, int b, const double pos_a[3], const do
   return int(p->joints.size()) - 1;
 }
 
-int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3]) {
+int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const double axis[3], int locked) {
   btHingeConstraint *h = new btHingeConstraint(*p->bodies[body], V(pivot), V(axis));
+  if (locked) h->enableAngularMotor(true, 0, btScalar(1e3));
+  btJointFeedback *fb = new btJointFeedback();
+  p->feedback.push_back(fb);
+  h->setJointFeedback(fb);
+  h->enableFeedback(true);
   p->world.addConstraint(h, true);
   p->joints.push_back(h);
   return int(p->joints.size()) - 1;
@@ -149,8 +156,19 @@ void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_for
 
 double dr_phys_slider_position(dr_phys *p, int joint) {
   btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
+  // getLinearPos() is m_linPos, set only inside the solver (0 before the first step, one step
+  // late after it); the depth along the axis from fresh transforms is the current position
   s->calculateTransforms(s->getRigidBodyA().getCenterOfMassTransform(), s->getRigidBodyB().getCenterOfMassTransform());
-  return s->getLinearPos();
+  return s->getLinDepth();
+}
+
+double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], const double axis_world[3]) {
+  btTypedConstraint *c = p->joints[size_t(joint)];
+  const btJointFeedback *fb = c->getJointFeedback();
+  // feedback torque is about body A's CoM; move it to the pivot: tau_P = tau_com - (P - com) x F
+  btVector3 r = V(pivot_world) - c->getRigidBodyA().getCenterOfMassPosition();
+  btVector3 tau = fb->m_appliedTorqueBodyA - r.cross(fb->m_appliedForceBodyA);
+  return tau.dot(V(axis_world));
 }
 
 double dr_phys_hinge_angle(dr_phys *p, int joint) {
@@ -161,6 +179,12 @@ double dr_phys_hinge_angle(dr_phys *p, int joint) {
 void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]) {
   btRigidBody *b = p->bodies[size_t(body)];
   b->applyForce(V(f), V(point) - b->getCenterOfMassPosition());
+}
+
+void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]) {
+  btRigidBody *b = p->bodies[size_t(body)];
+  b->applyCentralForce(V(f));
+  b->applyTorque(V(torque));
 }
 
 void dr_phys_step(dr_phys *p, double h) {

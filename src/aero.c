@@ -1,0 +1,158 @@
+/* aero.c: per-part quadratic drag, point drag, steady wind and gusts. */
+#include "aero.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "mathx.h"
+
+#define DR_NPROP DR_NARM
+
+static double part_cd(const dr_spec *sp, const dr_part *p) {
+  switch (p->cls) {
+    case DR_CLASS_ARM: return sp->aero_cd_arm;
+    case DR_CLASS_MOTOR:
+    case DR_CLASS_GEAR: return sp->aero_cd_cylinder;
+    default: return sp->aero_cd_box;
+  }
+}
+
+/* projected area of a part along unit direction u given in part axes */
+static double part_area(const dr_part *p, const double u[3]) {
+  if (p->shape == DR_SHAPE_BOX)
+    return 4.0 * (fabs(u[0]) * p->half[1] * p->half[2] + fabs(u[1]) * p->half[0] * p->half[2] +
+                  fabs(u[2]) * p->half[0] * p->half[1]);
+  double r = p->half[0], L = 2.0 * p->half[2];
+  double side = sqrt(fmax(0.0, 1.0 - u[2] * u[2])) * 2.0 * r * L;
+  if (p->shape == DR_SHAPE_CAPSULE) return side + DR_PI * r * r;
+  return side + fabs(u[2]) * DR_PI * r * r;
+}
+
+/* world pose of a part: centre c and rotation Rp (part axes -> world) */
+static void part_pose(const dr_model *m, const dr_state *s, const dr_part *p, double c[3], double Rp[9],
+                      double R_body[9]) {
+  int b = p->body;
+  quat_to_m3(R_body, s->quat[b]);
+  double rel[3], cw[3];
+  v3_sub(rel, p->pos, m->body[b].com);
+  m3_apply(cw, R_body, rel);
+  v3_add(c, s->pos[b], cw);
+  m3_mul(Rp, R_body, p->rot);
+}
+
+/* propeller j: a disc on top of motor j, on the frame */
+static void prop_pose(const dr_model *m, const dr_state *s, int j, double c[3]) {
+  const dr_part *motor = NULL;
+  for (int k = 0; k < m->n_parts; k++)
+    if (m->parts[k].cls == DR_CLASS_MOTOR && m->parts[k].arm == j) motor = &m->parts[k];
+  double pos[3], rel[3], cw[3];
+  v3_copy(pos, motor->pos);
+  pos[2] += motor->half[2] + 0.005;
+  v3_sub(rel, pos, m->body[0].com);
+  m3_apply(cw, s->R, rel);
+  v3_add(c, s->pos[0], cw);
+}
+
+static void point_velocity(const dr_state *s, int b, const double c[3], double v[3]) {
+  double r[3], wxr[3];
+  v3_sub(r, c, s->pos[b]);
+  v3_cross(wxr, s->omega[b], r);
+  v3_add(v, s->vel[b], wxr);
+}
+
+void dr_aero_wind(const dr_model *m, const dr_state *s, double wind[3]) {
+  v3_add(wind, m->spec.aero_wind, s->gust);
+}
+
+void dr_aero_gust_step(const dr_model *m, dr_state *s, double h) {
+  const dr_spec *sp = &m->spec;
+  if (sp->aero_gust != DR_GUST_DRYDEN || sp->aero_gust_sigma <= 0) return;
+  /* first-order Dryden-like filter per axis: the gust decorrelates over the distance
+     aero_gust_length travelled through the air, so its time constant is L / V */
+  double rel[3], wind[3];
+  dr_aero_wind(m, s, wind);
+  v3_sub(rel, s->com_vel, wind);
+  double V = fmax(1.0, v3_norm(rel));
+  double a = exp(-V * h / sp->aero_gust_length);
+  double q = sp->aero_gust_sigma * sqrt(1.0 - a * a); /* keeps the variance at sigma^2 */
+  for (int i = 0; i < 3; i++) s->gust[i] = a * s->gust[i] + q * dr_rng_normal(&s->gust_rng);
+}
+
+static void drag(double rho, double cda, const double vrel[3], double F[3]) {
+  double sp = v3_norm(vrel);
+  v3_scale(F, vrel, -0.5 * rho * cda * sp);
+}
+
+void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NBODY][3],
+                    double torque_out[DR_NBODY][3]) {
+  const dr_spec *sp = &m->spec;
+  memset(force_out, 0, sizeof(double) * DR_NBODY * 3);
+  memset(torque_out, 0, sizeof(double) * DR_NBODY * 3);
+  if (!sp->aero_enabled) return;
+  double wind[3];
+  dr_aero_wind(m, s, wind);
+  if (sp->aero_model == DR_AERO_POINT) {
+    double vrel[3], F[3];
+    v3_sub(vrel, s->com_vel, wind);
+    drag(sp->aero_rho, sp->aero_point_cda, vrel, F);
+    for (int b = 0; b < DR_NBODY; b++) v3_scale(force_out[b], F, m->body[b].mass / m->total_mass);
+    return;
+  }
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    double c[3], Rp[9], Rb[9], v[3], vrel[3];
+    part_pose(m, s, p, c, Rp, Rb);
+    point_velocity(s, p->body, c, v);
+    v3_sub(vrel, v, wind);
+    double speed = v3_norm(vrel);
+    if (speed < 1e-9) continue;
+    double u[3], up[3];
+    v3_scale(u, vrel, 1.0 / speed);
+    m3_apply_t(up, Rp, u);
+    double F[3], r[3], tq[3];
+    drag(sp->aero_rho, part_cd(sp, p) * part_area(p, up), vrel, F);
+    v3_add(force_out[p->body], force_out[p->body], F);
+    v3_sub(r, c, s->pos[p->body]);
+    v3_cross(tq, r, F);
+    v3_add(torque_out[p->body], torque_out[p->body], tq);
+  }
+  if (sp->aero_prop_area <= 0) return;
+  for (int j = 0; j < DR_NPROP; j++) {
+    double c[3], v[3], vrel[3];
+    prop_pose(m, s, j, c);
+    point_velocity(s, 0, c, v);
+    v3_sub(vrel, v, wind);
+    double speed = v3_norm(vrel);
+    if (speed < 1e-9) continue;
+    double uz = (s->R[2] * vrel[0] + s->R[5] * vrel[1] + s->R[8] * vrel[2]) / speed; /* along body z */
+    double F[3], r[3], tq[3];
+    drag(sp->aero_rho, sp->aero_cd_prop * sp->aero_prop_area * fabs(uz), vrel, F);
+    v3_add(force_out[0], force_out[0], F);
+    v3_sub(r, c, s->pos[0]);
+    v3_cross(tq, r, F);
+    v3_add(torque_out[0], torque_out[0], tq);
+  }
+}
+
+void dr_aero_apply(const dr_model *m, dr_state *s) {
+  if (!m->spec.aero_enabled) return;
+  double F[DR_NBODY][3], T[DR_NBODY][3];
+  dr_aero_forces(m, s, F, T);
+  for (int b = 0; b < DR_NBODY; b++) dr_phys_apply_force_torque(s->phys, b, F[b], T[b]);
+}
+
+double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]) {
+  const dr_spec *sp = &m->spec;
+  if (sp->aero_model == DR_AERO_POINT) return sp->aero_point_cda;
+  double total = 0;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    double c[3], Rp[9], Rb[9], up[3];
+    part_pose(m, s, p, c, Rp, Rb);
+    m3_apply_t(up, Rp, u);
+    total += part_cd(sp, p) * part_area(p, up);
+  }
+  double uz = s->R[2] * u[0] + s->R[5] * u[1] + s->R[8] * u[2];
+  total += DR_NPROP * sp->aero_cd_prop * sp->aero_prop_area * fabs(uz);
+  return total;
+}
