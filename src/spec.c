@@ -96,8 +96,8 @@ int dr_spec_set_component(dr_spec *s, const dr_spec_key *k, int comp, const char
     case DR_KIND_F:
     case DR_KIND_V:
       if (parse_double(text, &v) != 0) {
-        snprintf(err, errlen, "%s: key '%s': value '%s' is not a number (expected %s)", source,
-                 k->key, text, k->unit);
+        snprintf(err, errlen, "%s: key '%s': value '%s' is not a number%s%s%s", source, k->key, text,
+                 strcmp(k->unit, "-") ? " (in " : "", strcmp(k->unit, "-") ? k->unit : "", strcmp(k->unit, "-") ? ")" : "");
         return -1;
       }
       if (v < k->lo || v > k->hi) return range_error(k, text, source, err, errlen);

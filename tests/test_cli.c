@@ -1,0 +1,99 @@
+/* test_cli.c: the droprig executable on bad input: one clear message naming file, key and
+ * value, exit status 2, and no output file written. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dr_test.h"
+
+static char out[8192];
+
+/* runs droprig with args, stderr+stdout captured into out; returns the exit status */
+static int run(const char *args) {
+  const char *bin = getenv("DROPRIG_BIN");
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s %s > cli_out.txt 2>&1", bin ? bin : "droprig", args);
+  int st = system(cmd);
+  FILE *f = fopen("cli_out.txt", "r");
+  size_t n = f ? fread(out, 1, sizeof out - 1, f) : 0;
+  out[n] = '\0';
+  if (f) fclose(f);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int exists(const char *p) {
+  struct stat st;
+  return stat(p, &st) == 0;
+}
+
+static void write_file(const char *path, const char *text) {
+  FILE *f = fopen(path, "w");
+  fputs(text, f);
+  fclose(f);
+}
+
+static void expect_bad(const char *args, const char *const *needles, int n) {
+  remove("cli_result.json");
+  char full[2048];
+  snprintf(full, sizeof full, "trial %s -o cli_result.json", args);
+  int st = run(full);
+  fprintf(stderr, "   [%d] %s", st, out);
+  ENSURE(st == 2);
+  for (int i = 0; i < n; i++) {
+    if (!strstr(out, needles[i])) fprintf(stderr, "   missing '%s'\n", needles[i]);
+    ENSURE(strstr(out, needles[i]) != NULL);
+  }
+  ENSURE(!exists("cli_result.json"));
+  ENSURE(strchr(out, '\n') == strrchr(out, '\n')); /* one line */
+}
+
+static void bad_inputs(void) {
+  write_file("cli_unknown.yaml", "release:\n  height: 15\n  speeed: 3\n");
+  const char *a[] = {"cli_unknown.yaml:3", "release.speeed", "3"};
+  expect_bad("-c cli_unknown.yaml", a, 3);
+  write_file("cli_type.yaml", "sim:\n  dt: fast\n");
+  const char *b[] = {"cli_type.yaml:2", "sim.dt", "fast"};
+  expect_bad("-c cli_type.yaml", b, 3);
+  write_file("cli_mass.yaml", "rig:\n  hub_mass: -0.2\n");
+  const char *c[] = {"cli_mass.yaml:2", "rig.hub_mass", "-0.2"};
+  expect_bad("-c cli_mass.yaml", c, 3);
+  const char *d[] = {"stage.travel", "0.05"};
+  expect_bad("--set stage.travel=0.05", d, 2);
+  const char *e[] = {"stage.offset_x", "0.03", "travel"};
+  expect_bad("--set stage.offset_x=0.03", e, 3);
+  const char *f[] = {"release.height", "0"};
+  expect_bad("--set release.height=0", f, 2);
+  const char *g[] = {"release.height", "-5"};
+  expect_bad("--set release.height=-5", g, 2);
+  const char *h[] = {"cli_missing.yaml", "cannot open"};
+  expect_bad("-c cli_missing.yaml", h, 2);
+  const char *i[] = {"--bogus"};
+  expect_bad("--bogus", i, 1);
+}
+
+static void help_and_version(void) {
+  ENSURE(run("--help") == 0 && strstr(out, "trial") && strstr(out, "campaign"));
+  ENSURE(run("--version") == 0 && strstr(out, "droprig "));
+  ENSURE(run("trial --help") == 0 && strstr(out, "--json"));
+  ENSURE(run("rig --help") == 0);
+  ENSURE(run("frobnicate") == 2 && strstr(out, "frobnicate"));
+}
+
+static void good_trial_writes_json(void) {
+  remove("cli_ok.json");
+  ENSURE(run("trial --set release.height=2 --set sim.after_contact=0.2 --json -o cli_ok.json") == 0);
+  ENSURE(strstr(out, "\"fall_time\"") && strstr(out, "\"loads\":{\"hub\":{\"impulse\""));
+  ENSURE(exists("cli_ok.json"));
+  ENSURE(run("rig") == 0 && strstr(out, "total mass 1.0800 kg"));
+}
+
+int main(void) {
+  RUN_TEST(bad_inputs);
+  RUN_TEST(help_and_version);
+  RUN_TEST(good_trial_writes_json);
+  return TEST_SUMMARY();
+}
