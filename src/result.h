@@ -35,11 +35,11 @@ extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then 
     "1 if the tilt stayed below metrics.retention_tilt from release to first contact")            \
   D(settling_time, "settling_time", "s",                                                            \
     "release until the tilt stays inside metrics.settle_band until contact (NaN: never)")         \
-  D(stage_energy, "stage.energy", "J", "electrical energy of both axes, eq. 24 (sum V I t)")        \
-  D(stage_work, "stage.work", "J", "mechanical work of the carriage drives (sum |F v| dt)")         \
-  D(stage_peak_force, "stage.peak_force", "N", "largest carriage drive force")                     \
-  I(stage_missed_steps, "stage.missed_steps", "-", "microsteps lost to pole slip (force limit)")   \
-  D(stage_max_offset, "stage.max_offset", "m", "largest carriage offset from centre, either axis")  \
+  D(stage_energy, "stage.energy", "J", "electrical energy of both axes in flight, eq. 24 (sum V I t)")        \
+  D(stage_work, "stage.work", "J", "mechanical work of the carriage drives in flight (sum |F dx|)")         \
+  D(stage_peak_force, "stage.peak_force", "N", "largest carriage drive force in flight (end stops excluded)")                     \
+  I(stage_missed_steps, "stage.missed_steps", "-", "microsteps lost to pole slip in flight (force limit)")   \
+  D(stage_max_offset, "stage.max_offset", "m", "largest carriage offset from centre in flight, either axis")  \
   D(pivot_torque, "pivot_torque", "N m",                                                            \
     "pivot fixture: static gravity torque about the hinge (hinge held 0.3 s, minus its reaction)") \
   D(aero_cda, "aero_cda", "m^2", "Cd x A of the vehicle at release, along the fall")                \

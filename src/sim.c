@@ -154,6 +154,15 @@ int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t ind
   s->compression_time = NAN;
   s->status = DR_STATUS_OK;
   read_kinematics(m, s);
+  /* the device: the still period before release calibrates the estimator */
+  s->device = sp->controller_mode != DR_MODE_OFF;
+  dr_imu_init(&s->imu, sp, seed, index);
+  dr_estimator_init(&s->est, sp, q, seed, index);
+  dr_controller_init(&s->ctl, sp);
+  dr_stage_init(&s->stage, sp, s->stage_pos);
+  /* released from rest: free fall reads zero specific force; on the pivot the frame is held */
+  v3_set(s->accel_prev, 0, 0, sp->fixture_type == DR_FIXTURE_PIVOT_ROLL ? 0.0 : -sp->sim_gravity);
+  dr_estimator_angles(&s->est, &s->est_roll, &s->est_pitch, NULL);
   const double down[3] = {0, 0, -1};
   s->cda_release = dr_aero_cda(m, s, down);
   return 0;
@@ -200,6 +209,48 @@ double dr_state_end_time(const dr_model *m, const dr_state *s) {
   return sp->sim_duration;
 }
 
+/* device on: IMU -> estimator -> controller -> stepper -> slider motors, every physics step */
+static void drive_device(const dr_model *m, dr_state *s, double h) {
+  const dr_spec *sp = &m->spec;
+  double wb[3], f[3], fb[3];
+  m3_apply_t(wb, s->R, s->omega[0]);
+  double g_vec[3] = {0, 0, -sp->sim_gravity};
+  v3_sub(f, s->accel_prev, g_vec); /* specific force: what an accelerometer measures */
+  m3_apply_t(fb, s->R, f);
+  dr_imu_reading rd;
+  if (dr_imu_sample(&s->imu, sp, s->t, wb, fb, &rd)) dr_estimator_update(&s->est, sp, &rd, rd.dt);
+  double rates[3], target[2], rp[2], rv[2];
+  dr_estimator_angles(&s->est, &s->est_roll, &s->est_pitch, NULL);
+  dr_estimator_rates(&s->est, rates);
+  dr_controller_update(&s->ctl, sp, s->t, s->est_roll, s->est_pitch, rates, target);
+  dr_stage_update(&s->stage, sp, h, target, s->stage_pos, rp, rv);
+  int j[2] = {s->joint_x, s->joint_y};
+  for (int a = 0; a < 2; a++) {
+    s->stage_target[a] = target[a];
+    dr_phys_slider_drive(s->phys, j[a], rv[a] + sp->stage_hold_gain * (rp[a] - s->stage_pos[a]), sp->stage_force_limit);
+  }
+}
+
+/* carriage drive force and work over the last step of h, from the joints' axial forces */
+static void stage_power(const dr_model *m, dr_state *s, const double pos_before[2], double h) {
+  /* the device's job is the flight: at impact the carriages slam into their end stops, which
+     says nothing about the drive, so stage metrics stop at first contact */
+  if (s->contact_seen) return;
+  int j[2] = {s->joint_x, s->joint_y};
+  for (int a = 0; a < 2; a++) {
+    double F = dr_phys_slider_force(s->phys, j[a]);
+    double dx = s->stage_pos[a] - pos_before[a];
+    s->stage_work += fabs(F * dx);
+    /* at an end stop the stop takes the load, not the rack */
+    if (fabs(s->stage_pos[a]) < m->spec.stage_travel - 1e-4 && fabs(F) > s->stage_peak_force) s->stage_peak_force = fabs(F);
+    if (fabs(s->stage_pos[a]) > s->stage_max_offset) s->stage_max_offset = fabs(s->stage_pos[a]);
+  }
+  s->stage_energy = dr_stage_energy(&s->stage);
+  s->stage_missed = s->stage.axis[0].missed + s->stage.axis[1].missed;
+  (void)h;
+}
+
+/* device off: the stage is locked (hold) or moved open loop (sine), an ideal actuator */
 static void drive_stage(const dr_model *m, dr_state *s) {
   const dr_spec *sp = &m->spec;
   double rate[2] = {0, 0};
@@ -252,7 +303,10 @@ int dr_step(const dr_model *m, dr_state *s) {
   double h = m->dt / n;
   double t_end_rest = -1;
   for (int k = 0; k < n; k++) {
-    drive_stage(m, s);
+    if (s->device) drive_device(m, s, h);
+    else drive_stage(m, s);
+    double pos_before[2] = {s->stage_pos[0], s->stage_pos[1]}, vel_before[3];
+    v3_copy(vel_before, s->vel[0]);
     dr_aero_gust_step(m, s, h);
     dr_aero_apply(m, s);
     if (s->joint_pivot >= 0 && sp->fixture_pivot_damping > 0) {
@@ -277,6 +331,8 @@ int dr_step(const dr_model *m, dr_state *s) {
     }
     if (n > 1) s->nfine++;
     read_kinematics(m, s);
+    for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
+    stage_power(m, s, pos_before, h);
     s->n_contacts = dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
     if (s->n_contacts > DR_MAX_CONTACTS) s->n_contacts = DR_MAX_CONTACTS;
     double Jz = dr_loads_accumulate(m, s, h);

@@ -12,9 +12,13 @@
 #define DR_SIM_H
 #include <stdint.h>
 
+#include "controller.h"
+#include "estimator.h"
+#include "imu.h"
 #include "physics/phys.h"
 #include "rig.h"
 #include "rng.h"
+#include "stage.h"
 
 #define DR_MAX_CONTACTS 64
 
@@ -38,6 +42,19 @@ typedef struct dr_state {
   double stage_pos[2];             /* m, carriage positions x, y (slider coordinates) */
   double stage_target[2];          /* m, commanded positions */
   double ground_z;                 /* m, world height of the ground (0) */
+  /* the device: sensing, estimation, control, stage drive (controller.mode != off) */
+  int device;                      /* 1 when the controller drives the stage */
+  dr_imu imu;
+  dr_estimator est;
+  dr_controller ctl;
+  dr_stage stage;
+  double accel_prev[3];            /* m/s^2, frame acceleration over the last step (world) */
+  double est_roll, est_pitch;      /* rad, the estimator's attitude */
+  double stage_work;               /* J, mechanical work of the carriage drives (flight) */
+  double stage_energy;             /* J, electrical energy of the drives (flight) */
+  long stage_missed;               /* microsteps lost to pole slip (flight) */
+  double stage_peak_force;         /* N */
+  double stage_max_offset;         /* m */
   /* fixture and metrics */
   int joint_pivot;                 /* hinge of the pivot fixture, -1 = free */
   double pivot_inertia;            /* kg m^2, system inertia about the hinge at release */

@@ -2,6 +2,8 @@
  * all generated from DR_SPEC_FIELDS. */
 #include "spec.h"
 
+#include "imu.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -215,6 +217,17 @@ int dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t err
   }
   if (s->rig_gear_spread + s->rig_gear_radius <= 0.0) {
     snprintf(err, errlen, "%s: key 'rig.gear_spread': value '%g' invalid", source, s->rig_gear_spread);
+    return -1;
+  }
+  if (dr_imu_check_spec(s, err, errlen) != 0) {
+    char inner[512];
+    snprintf(inner, sizeof inner, "%s", err);
+    snprintf(err, errlen, "%s: %s", source, inner);
+    return -1;
+  }
+  if (s->controller_latch_out < s->controller_latch_in) {
+    snprintf(err, errlen, "%s: key 'controller.latch_out': value '%g' deg is below controller.latch_in = %g deg",
+             source, s->controller_latch_out, s->controller_latch_in);
     return -1;
   }
   if (s->rig_arm_root >= s->rig_arm_length) {

@@ -82,8 +82,8 @@ enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
   I(stage_steps_per_rev, "stage.steps_per_rev", 200, 1, 10000, "-", "full steps per revolution (1.8 deg)") \
   F(stage_max_step_rate, "stage.max_step_rate", 20000.0, 1.0, 1e6, "1/s",                          \
     "largest microstep rate (paper: ~17 kHz for 20 mm in 0.1 s)")                                 \
-  F(stage_max_accel, "stage.max_accel", 15.0, 0.01, 1e4, "m/s^2",                                  \
-    "acceleration limit of the step scheduler (paper: 10-20 m/s^2)")                             \
+  F(stage_max_accel, "stage.max_accel", 8.0, 0.01, 1e4, "m/s^2",                                   \
+    "step-scheduler acceleration limit: the x carriage moves 0.48 kg, 4.5 N allows 9.4 m/s^2")   \
   B(stage_homing, "stage.homing", 1, "home to the centre before release (else the counter starts at 0 wherever the carriage is)") \
   F(stage_supply_voltage, "stage.supply_voltage", 14.8, 0.0, 100.0, "V", "driver supply (4S pack)")  \
   F(stage_current_move, "stage.current_move", 0.5, 0.0, 10.0, "A",                                 \
@@ -128,8 +128,8 @@ enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
   /* controller */                                                                                 \
   E(controller_mode, "controller.mode", DR_MODE_OFF, "off|center|roll_only|roll_pitch",            \
     "off: stage locked; center: held at centre; roll_only: y follows roll; roll_pitch: both")     \
-  E(controller_law, "controller.law", DR_LAW_MAP, "map|pid",                                        \
-    "eq. 3 linear saturating angle-to-position map, or PID (section 6.4)")                       \
+  E(controller_law, "controller.law", DR_LAW_PID, "map|pid",                                        \
+    "PID (section 6.4; default: its rate term damps) or eq. 3 map (lag makes it pump energy)")   \
   F(controller_rate, "controller.rate", 200.0, 1.0, 1e5, "Hz", "control loop rate")                \
   F(controller_theta_max, "controller.theta_max", 20.0, 0.01, 180.0, "deg",                        \
     "map: tilt that commands full travel")                                                         \

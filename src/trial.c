@@ -29,6 +29,11 @@ void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r) {
   double tilt_end = s->contact_seen ? s->tilt_impact : s->tilt;
   r->settling_time = tilt_end <= sp->metrics_settle_band * DR_DEG ? s->last_out_of_band : NAN;
   r->pivot_torque = NAN;
+  r->stage_energy = s->stage_energy;
+  r->stage_work = s->stage_work;
+  r->stage_peak_force = s->stage_peak_force;
+  r->stage_max_offset = s->stage_max_offset;
+  r->stage_missed_steps = (int)s->stage_missed;
   r->aero_cda = s->cda_release;
   r->orientation_at_impact = DR_ORIENT_NONE;
   if (s->contact_seen) {

@@ -30,6 +30,8 @@ battery:
 stage:
   mount: under            # paper: under-slung below the frame
   travel: 0.020           # m, paper: hardware |x_s|, |y_s| <= 20 mm (its free-fall simulation: 40 mm)
+  max_accel: 8.0          # m/s^2: the x carriage carries 0.48 kg (both carriages + battery); 4.5 N / 0.48 kg = 9.4 m/s^2
+                          # (the paper's 10-20 m/s^2 assumes only the 0.20 kg battery moves)
   force_limit: 4.5        # N, paper: 2.3-4.5 N carriage force (NEMA-14 0.02-0.03 N m, eta 0.7-0.9, 6 mm pinion)
 ground:
   friction: 0.6           # -, dry soil / grass (estimate)

@@ -71,6 +71,9 @@ double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], 
  * most `max_force` (N), i.e. impulse max_force * h per step */
 void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_force);
 double dr_phys_slider_position(dr_phys *p, int joint); /* m, from current transforms */
+/* N, force the slider applied to its body B along the slider axis in the last step (motor and
+ * end stops), from joint feedback */
+double dr_phys_slider_force(dr_phys *p, int joint);
 double dr_phys_hinge_angle(dr_phys *p, int joint);       /* rad */
 /* external force (N) at a world point (m) for the next step only */
 void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]);

@@ -131,6 +131,10 @@ int dr_phys_add_slider(dr_phys *p, int a, int b, const double pos_a[3], const do
   s->setPoweredLinMotor(true);
   s->setTargetLinMotorVelocity(0);
   s->setMaxLinMotorForce(0);
+  btJointFeedback *feedback = new btJointFeedback();
+  p->feedback.push_back(feedback);
+  s->setJointFeedback(feedback);
+  s->enableFeedback(true);
   p->world.addConstraint(s, true);
   p->joints.push_back(s);
   return int(p->joints.size()) - 1;
@@ -160,6 +164,12 @@ double dr_phys_slider_position(dr_phys *p, int joint) {
   // late after it); the depth along the axis from fresh transforms is the current position
   s->calculateTransforms(s->getRigidBodyA().getCenterOfMassTransform(), s->getRigidBodyB().getCenterOfMassTransform());
   return s->getLinDepth();
+}
+
+double dr_phys_slider_force(dr_phys *p, int joint) {
+  btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
+  btVector3 axis = s->getRigidBodyA().getCenterOfMassTransform().getBasis() * s->getFrameOffsetA().getBasis().getColumn(0);
+  return s->getJointFeedback()->m_appliedForceBodyB.dot(axis);
 }
 
 double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], const double axis_world[3]) {

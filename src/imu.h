@@ -1,0 +1,52 @@
+/* imu.h: a sampled, noisy, biased and delayed 6-axis IMU on the frame.
+ *
+ * Gyro: body rate + imu.gyro_bias + white noise of std imu.gyro_noise sqrt(imu.rate) per
+ * sample (density in deg/s/sqrt(Hz), converted to rad/s). Accelerometer: specific force
+ * (acceleration minus gravity, body axes; ~0 in free fall, +g up at rest) + imu.accel_bias
+ * + white noise of std imu.accel_noise sqrt(imu.rate). Samples are taken at multiples of
+ * 1/imu.rate (at the first call at or after each; a physics step longer than the sample
+ * period therefore gives one sample per step) and delivered imu.latency after they were
+ * measured. Noise comes from dr_rng stream (seed, trial, DR_RNG_STREAM_IMU), six normals
+ * per sample (gyro x y z, accel x y z), so a trial replays alone. */
+#ifndef DR_IMU_H
+#define DR_IMU_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rng.h"
+#include "spec.h"
+
+/* samples in flight; imu.latency x imu.rate must fit (dr_imu_check_spec) */
+#define DR_IMU_BUF 256
+
+typedef struct dr_imu_reading {
+  double t;        /* s, time the sample was measured */
+  double dt;       /* s, since the previous delivered reading's t (0 for the first) */
+  double gyro[3];  /* rad/s, body FLU rates */
+  double accel[3]; /* m/s^2, specific force, body FLU */
+} dr_imu_reading;
+
+typedef struct dr_imu {
+  dr_rng rng;                       /* noise stream */
+  long n_taken;                     /* samples measured so far */
+  double t_next;                    /* s, nominal time of the next sample */
+  int head;                         /* ring index of the oldest sample in flight */
+  int count;                        /* samples in flight */
+  dr_imu_reading ring[DR_IMU_BUF];  /* measured, not yet delivered */
+  int has_delivered;                /* 1 after the first delivered reading */
+  double t_delivered;               /* s, measurement time of the last delivered reading */
+} dr_imu;
+
+/* 0 when imu.latency x imu.rate fits the buffer, else -1 with a message in err */
+int dr_imu_check_spec(const dr_spec *sp, char *err, size_t errlen);
+/* the spec must pass dr_imu_check_spec (asserted) */
+void dr_imu_init(dr_imu *imu, const dr_spec *sp, uint64_t seed, uint64_t trial);
+/* call every physics step with the true state at time t (s):
+ *   omega_body:          rad/s, body rates of the frame
+ *   specific_force_body: m/s^2, (a - g) in body axes at the IMU
+ * returns 1 and fills *out with the newest reading whose delivery time (t_measured +
+ * latency) has come, else 0. No allocation. */
+int dr_imu_sample(dr_imu *imu, const dr_spec *sp, double t, const double omega_body[3],
+                  const double specific_force_body[3], dr_imu_reading *out);
+
+#endif
