@@ -4,3 +4,4 @@ dr_add_test(test_plot ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.c droprig_report)
 # (DROPRIG_SANITIZE) reports only our own leaks; libfontconfig-dev comes with cairo's
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 target_link_libraries(test_plot PRIVATE PkgConfig::FONTCONFIG)
+include(${CMAKE_CURRENT_SOURCE_DIR}/analysis_report.cmake)

@@ -1,29 +1,342 @@
-/* cmd_campaign.c: placeholder until its module lands: says so plainly. */
+/* cmd_campaign.c: `droprig campaign`, `replay`, `merge` and `bench`. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
+#include "campaign.h"
 #include "cli.h"
 
+static int parse_count(const char *cmd, const char *opt, const char *v, long lo, long hi, long *out) {
+  char *end;
+  errno = 0;
+  long x = v ? strtol(v, &end, 10) : 0;
+  if (!v || end == v || *end || errno == ERANGE || x < lo || x > hi) {
+    fprintf(stderr, "droprig %s: option '%s': value '%s' is not an integer in [%ld, %ld]\n", cmd, opt,
+            v ? v : "", lo, hi);
+    return -1;
+  }
+  *out = x;
+  return 0;
+}
+
+static void campaign_help(void) {
+  printf("usage: droprig campaign -c FILE.yaml -o OUT.h5 [--trials N] [--threads N] [--seed S]\n"
+         "                        [--resume] [--shard K/N] [--force] [--quiet]\n\n"
+         "Runs a Monte Carlo campaign: the scenario of FILE.yaml (inline keys and/or include:),\n"
+         "its `campaign:` settings and `dispersions:`, trials in parallel, into an HDF5 file\n"
+         "(/trials, /timeseries/<index>, /summary/{retention,orientation,loads,paired}).\n"
+         "  -c, --config FILE   campaign file (see config/smoke.yaml)\n"
+         "  -o, --output FILE   HDF5 output; never overwritten without --force\n"
+         "  --trials N          number of draws (overrides campaign.trials; paired: 2N trials)\n"
+         "  --threads N         worker threads (default: all processors)\n"
+         "  --seed S            campaign seed (overrides campaign.seed)\n"
+         "  --resume            continue a killed or interrupted run of the same campaign\n"
+         "  --shard K/N         run only trial indices i with i mod N == K (combine with merge)\n"
+         "  --force             overwrite an existing output file\n"
+         "  --quiet             no progress or summary line\n"
+         "Ctrl-C stops handing out trials, keeps what is done and exits 130; --resume continues.\n"
+         "Exit status: 0 ok, 1 failure while running, 2 bad input (nothing written), 130 interrupted.\n");
+}
+
 int dr_cmd_campaign(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  fprintf(stderr, "droprig campaign: not available in this build yet\n");
-  return DR_EXIT_FAIL;
+  const char *cfg = NULL, *out = NULL;
+  dr_campaign_overrides ov = {0, 0, 0};
+  dr_campaign_run_opts o = {NULL, 0, 0, 0, 0, 0, 1, -1};
+  long x;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (dr_cli_is_help(a)) {
+      campaign_help();
+      return DR_EXIT_OK;
+    } else if (!strcmp(a, "-c") || !strcmp(a, "--config")) {
+      if (!(cfg = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "--trials")) {
+      if (parse_count("campaign", a, dr_cli_value(argc, argv, &i), 1, 100000000, &x)) return DR_EXIT_USAGE;
+      ov.trials = (int)x;
+    } else if (!strcmp(a, "--threads")) {
+      if (parse_count("campaign", a, dr_cli_value(argc, argv, &i), 1, 4096, &x)) return DR_EXIT_USAGE;
+      o.threads = (int)x;
+    } else if (!strcmp(a, "--seed")) {
+      const char *v = dr_cli_value(argc, argv, &i);
+      char *end;
+      if (!v) return DR_EXIT_USAGE;
+      errno = 0;
+      unsigned long long s = strtoull(v, &end, 10);
+      if (end == v || *end || errno == ERANGE || v[0] == '-') {
+        fprintf(stderr, "droprig campaign: option '--seed': value '%s' is not a non-negative integer\n", v);
+        return DR_EXIT_USAGE;
+      }
+      ov.has_seed = 1;
+      ov.seed = s;
+    } else if (!strcmp(a, "--shard")) {
+      const char *v = dr_cli_value(argc, argv, &i);
+      int k, n, used = 0;
+      if (!v) return DR_EXIT_USAGE;
+      if (sscanf(v, "%d/%d%n", &k, &n, &used) != 2 || v[used] || n < 1 || k < 0 || k >= n) {
+        fprintf(stderr, "droprig campaign: option '--shard': value '%s' is not K/N with 0 <= K < N\n", v);
+        return DR_EXIT_USAGE;
+      }
+      o.shard_k = k;
+      o.shard_n = n;
+    } else if (!strcmp(a, "--resume")) o.resume = 1;
+    else if (!strcmp(a, "--force")) o.force = 1;
+    else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) o.quiet = 1;
+    else {
+      fprintf(stderr, "droprig campaign: unknown option '%s' (droprig campaign --help)\n", a);
+      return DR_EXIT_USAGE;
+    }
+  }
+  if (!cfg || !out) {
+    fprintf(stderr, "droprig campaign: need -c FILE.yaml and -o OUT.h5 (droprig campaign --help)\n");
+    return DR_EXIT_USAGE;
+  }
+  if (o.resume && o.force) {
+    fprintf(stderr, "droprig campaign: --resume and --force exclude each other\n");
+    return DR_EXIT_USAGE;
+  }
+  char err[2048];
+  dr_campaign *c;
+  if (dr_campaign_load(cfg, &ov, &c, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig campaign: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
+  o.out_path = out;
+  dr_campaign_stats st;
+  int rc = dr_campaign_execute(c, &o, &st, err, sizeof err);
+  if (rc != DR_CAMPAIGN_OK) fprintf(stderr, "droprig campaign: %s\n", err);
+  else if (!o.quiet)
+    fprintf(stderr, "droprig campaign: %d trials run (%d of %d in the file) in %.2f s, %.1f trials/s on %d thread%s -> %s\n",
+            st.n_run, st.n_rows, c->n_trials, st.wall_s, st.wall_s > 0 ? st.n_run / st.wall_s : 0.0, st.threads,
+            st.threads == 1 ? "" : "s", out);
+  if (rc == DR_CAMPAIGN_OK && st.n_not_ok > 0)
+    fprintf(stderr, "droprig campaign: warning: %d trials ended with status != ok (see the status column)\n",
+            st.n_not_ok);
+  dr_campaign_free(c);
+  return rc;
 }
+
+/* ------------------------------------------------------------------ replay */
+
+static void put_json_num(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, "%.17g", v);
+  else fputs("null", f);
+}
+
+static int write_series(const char *path, const dr_series *s) {
+  char *buf = NULL, err[1024];
+  size_t len = 0;
+  FILE *m = open_memstream(&buf, &len);
+  if (!m) return -1;
+  dr_series_write_csv(s, m);
+  fclose(m);
+  int rc = dr_cli_write_atomic(path, buf, len, err, sizeof err);
+  if (rc) fprintf(stderr, "droprig replay: %s\n", err);
+  free(buf);
+  return rc;
+}
+
 int dr_cmd_replay(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  fprintf(stderr, "droprig replay: not available in this build yet\n");
-  return DR_EXIT_FAIL;
+  const char *file = NULL, *series_path = NULL;
+  long trial = -1;
+  int json = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (dr_cli_is_help(a)) {
+      printf("usage: droprig replay OUT.h5 --trial I [--json] [--series FILE.csv]\n\n"
+             "Re-runs trial I of a campaign file from its stored resolved config, dispersions and\n"
+             "seed, and checks that it reproduces the trial's /trials row bit for bit.\n"
+             "  --json              print the trial's result as JSON (with its draw and parameters)\n"
+             "  --series FILE.csv   write the trial's telemetry time series\n"
+             "Exit status: 0 reproduced, 1 the row differs (the column is named), 2 bad file or index.\n");
+      return DR_EXIT_OK;
+    } else if (!strcmp(a, "--trial")) {
+      if (parse_count("replay", a, dr_cli_value(argc, argv, &i), 0, 2147483647L, &trial)) return DR_EXIT_USAGE;
+    } else if (!strcmp(a, "--json")) json = 1;
+    else if (!strcmp(a, "--series")) {
+      if (!(series_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
+    } else if (a[0] == '-' || file) {
+      fprintf(stderr, "droprig replay: unexpected argument '%s' (droprig replay --help)\n", a);
+      return DR_EXIT_USAGE;
+    } else file = a;
+  }
+  if (!file || trial < 0) {
+    fprintf(stderr, "droprig replay: need OUT.h5 and --trial I (droprig replay --help)\n");
+    return DR_EXIT_USAGE;
+  }
+  char err[2048];
+  dr_campaign *c;
+  if (dr_campaign_load_stored(file, &c, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig replay: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
+  int rc = DR_EXIT_USAGE;
+  dr_schema *fs = malloc(sizeof *fs);
+  void *rows = NULL, *row = NULL;
+  size_t n = 0;
+  dr_series ser;
+  dr_series_init(&ser);
+  const char *stored = NULL;
+  if (!fs) goto done;
+  if (trial >= c->n_trials) {
+    fprintf(stderr, "droprig replay: %s: trial %ld is out of range [0, %d)\n", file, trial, c->n_trials);
+    goto done;
+  }
+  if (dr_h5_read_trials(file, fs, &rows, &n, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig replay: %s\n", err);
+    goto done;
+  }
+  for (size_t i = 0; i < n && !stored; i++)
+    if (*dr_row_i32(fs, rows, i, 0) == (int)trial) stored = (const char *)rows + i * fs->row_size;
+  if (!stored) {
+    fprintf(stderr, "droprig replay: %s has no row for trial %ld (not run yet, or in another shard)\n", file, trial);
+    goto done;
+  }
+  if (!(row = malloc(c->schema.row_size))) goto done;
+  dr_result res;
+  int k, draw = dr_campaign_draw_of(c, (int)trial, &k);
+  if (dr_campaign_run_trial(c, (int)trial, row, &res, series_path ? &ser : NULL, err, sizeof err) != 0)
+    fprintf(stderr, "droprig replay: note: %s (status error, as a campaign records it)\n", err);
+  /* compare column by column, by name, bytes of the packed values */
+  rc = DR_EXIT_OK;
+  int compared = 0;
+  for (int i = 0; i < fs->ncols; i++) {
+    const dr_col *a = &fs->cols[i];
+    int j = dr_schema_find(&c->schema, a->name);
+    if (j < 0) {
+      fprintf(stderr, "droprig replay: note: column %s of the file is no longer produced\n", a->name);
+      continue;
+    }
+    const dr_col *b = &c->schema.cols[j];
+    size_t w = (size_t)a->count * (a->type == DR_COL_F64 ? sizeof(double) : sizeof(int));
+    if (a->type != b->type || a->count != b->count || memcmp(stored + a->offset, (char *)row + b->offset, w) != 0) {
+      if (rc == DR_EXIT_OK) {
+        fprintf(stderr, "droprig replay: %s trial %ld: column %s differs:", file, trial, a->name);
+        if (a->type == b->type && a->count == b->count)
+          for (int e = 0; e < a->count; e++) {
+            if (a->type == DR_COL_F64)
+              fprintf(stderr, " stored %.17g replayed %.17g", ((const double *)(stored + a->offset))[e],
+                      ((const double *)((char *)row + b->offset))[e]);
+            else
+              fprintf(stderr, " stored %d replayed %d", ((const int *)(stored + a->offset))[e],
+                      ((const int *)((char *)row + b->offset))[e]);
+          }
+        else
+          fprintf(stderr, " type or length changed");
+        fputc('\n', stderr);
+      }
+      rc = DR_EXIT_FAIL;
+    }
+    compared++;
+  }
+  if (rc == DR_EXIT_OK)
+    fprintf(stderr, "droprig replay: %s trial %ld (draw %d, device %s): reproduced bit for bit (%d columns)\n", file,
+            trial, draw, *dr_row_i32(&c->schema, row, 0, c->col_device) ? "on" : "off", compared);
+  if (json) {
+    char *extra = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&extra, &len);
+    if (m) {
+      fprintf(m, "\"trial\":{\"file\":\"");
+      for (const char *p = file; *p; p++) {
+        if (*p == '"' || *p == '\\') fputc('\\', m);
+        fputc(*p, m);
+      }
+      fprintf(m, "\",\"index\":%ld,\"draw\":%d,\"seed\":%llu,\"device\":%d,\"reproduced\":%s,\"parameters\":{", trial,
+              draw, (unsigned long long)c->seed, *dr_row_i32(&c->schema, row, 0, c->col_device),
+              rc == DR_EXIT_OK ? "true" : "false");
+      for (int d = 0; d < c->disp.ndims; d++) {
+        char name[64];
+        dr_disp_column(&c->disp, d, name, sizeof name, NULL);
+        fprintf(m, "%s\"%s\":", d ? "," : "", name);
+        put_json_num(m, *dr_row_f64(&c->schema, row, 0, c->col_p0 + d));
+      }
+      fprintf(m, "}}");
+      fclose(m);
+    }
+    dr_result_write_json(&res, stdout, extra);
+    free(extra);
+  }
+  if (series_path && write_series(series_path, &ser) != 0 && rc == DR_EXIT_OK) rc = DR_EXIT_FAIL;
+done:
+  dr_series_free(&ser);
+  free(row);
+  free(rows);
+  free(fs);
+  dr_campaign_free(c);
+  return rc;
 }
+
+/* ------------------------------------------------------------------ merge */
+
 int dr_cmd_merge(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  fprintf(stderr, "droprig merge: not available in this build yet\n");
-  return DR_EXIT_FAIL;
+  const char *out = NULL;
+  int force = 0, n = 0;
+  const char **inputs = malloc((size_t)(argc > 0 ? argc : 1) * sizeof *inputs);
+  if (!inputs) return DR_EXIT_FAIL;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (dr_cli_is_help(a)) {
+      printf("usage: droprig merge A.h5 B.h5 ... -o ALL.h5 [--force]\n\n"
+             "Combines the shard files of one campaign (`droprig campaign --shard K/N`; same\n"
+             "config text and seed) into one file whose /trials equals a single run's; copies\n"
+             "/timeseries and recomputes /summary.\n");
+      free(inputs);
+      return DR_EXIT_OK;
+    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+      if (!(out = dr_cli_value(argc, argv, &i))) {
+        free(inputs);
+        return DR_EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--force")) force = 1;
+    else if (a[0] == '-') {
+      fprintf(stderr, "droprig merge: unknown option '%s' (droprig merge --help)\n", a);
+      free(inputs);
+      return DR_EXIT_USAGE;
+    } else inputs[n++] = a;
+  }
+  if (!out || n < 1) {
+    fprintf(stderr, "droprig merge: need input files and -o ALL.h5 (droprig merge --help)\n");
+    free(inputs);
+    return DR_EXIT_USAGE;
+  }
+  char err[2048];
+  int missing = 0;
+  int rc = dr_campaign_merge(inputs, n, out, force, &missing, err, sizeof err);
+  if (rc != DR_CAMPAIGN_OK) fprintf(stderr, "droprig merge: %s\n", err);
+  else if (missing > 0)
+    fprintf(stderr, "droprig merge: warning: %d trials are in none of the inputs (a shard missing or unfinished?)\n",
+            missing);
+  free(inputs);
+  return rc;
 }
+
+/* ------------------------------------------------------------------ bench */
+
 int dr_cmd_bench(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  fprintf(stderr, "droprig bench: not available in this build yet\n");
-  return DR_EXIT_FAIL;
+  long trials = 64;
+  for (int i = 1; i < argc; i++) {
+    if (dr_cli_is_help(argv[i])) {
+      printf("usage: droprig bench [--trials N]\n\n"
+             "Measures, in one run: microseconds per bare Bullet step of the rig vs per droprig\n"
+             "trial step (same rig and dt) and their ratio; trials/s of an N-trial campaign\n"
+             "(default 64) on 1 and 2 threads and the speedup; the HDF5 logging share.\n");
+      return DR_EXIT_OK;
+    } else if (!strcmp(argv[i], "--trials")) {
+      if (parse_count("bench", argv[i], dr_cli_value(argc, argv, &i), 2, 100000, &trials)) return DR_EXIT_USAGE;
+    } else {
+      fprintf(stderr, "droprig bench: unknown option '%s'\n", argv[i]);
+      return DR_EXIT_USAGE;
+    }
+  }
+  char err[2048];
+  if (dr_bench_run((int)trials, stdout, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig bench: %s\n", err);
+    return DR_EXIT_FAIL;
+  }
+  return DR_EXIT_OK;
 }

@@ -1,0 +1,68 @@
+/* report.h: `droprig report`: turns a campaign HDF5 file into a report folder:
+ *
+ *   report.html   self-contained page (inline CSS; the PNGs beside it)
+ *   report.md     the same content as Markdown
+ *   trials.csv    every scalar /trials column, arrays expanded as name_0, name_1, ...
+ *   *.png         figures (DR_REPORT_FIG_W x DR_REPORT_FIG_H px each)
+ *
+ * Sections (dr_report_section_title): campaign metadata, stability retention, impact
+ * loads, tilt and orientation at impact, attitude time series, tilt vs arm load, and
+ * the paper's Table 3 beside the measured values. Every number that /summary holds is
+ * printed from /summary (not recomputed); a table that the file lacks is recomputed
+ * from /trials when possible and labelled so, otherwise the report says it is not in
+ * the file.
+ *
+ * Memory: /trials is read once, only the ~35 columns the report uses (a member-subset
+ * compound read, in row blocks); trials.csv streams the full table in row blocks; of
+ * /timeseries only the one or two plotted trials are read. */
+#ifndef DR_REPORT_H
+#define DR_REPORT_H
+#include <stddef.h>
+#include <stdio.h>
+
+/* return values of dr_report_write; equal to the droprig exit codes on purpose */
+enum { DR_REPORT_OK = 0, DR_REPORT_FAIL = 1, DR_REPORT_BAD_INPUT = 2 };
+
+/* output formats (bit set) */
+enum { DR_REPORT_HTML = 1, DR_REPORT_MD = 2 };
+
+#define DR_REPORT_FIG_W 800
+#define DR_REPORT_FIG_H 500
+#define DR_REPORT_NSECTIONS 7
+
+typedef struct dr_report_opts {
+  const char *input;    /* campaign file (.h5) */
+  const char *out_dir;  /* created when absent (parents too) */
+  int formats;          /* DR_REPORT_HTML | DR_REPORT_MD; trials.csv and PNGs always */
+  int force;            /* overwrite an existing report in out_dir */
+  const char *data_dir; /* folder holding paper/table3.csv; NULL = search, see below */
+  const char *exe_path; /* argv[0] (or NULL), for the executable-relative search */
+  FILE *log;            /* one line per written file; NULL = quiet */
+} dr_report_opts;
+
+/* formats html + md, no force, search the data folder, quiet */
+dr_report_opts dr_default_report_opts(void);
+
+/* writes the report. Returns DR_REPORT_OK; DR_REPORT_BAD_INPUT when the input is not a
+ * droprig campaign file (not HDF5, no /trials, unreadable), the options are invalid, or
+ * out_dir already holds a report (report.md, report.html or trials.csv) and !force, in
+ * which case nothing in out_dir is touched; DR_REPORT_FAIL when writing fails. err gets
+ * a message naming the file at fault. Each output file is written to a temporary name
+ * and renamed into place. */
+int dr_report_write(const dr_report_opts *o, char *err, size_t errlen);
+
+/* "html,md" / "md" / "html" -> DR_REPORT_* bits; 0 ok, -1 on an unknown name */
+int dr_report_parse_formats(const char *s, int *formats);
+
+/* heading text of section i (0-based, < DR_REPORT_NSECTIONS), e.g.
+ * "2. Stability retention"; the same string heads the section in both formats */
+const char *dr_report_section_title(int i);
+
+/* folder with paper/table3.csv: $DROPRIG_DATA_DIR when set (used even if the file is
+ * missing there, so a wrong setting shows), else the first of <exe dir>/../../data,
+ * <exe dir>/../../../data and the source tree this file was compiled from (its
+ * __FILE__ path) that has paper/table3.csv. Writes the folder to buf and returns 0, or
+ * -1 (buf = the places tried) when none has it. */
+int dr_report_find_data_dir(const char *exe_path, char *buf, size_t len);
+
+#endif

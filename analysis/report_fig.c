@@ -1,0 +1,415 @@
+/* report_fig.c: the report's figures (PNG via plot.h), each written to a temporary name
+ * in the report folder and renamed into place. Trial-based figures use ok trials only,
+ * pooled over release heights, grouped device off / on. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plot.h"
+#include "report_impl.h"
+
+void dr_rout_path(const dr_rout *o, const char *name, char *buf, size_t len) {
+  snprintf(buf, len, "%s/%s", o->dir, name);
+}
+
+static void tmp_path(const dr_rout *o, const char *name, char *buf, size_t len) {
+  snprintf(buf, len, "%s/.%s.tmp", o->dir, name);
+}
+
+int dr_rout_record(dr_rout *o, const char *name) {
+  char tmp[4096], dst[4096];
+  tmp_path(o, name, tmp, sizeof tmp);
+  dr_rout_path(o, name, dst, sizeof dst);
+  if (rename(tmp, dst) != 0) {
+    snprintf(o->err, sizeof o->err, "%.900s: cannot rename into place: %s", dst, strerror(errno));
+    remove(tmp);
+    o->failed = 1;
+    return -1;
+  }
+  if (o->nfiles == o->cap) {
+    size_t cap = o->cap ? 2 * o->cap : 16;
+    char **f = realloc(o->files, cap * sizeof *f);
+    if (!f) goto oom;
+    o->files = f;
+    o->cap = cap;
+  }
+  if (!(o->files[o->nfiles] = dr_strdup(name))) goto oom;
+  o->nfiles++;
+  if (o->log) fprintf(o->log, "wrote %s\n", dst);
+  return 0;
+oom:
+  snprintf(o->err, sizeof o->err, "%.900s: out of memory", dst);
+  o->failed = 1;
+  return -1;
+}
+
+void dr_rout_free(dr_rout *o) {
+  for (size_t i = 0; i < o->nfiles; i++) free(o->files[i]);
+  free(o->files);
+  o->files = NULL;
+  o->nfiles = o->cap = 0;
+}
+
+static dr_plot_def fig_def(const char *title, const char *xlabel, const char *ylabel) {
+  dr_plot_def d = dr_default_plot_def();
+  d.width = DR_REPORT_FIG_W;
+  d.height = DR_REPORT_FIG_H;
+  d.title = title;
+  d.xlabel = xlabel;
+  d.ylabel = ylabel;
+  return d;
+}
+
+/* finishes a plot call: rc from dr_plot_*, then rename + record */
+static int fig_done(dr_rout *o, const char *name, int plot_rc, const char *perr) {
+  if (plot_rc != 0) {
+    char tmp[4096];
+    tmp_path(o, name, tmp, sizeof tmp);
+    remove(tmp);
+    snprintf(o->err, sizeof o->err, "%s", perr);
+    o->failed = 1;
+    return -1;
+  }
+  return dr_rout_record(o, name);
+}
+
+static double *alloc_n(const dr_rcampaign *c) { return malloc((c->tr.n ? c->tr.n : 1) * sizeof(double)); }
+
+static int oom(dr_rout *o, const char *name) {
+  snprintf(o->err, sizeof o->err, "%.900s/%.60s: out of memory", o->dir, name);
+  o->failed = 1;
+  return -1;
+}
+
+static int ngroups(const dr_rcampaign *c) { return c->grouped ? 2 : 1; }
+
+/* ------------------------------------------------------------ retention */
+
+int dr_fig_retention(const dr_rcampaign *c, dr_rout *o, const char *name) {
+  const dr_rtable *t = &c->retention;
+  int ch = dr_rtable_col(t, "release_height"), cm = dr_rtable_col(t, "mode");
+  int cr = dr_rtable_col(t, "rate"), clo = dr_rtable_col(t, "wilson_lo"), chi = dr_rtable_col(t, "wilson_hi");
+  if (t->nrows == 0 || cm < 0 || cr < 0) return 1;
+  enum { MAXC = 16, MAXS = 8 };
+  double hs[MAXC], ms[MAXS];
+  size_t nh = 0, nm = 0;
+  for (size_t r = 0; r < t->nrows; r++) {
+    double h = ch >= 0 ? dr_rtable_get(t, r, ch) : 0.0, m = dr_rtable_get(t, r, cm);
+    size_t i;
+    for (i = 0; i < nh && hs[i] != h; i++) {}
+    if (i == nh && nh < MAXC) hs[nh++] = h;
+    for (i = 0; i < nm && ms[i] != m; i++) {}
+    if (i == nm && nm < MAXS) ms[nm++] = m;
+  }
+  /* ascending heights and modes */
+  for (size_t i = 1; i < nh; i++)
+    for (size_t j = i; j > 0 && hs[j - 1] > hs[j]; j--) { double x = hs[j]; hs[j] = hs[j - 1]; hs[j - 1] = x; }
+  for (size_t i = 1; i < nm; i++)
+    for (size_t j = i; j > 0 && ms[j - 1] > ms[j]; j--) { double x = ms[j]; ms[j] = ms[j - 1]; ms[j - 1] = x; }
+  double y[MAXS][MAXC], lo[MAXS][MAXC], hi[MAXS][MAXC];
+  char catbuf[MAXC][32], labels[MAXS][64];
+  const char *cats[MAXC];
+  dr_series s[MAXS];
+  for (size_t i = 0; i < nh; i++) {
+    snprintf(catbuf[i], sizeof catbuf[i], "%g m", hs[i]);
+    cats[i] = catbuf[i];
+  }
+  for (size_t k = 0; k < nm; k++) {
+    for (size_t i = 0; i < nh; i++) y[k][i] = lo[k][i] = hi[k][i] = NAN;
+    for (size_t r = 0; r < t->nrows; r++) {
+      if (dr_rtable_get(t, r, cm) != ms[k]) continue;
+      double h = ch >= 0 ? dr_rtable_get(t, r, ch) : 0.0;
+      for (size_t i = 0; i < nh; i++)
+        if (hs[i] == h) {
+          y[k][i] = 100.0 * dr_rtable_get(t, r, cr);
+          lo[k][i] = 100.0 * dr_rtable_get(t, r, clo);
+          hi[k][i] = 100.0 * dr_rtable_get(t, r, chi);
+        }
+    }
+    dr_rmode_label(c, ms[k], labels[k], sizeof labels[k]);
+    memset(&s[k], 0, sizeof s[k]);
+    s[k].label = labels[k];
+    s[k].y = y[k];
+    s[k].ylo = lo[k];
+    s[k].yhi = hi[k];
+    s[k].n = nh;
+    s[k].color = nm == 2 ? dr_rmode_device(c, ms[k]) : -1;
+  }
+  dr_plot_def d = fig_def("Stability retention per release height (Wilson 95% CI)", "release height",
+                          "retention (% of trials)");
+  d.categories = cats;
+  d.ncat = nh;
+  d.ymin = 0.0;
+  d.ymax = 100.0;
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int rc = dr_plot_bars(path, &d, s, nm, perr, sizeof perr);
+  return fig_done(o, name, rc, perr);
+}
+
+/* ------------------------------------------------------------ loads */
+
+int dr_fig_loads_box(const dr_rcampaign *c, dr_rout *o, const char *name, int peak) {
+  int base = peak ? DR_RC_PEAK_HUB : DR_RC_IMP_HUB;
+  int any = 0;
+  for (int p = 0; p < DR_NPART; p++) any |= c->tr.c[base + p] != NULL;
+  if (!any) return 1;
+  double *vals[2][DR_NPART] = {{NULL}};
+  size_t cnt[2][DR_NPART] = {{0}};
+  const double *cv[2][DR_NPART];
+  int ng = ngroups(c), rc = -1;
+  char labels[2][96];
+  for (int g = 0; g < ng; g++)
+    for (int p = 0; p < DR_NPART; p++) {
+      if (!(vals[g][p] = alloc_n(c))) goto done;
+      cnt[g][p] = dr_rgather(c, base + p, c->grouped ? g : -1, vals[g][p]);
+      cv[g][p] = vals[g][p];
+    }
+  dr_box_group grp[2];
+  for (int g = 0; g < ng; g++) {
+    snprintf(labels[g], sizeof labels[g], "%s", c->glabel[g]);
+    grp[g].label = labels[g];
+    grp[g].values = cv[g];
+    grp[g].n = cnt[g];
+    grp[g].color = g;
+  }
+  dr_plot_def d = fig_def(peak ? "Peak ground force per part class" : "Ground impulse per part class",
+                          "part class (box p25-p75, line p50, whiskers p5-p95)",
+                          peak ? "peak force (N)" : "impulse (N s)");
+  d.categories = dr_report_part_names;
+  d.ncat = DR_NPART;
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int prc = dr_plot_box(path, &d, grp, (size_t)ng, perr, sizeof perr);
+  rc = fig_done(o, name, prc, perr);
+done:
+  for (int g = 0; g < 2; g++)
+    for (int p = 0; p < DR_NPART; p++) free(vals[g][p]);
+  return rc == -1 && !o->failed ? oom(o, name) : rc;
+}
+
+/* ------------------------------------------------------------ histograms */
+
+int dr_fig_hist(const dr_rcampaign *c, dr_rout *o, const char *name, int rcol, const char *title,
+                const char *xlabel, double xmin, double xmax) {
+  if (!c->tr.c[rcol]) return 1;
+  double *v[2] = {alloc_n(c), alloc_n(c)};
+  if (!v[0] || !v[1]) {
+    free(v[0]);
+    free(v[1]);
+    return oom(o, name);
+  }
+  int ng = ngroups(c);
+  dr_series s[2];
+  char labels[2][96];
+  for (int g = 0; g < ng; g++) {
+    memset(&s[g], 0, sizeof s[g]);
+    s[g].n = dr_rgather(c, rcol, c->grouped ? g : -1, v[g]);
+    snprintf(labels[g], sizeof labels[g], "%s (n = %zu)", c->glabel[g], s[g].n);
+    s[g].label = labels[g];
+    s[g].x = v[g];
+    s[g].color = g;
+  }
+  dr_plot_def d = fig_def(title, xlabel, "trials");
+  d.xmin = xmin;
+  d.xmax = xmax;
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int rc = dr_plot_hist(path, &d, s, (size_t)ng, 0, perr, sizeof perr);
+  free(v[0]);
+  free(v[1]);
+  return fig_done(o, name, rc, perr);
+}
+
+/* ------------------------------------------------------------ orientation */
+
+int dr_fig_orientation(const dr_rcampaign *c, dr_rout *o, const char *name) {
+  if (c->orientation.nrows == 0) return 1;
+  static const char *const cats[DR_NORIENT] = {"upright", "side", "inverted", "none"};
+  static const int order[DR_NORIENT] = {1, 2, 3, 0}; /* orientation codes in display order */
+  long counts[2][DR_NORIENT];
+  double y[2][DR_NORIENT];
+  char labels[2][96];
+  dr_series s[2];
+  int ng = 0, dev[2];
+  for (int g = 0; g < 2; g++) {
+    long tot = dr_rpooled_orientation(c, g, counts[ng]);
+    if (tot <= 0) continue;
+    for (int k = 0; k < DR_NORIENT; k++) y[ng][k] = 100.0 * (double)counts[ng][order[k]] / (double)tot;
+    snprintf(labels[ng], sizeof labels[ng], "device %s (n = %ld)", g ? "on" : "off", tot);
+    dev[ng] = g;
+    ng++;
+  }
+  if (ng == 0) return 1;
+  int show_none = 0;
+  for (int g = 0; g < ng; g++) show_none |= counts[g][0] > 0;
+  for (int g = 0; g < ng; g++) {
+    memset(&s[g], 0, sizeof s[g]);
+    s[g].label = labels[g];
+    s[g].y = y[g];
+    s[g].n = show_none ? DR_NORIENT : DR_NORIENT - 1;
+    s[g].color = dev[g];
+  }
+  dr_plot_def d = fig_def("Orientation at first contact", "orientation class", "share of trials (%)");
+  d.categories = cats;
+  d.ncat = show_none ? DR_NORIENT : DR_NORIENT - 1;
+  d.ymin = 0.0;
+  d.ymax = 100.0;
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
+  return fig_done(o, name, rc, perr);
+}
+
+/* ------------------------------------------------------------ time series */
+
+static int ts_chan(const dr_h5_timeseries *ts, const char *name) {
+  for (int k = 0; k < ts->nchan; k++)
+    if (ts->names && ts->names[k] && !strcmp(ts->names[k], name)) return k;
+  return -1;
+}
+
+static void sample_title(const dr_rcampaign *c, const dr_rsample *s, const char *what, char *buf,
+                         size_t len) {
+  char mode[48] = "";
+  if (s->mode >= 0 && s->mode < 4) snprintf(mode, sizeof mode, ", %s", dr_report_mode_names[s->mode]);
+  char h[32] = "";
+  if (isfinite(s->height)) snprintf(h, sizeof h, ", %g m", s->height);
+  (void)c;
+  snprintf(buf, len, "Trial %d (device %s%s%s): %s", s->index, s->device ? "on" : "off", mode, h, what);
+}
+
+/* columns of a time series as separate arrays (scaled) */
+static double *ts_column(const dr_h5_timeseries *ts, int ch, double scale) {
+  double *v = malloc((size_t)(ts->nsamples > 0 ? ts->nsamples : 1) * sizeof *v);
+  if (!v) return NULL;
+  for (int i = 0; i < ts->nsamples; i++) v[i] = ts->data[(size_t)i * (size_t)ts->nchan + (size_t)ch] * scale;
+  return v;
+}
+
+static int fig_ts(const dr_rcampaign *c, dr_rout *o, const char *name, int which, int stage) {
+  const dr_rsample *smp = &c->sample[which];
+  if (!smp->present) return 1;
+  const dr_h5_timeseries *ts = &smp->ts;
+  static const char *const att[3] = {"roll", "pitch", "yaw"};
+  static const char *const stg[4] = {"stage_x", "stage_y", "stage_cmd_x", "stage_cmd_y"};
+  static const char *const stg_label[4] = {"x", "y", "x command", "y command"};
+  const char *const *chn = stage ? stg : att;
+  int nch = stage ? 4 : 3;
+  int ct = ts_chan(ts, "t");
+  if (ct < 0) return 1;
+  double *cols[5] = {NULL};
+  dr_series s[4];
+  size_t ns = 0;
+  int rc = -1;
+  if (!(cols[4] = ts_column(ts, ct, 1.0))) goto done;
+  int mm = 0; /* stage shown in mm when stored in m */
+  for (int k = 0; k < nch; k++) {
+    int ch = ts_chan(ts, chn[k]);
+    if (ch < 0) continue;
+    double scale = 1.0;
+    if (stage) {
+      const char *u = ts->units && ts->units[ch] ? ts->units[ch] : "";
+      if (!strcmp(u, "m") || !u[0]) {
+        scale = 1000.0;
+        mm = 1;
+      } else if (!strcmp(u, "mm")) {
+        mm = 1;
+      }
+    }
+    if (!(cols[k] = ts_column(ts, ch, scale))) goto done;
+    memset(&s[ns], 0, sizeof s[ns]);
+    s[ns].label = stage ? stg_label[k] : att[k];
+    s[ns].x = cols[4];
+    s[ns].y = cols[k];
+    s[ns].n = (size_t)ts->nsamples;
+    s[ns].color = k;
+    ns++;
+  }
+  if (ns == 0) {
+    rc = 1;
+    goto done;
+  }
+  char title[192];
+  sample_title(c, smp, stage ? "stage position" : "attitude", title, sizeof title);
+  dr_plot_def d = fig_def(title, "time since release (s)",
+                          stage ? (mm ? "stage position (mm)" : "stage position") : "angle (deg)");
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int prc = dr_plot_lines(path, &d, s, ns, perr, sizeof perr);
+  rc = fig_done(o, name, prc, perr);
+done:
+  for (int k = 0; k < 5; k++) free(cols[k]);
+  return rc == -1 && !o->failed ? oom(o, name) : rc;
+}
+
+int dr_fig_attitude(const dr_rcampaign *c, dr_rout *o, const char *name, int which) {
+  return fig_ts(c, o, name, which, 0);
+}
+
+int dr_fig_stage(const dr_rcampaign *c, dr_rout *o, const char *name, int which) {
+  return fig_ts(c, o, name, which, 1);
+}
+
+/* ------------------------------------------------------------ scatter */
+
+int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t max_points) {
+  if (!c->tr.c[DR_RC_TILT] || (!c->tr.c[DR_RC_IMP_ARM] && !c->tr.c[DR_RC_IMP_MOTOR])) return 1;
+  double *x[2] = {alloc_n(c), alloc_n(c)}, *y[2] = {alloc_n(c), alloc_n(c)};
+  int rc;
+  if (!x[0] || !x[1] || !y[0] || !y[1]) {
+    rc = oom(o, name);
+    goto done;
+  }
+  int ng = ngroups(c);
+  size_t total[2] = {0, 0};
+  for (int g = 0; g < ng; g++)
+    for (size_t i = 0; i < c->tr.n; i++) {
+      if (c->grp[i] < 0 || (c->grouped && c->grp[i] != g)) continue;
+      double a = c->tr.c[DR_RC_IMP_ARM] ? c->tr.c[DR_RC_IMP_ARM][i] : 0.0;
+      double m = c->tr.c[DR_RC_IMP_MOTOR] ? c->tr.c[DR_RC_IMP_MOTOR][i] : 0.0;
+      double t = c->tr.c[DR_RC_TILT][i];
+      if (!isfinite(a + m) || !isfinite(t)) continue;
+      x[g][total[g]] = t;
+      y[g][total[g]] = a + m;
+      total[g]++;
+    }
+  dr_series s[2];
+  char labels[2][96];
+  for (int g = 0; g < ng; g++) {
+    size_t n = total[g];
+    if (max_points > 0 && n > max_points) { /* every k-th point, deterministic */
+      size_t m = 0;
+      for (size_t i = 0; i < max_points; i++) {
+        size_t j = (size_t)((double)i * (double)n / (double)max_points);
+        x[g][m] = x[g][j];
+        y[g][m] = y[g][j];
+        m++;
+      }
+      n = m;
+    }
+    memset(&s[g], 0, sizeof s[g]);
+    if (n < total[g]) snprintf(labels[g], sizeof labels[g], "%s (%zu of %zu shown)", c->glabel[g], n, total[g]);
+    else snprintf(labels[g], sizeof labels[g], "%s (n = %zu)", c->glabel[g], n);
+    s[g].label = labels[g];
+    s[g].x = x[g];
+    s[g].y = y[g];
+    s[g].n = n;
+    s[g].color = g;
+  }
+  dr_plot_def d = fig_def("Tilt at impact vs arm load", "tilt at first contact (deg)",
+                          "arm + motor impulse (N s)");
+  char path[4096], perr[1024];
+  tmp_path(o, name, path, sizeof path);
+  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
+  rc = fig_done(o, name, prc, perr);
+done:
+  for (int g = 0; g < 2; g++) {
+    free(x[g]);
+    free(y[g]);
+  }
+  return rc;
+}

@@ -1,0 +1,268 @@
+/* report_impl.h: internals shared by the report*.c files (not a public API):
+ * the campaign as the report sees it, a small document model rendered to Markdown and
+ * HTML, and the figure/section builders. */
+#ifndef DR_REPORT_IMPL_H
+#define DR_REPORT_IMPL_H
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "h5log.h"
+#include "report.h"
+
+/* ------------------------------------------------------------ strings */
+
+typedef struct dr_sbuf {
+  char *s; /* NUL-terminated once anything was added; NULL before */
+  size_t n, cap;
+  int oom;
+} dr_sbuf;
+
+void dr_sb_put(dr_sbuf *b, const char *s, size_t n);
+void dr_sb_puts(dr_sbuf *b, const char *s);
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+void dr_sb_printf(dr_sbuf *b, const char *fmt, ...);
+void dr_sb_vprintf(dr_sbuf *b, const char *fmt, va_list ap);
+const char *dr_sb_str(const dr_sbuf *b); /* "" when empty */
+void dr_sb_free(dr_sbuf *b);
+char *dr_strdup(const char *s); /* NULL on out of memory */
+
+/* number formats used everywhere in the report (so md, html and tests agree):
+ * general %.4g ("n/a" for non-finite), percent with 2 decimals of a fraction ("85.00 %") */
+const char *dr_fmt_g(char *buf, size_t len, double v);
+const char *dr_fmt_pct(char *buf, size_t len, double fraction);
+const char *dr_fmt_fixed(char *buf, size_t len, double v, int decimals);
+
+/* ------------------------------------------------------------ the campaign */
+
+/* /trials columns the report reads (a member subset of the stored compound type). Arrays
+ * are reduced on reading: loads_arm_root_moment_max -> the max over the arms. */
+#define DR_RC_LIST(X)                                                      \
+  X(INDEX, "index")                                                        \
+  X(STATUS, "status")                                                      \
+  X(DRAW, "draw")                                                          \
+  X(DEVICE, "device")                                                      \
+  X(HEIGHT, "cfg_release_height")                                          \
+  X(MODE, "cfg_controller_mode")                                           \
+  X(FALL_TIME, "fall_time")                                                \
+  X(IMPACT_SPEED, "impact_speed")                                          \
+  X(TILT, "tilt_at_impact")                                                \
+  X(MAX_TILT, "max_tilt")                                                  \
+  X(MAX_ROLL, "max_roll")                                                  \
+  X(MAX_PITCH, "max_pitch")                                                \
+  X(FINAL_TILT, "final_tilt")                                              \
+  X(FIRST_PART, "first_contact_part")                                      \
+  X(ORIENT, "orientation_at_impact")                                       \
+  X(IMP_HUB, "loads_hub_impulse")                                          \
+  X(IMP_ARM, "loads_arm_impulse")                                          \
+  X(IMP_MOTOR, "loads_motor_impulse")                                      \
+  X(IMP_GEAR, "loads_gear_impulse")                                        \
+  X(IMP_STAGE, "loads_stage_impulse")                                      \
+  X(PEAK_HUB, "loads_hub_peak_force")                                      \
+  X(PEAK_ARM, "loads_arm_peak_force")                                      \
+  X(PEAK_MOTOR, "loads_motor_peak_force")                                  \
+  X(PEAK_GEAR, "loads_gear_peak_force")                                    \
+  X(PEAK_STAGE, "loads_stage_peak_force")                                  \
+  X(ARM_MOMENT, "loads_arm_root_moment_max")                               \
+  X(ARMS_DAMAGED, "loads_arms_damaged")                                    \
+  X(GEAR_SHARE, "loads_gear_share")                                        \
+  X(RETAINED, "retained")                                                  \
+  X(SETTLING, "settling_time")                                             \
+  X(STAGE_ENERGY, "stage_energy")
+
+#define DR_RC_ENUM(id, name) DR_RC_##id,
+enum { DR_RC_LIST(DR_RC_ENUM) DR_RC_N };
+#undef DR_RC_ENUM
+const char *dr_rc_name(int rc); /* the /trials member name */
+
+enum { DR_NPART = 5 };   /* hub, arm, motor, gear, stage (classes of first_contact_part) */
+enum { DR_NORIENT = 4 }; /* none, upright, side, inverted */
+extern const char *const dr_report_part_names[DR_NPART + 1]; /* + "none" */
+extern const char *const dr_report_orient_names[DR_NORIENT];
+extern const char *const dr_report_status_names[4];
+extern const char *const dr_report_mode_names[4];
+
+typedef struct dr_rtrials {
+  size_t n;              /* unique trials (sorted by index, first row of a repeat kept) */
+  size_t nrows_file;     /* rows stored in /trials */
+  int ncols_file;        /* members of /trials */
+  int was_sorted;        /* 1: file rows were already sorted and unique */
+  double *c[DR_RC_N];    /* column arrays of n values; NULL = not in this file */
+  int count[DR_RC_N];    /* stored array length (1 for scalars) */
+} dr_rtrials;
+
+/* a /summary table (or a table recomputed from /trials), every value as a double */
+typedef struct dr_rtable {
+  int present;           /* read from the file */
+  int computed;          /* recomputed from /trials because the file lacks it */
+  size_t nrows;
+  int ncols;
+  char (*names)[64];
+  double *v;             /* column c, row r: v[c * nrows + r] */
+} dr_rtable;
+int dr_rtable_col(const dr_rtable *t, const char *name); /* -1 when absent */
+double dr_rtable_get(const dr_rtable *t, size_t row, int col); /* NAN when col < 0 */
+/* allocates an empty table with the given columns (names copied); 0 ok */
+int dr_rtable_alloc(dr_rtable *t, size_t nrows, int ncols, const char *const *names);
+void dr_rtable_free(dr_rtable *t);
+
+typedef struct dr_rsample { /* one plotted time series */
+  int present;
+  int index, device, mode, draw;
+  double height;
+  dr_h5_timeseries ts;
+} dr_rsample;
+
+typedef struct dr_rcampaign {
+  const char *path;
+  dr_h5_meta_read meta;
+  char *config_resolved;     /* NULL when absent */
+  double run_time_s;         /* NAN when absent */
+  char *retention_criterion; /* NULL when absent */
+  char *campaign_resolved;   /* root attribute, NULL when absent */
+  char *summary_counted;     /* /summary attribute `counted`, NULL when absent */
+  double confidence;         /* /summary attribute `confidence`, NAN when absent */
+  dr_rtrials tr;
+  dr_rtable retention, orientation, loads, paired;
+  int n_timeseries;          /* datasets under /timeseries */
+  dr_rsample sample[2];      /* [device off, device on] */
+  /* groups of the trial-based figures: device off (0) / on (1), ok trials only */
+  signed char *grp;          /* per trial: 0, 1, or -1 (failed status) */
+  size_t gcount[2];          /* ok trials per group */
+  int grouped;               /* 0: no device/mode column, every ok trial is in group 0 */
+  char glabel[2][64];        /* "device off (center)" */
+  int summary_mode_is_device;/* /summary `mode` holds the device flag, not the mode enum */
+  size_t status_count[5];    /* ok, nan, no_contact, error, other */
+} dr_rcampaign;
+
+/* reads everything the report needs. Returns DR_REPORT_OK, or DR_REPORT_BAD_INPUT with
+ * a message naming the file (not HDF5, no /trials, unreadable), DR_REPORT_FAIL when out
+ * of memory. */
+int dr_rcampaign_read(const char *path, dr_rcampaign *c, char *err, size_t errlen);
+void dr_rcampaign_free(dr_rcampaign *c);
+
+/* streams every scalar column of /trials (arrays as name_0..) to csv_path, one line per
+ * unique trial index in file order (a repeated index keeps its first row, fill rows with
+ * index < 0 are skipped); *nlines = data lines written */
+int dr_report_write_csv(const char *h5path, const char *csv_path, size_t *nlines, char *err,
+                        size_t errlen);
+
+/* ---- aggregation (report_agg.c) ---- */
+
+/* finite values of column rc over the ok trials of group g (0/1; -1 = both) into out
+ * (room for tr.n values); returns the count */
+size_t dr_rgather(const dr_rcampaign *c, int rc, int g, double *out);
+/* "center (device off)" for a /summary `mode` value */
+void dr_rmode_label(const dr_rcampaign *c, double mode, char *buf, size_t len);
+/* 0/1: the device state of a /summary `mode` value */
+int dr_rmode_device(const dr_rcampaign *c, double mode);
+/* fills the groups, mode interpretation and the recomputed tables for what /summary
+ * lacks; 0 ok, -1 out of memory */
+int dr_rcampaign_derive(dr_rcampaign *c);
+
+typedef struct dr_rstat {
+  size_t n;
+  double mean, p50, p95, max;
+} dr_rstat;
+/* of v[0..n) (sorted in place) */
+dr_rstat dr_rstat_of(double *v, size_t n);
+
+/* retention of one device group pooled over release heights from the retention table:
+ * sums n and retained of its rows; -1 when there is no such row */
+int dr_rpooled_retention(const dr_rcampaign *c, int device, long *n, long *retained);
+/* orientation counts of a device group pooled over heights (table or trials);
+ * counts[DR_NORIENT]; returns the total */
+long dr_rpooled_orientation(const dr_rcampaign *c, int device, long counts[DR_NORIENT]);
+
+/* ---- paper table 3 (report_paper.c) ---- */
+
+typedef struct dr_paper_row {
+  char key[32], parameter[96], unit[16];
+  char text[2][32];            /* [off, on] as printed */
+  double value[2], lo[2], hi[2]; /* NAN when empty */
+} dr_paper_row;
+
+typedef struct dr_paper_table {
+  int found;
+  char path[1024];   /* the file read, or the places tried */
+  char error[512];   /* why it was not usable */
+  int nrows;
+  dr_paper_row rows[8];
+} dr_paper_table;
+
+void dr_paper_table3_load(const char *exe_path, const char *data_dir, dr_paper_table *t);
+const dr_paper_row *dr_paper_find(const dr_paper_table *t, const char *key);
+
+/* ---- document model (report_doc.c) ---- */
+
+enum { DR_DOC_HEADING, DR_DOC_PARA, DR_DOC_TABLE, DR_DOC_IMAGE, DR_DOC_CODE };
+
+typedef struct dr_doc_block {
+  int kind;
+  int level;        /* heading: 1..3 */
+  char *text;       /* heading, paragraph, code body, image caption; `x` spans = code */
+  char *aux;        /* image: file name; code: title of the collapsible block */
+  char *lang;       /* code: language tag (md fence) */
+  int ncols;        /* table */
+  size_t ncells;    /* header row first, row-major */
+  char **cells;
+  char *align;      /* table: ncols chars 'l' / 'r' */
+} dr_doc_block;
+
+typedef struct dr_doc {
+  dr_doc_block *b;
+  size_t n, cap;
+  int oom;
+} dr_doc;
+
+void dr_doc_heading(dr_doc *d, int level, const char *text);
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+void dr_doc_para(dr_doc *d, const char *fmt, ...);
+void dr_doc_code(dr_doc *d, const char *title, const char *lang, const char *text);
+void dr_doc_image(dr_doc *d, const char *file, const char *caption);
+/* starts a table: ncols header cells from header[], align "lrrr" */
+void dr_doc_table(dr_doc *d, int ncols, const char *const *header, const char *align);
+/* appends one cell to the last table */
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+void dr_doc_cell(dr_doc *d, const char *fmt, ...);
+void dr_doc_free(dr_doc *d);
+void dr_doc_render_md(const dr_doc *d, dr_sbuf *out);
+void dr_doc_render_html(const dr_doc *d, const char *title, dr_sbuf *out);
+
+/* ---- figures and sections (report_fig.c, report_sections.c) ---- */
+
+typedef struct dr_rout {
+  const char *dir;
+  FILE *log;
+  char **files;     /* PNG names written (relative to dir) */
+  size_t nfiles, cap;
+  int failed;       /* a figure could not be written: message in err */
+  char err[1024];
+} dr_rout;
+
+/* writes dir/name (figures) and records it; 0 written, -1 failed (o->err set) */
+int dr_rout_record(dr_rout *o, const char *name);
+void dr_rout_free(dr_rout *o);
+void dr_rout_path(const dr_rout *o, const char *name, char *buf, size_t len);
+
+/* each writes its PNG and returns 0, 1 when there is no data to plot (nothing written),
+ * or -1 on error (o->err) */
+int dr_fig_retention(const dr_rcampaign *c, dr_rout *o, const char *name);
+int dr_fig_loads_box(const dr_rcampaign *c, dr_rout *o, const char *name, int peak);
+int dr_fig_hist(const dr_rcampaign *c, dr_rout *o, const char *name, int rc, const char *title,
+                const char *xlabel, double xmin, double xmax);
+int dr_fig_orientation(const dr_rcampaign *c, dr_rout *o, const char *name);
+int dr_fig_attitude(const dr_rcampaign *c, dr_rout *o, const char *name, int which);
+int dr_fig_stage(const dr_rcampaign *c, dr_rout *o, const char *name, int which);
+int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t max_points);
+
+/* builds every section into d (writing the figures into o) */
+int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, dr_rout *o, dr_doc *d);
+
+#endif

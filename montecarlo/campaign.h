@@ -1,0 +1,132 @@
+/* campaign.h: the Monte Carlo campaign driver (`droprig campaign`, `replay`, `merge`).
+ *
+ * A campaign file is a scenario (inline keys and/or `include:`) plus two sections:
+ *   campaign:    trials (draws), seed, sampling (random|lhs), paired, device_mode,
+ *                store_timeseries (first K trial indices, or a list), flush_every
+ *   dispersions: KEY: DIST(...) entries (dispersion.h)
+ * Trial index i runs draw d = i (unpaired) or d = i / 2 with controller.mode = off for
+ * k = i % 2 == 0 and device_mode for k = 1 (paired), so both halves of a pair share the
+ * draw. A trial is a pure function of (resolved base spec, dispersions, seed, n_draws, i).
+ *
+ * /trials columns, in order: index, status, draw, device (controller.mode != off),
+ * cfg_release_height, cfg_controller_mode, one p_<key> per dispersion dimension (the
+ * sampled value), then every field of dr_result_fields() except `status` (already column 1),
+ * named by its path with '.' -> '_' (I and N kinds I32, D F64, A F64[count]). A trial whose
+ * sampled spec fails dr_spec_validate or dr_model_build gets status 3 (error) and NaN
+ * results.
+ *
+ * Root attributes besides h5log's: config_resolved (dr_spec_dump of the base spec),
+ * campaign_resolved (the effective campaign settings and dispersions, one `key: value`
+ * line each), run_time_s (wall time of the run that finished the file). Replay and merge
+ * read only these and the seed/n_trials attributes, never the original include files.
+ *
+ * Threads: trials run in an OpenMP `parallel for schedule(dynamic)`; each trial builds its
+ * own spec and model. Finished rows are queued; the master thread (the one that opened
+ * the file) writes queued rows between its own trials and after the loop: every HDF5 call
+ * comes from that one thread. dr_h5_finish sorts rows by index, so the table does not
+ * depend on the thread count or completion order. */
+#ifndef DR_CAMPAIGN_H
+#define DR_CAMPAIGN_H
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "dispersion.h"
+#include "h5log.h"
+#include "result.h"
+#include "series.h"
+
+/* return codes of execute/merge, equal to the CLI exit codes */
+enum {
+  DR_CAMPAIGN_OK = 0,
+  DR_CAMPAIGN_FAIL = 1,         /* failure while running (HDF5 write, out of memory) */
+  DR_CAMPAIGN_USAGE = 2,        /* bad input; nothing was written */
+  DR_CAMPAIGN_INTERRUPTED = 130 /* SIGINT: finished rows flushed, file closed unfinished */
+};
+
+typedef struct dr_campaign_overrides {
+  int trials;       /* number of draws; <= 0: campaign.trials */
+  int has_seed;
+  uint64_t seed;    /* used when has_seed */
+} dr_campaign_overrides;
+
+typedef struct dr_campaign {
+  char source[1024];        /* campaign file, or the HDF5 file it was restored from */
+  char *config_yaml;        /* full text of the campaign file */
+  char *config_resolved;    /* dr_spec_dump of the base spec */
+  char *campaign_resolved;  /* effective settings + dispersions */
+  dr_spec base;             /* scenario before dispersions */
+  dr_disp_set disp;
+  dr_disp_lhs lhs;          /* strata (sampling lhs) */
+  uint64_t seed;
+  int draws, n_trials;
+  int sampling;             /* dr_sampling */
+  int paired, device_mode;
+  int flush_every;
+  int ts_first;             /* store /timeseries of trial indices < ts_first ... */
+  int ts_n, *ts_list;       /* ... or of these */
+  char ts_text[512];        /* store_timeseries as written */
+  dr_schema schema;
+  int col_draw, col_device, col_height, col_mode, col_p0;
+  int *res_col;             /* per dr_result_fields() entry: its column, or -1 (status) */
+} dr_campaign;
+
+/* reads and validates a campaign file: every key, every dispersion, and the sampled specs
+ * of the first draw through dr_spec_validate and dr_model_build. Errors name FILE:LINE and
+ * the key. 0 ok, -1 error (*out NULL). */
+int dr_campaign_load(const char *path, const dr_campaign_overrides *ov, dr_campaign **out,
+                     char *err, size_t errlen);
+/* the campaign a file was written by, from its stored attributes only */
+int dr_campaign_load_stored(const char *h5path, dr_campaign **out, char *err, size_t errlen);
+void dr_campaign_free(dr_campaign *c);
+
+/* draw and device half (0 off, 1 on; unpaired: 0) of trial index */
+int dr_campaign_draw_of(const dr_campaign *c, int index, int *k);
+/* spec of trial index: base + sampled dispersions (+ controller.mode when paired);
+ * values[] (>= c->disp.ndims, may be NULL) receives the draws. Returns the
+ * dr_spec_validate result (0 ok, -1 with err). */
+int dr_campaign_trial_spec(const dr_campaign *c, int index, dr_spec *spec, double *values, char *err,
+                           size_t errlen);
+int dr_campaign_stores_series(const dr_campaign *c, int index);
+/* runs trial index and packs its /trials row (c->schema.row_size bytes) into row. res and
+ * series may be NULL. Returns 0, or -1 when the trial could not be set up: the row then
+ * has status error, and err says why. */
+int dr_campaign_run_trial(const dr_campaign *c, int index, void *row, dr_result *res,
+                          dr_series *series, char *err, size_t errlen);
+
+typedef struct dr_campaign_run_opts {
+  const char *out_path;
+  int threads;              /* <= 0: omp_get_num_procs() */
+  int resume, force, quiet;
+  int shard_k, shard_n;     /* run indices i with i % shard_n == shard_k; 0/1 = all */
+  int progress;             /* 1 always, 0 never, -1 when stderr is a TTY and !quiet */
+} dr_campaign_run_opts;
+
+typedef struct dr_campaign_stats {
+  int threads;
+  int n_todo;               /* trials this run had to do */
+  int n_run;                /* trials it ran */
+  int n_rows;               /* distinct trials in the file at the end */
+  int n_not_ok;             /* rows written by this run with status != ok */
+  double wall_s;            /* whole execute, including create/finish */
+  double h5_s;              /* time inside h5log calls */
+} dr_campaign_stats;
+
+/* runs the campaign into o->out_path (create, or --resume). Returns a DR_CAMPAIGN_* code;
+ * err holds the message for anything but OK. stats may be NULL. */
+int dr_campaign_execute(const dr_campaign *c, const dr_campaign_run_opts *o, dr_campaign_stats *stats,
+                        char *err, size_t errlen);
+
+/* combines shard files of one campaign (same config text, resolved config and seed) into
+ * out: /trials as one run would have written it, /timeseries copied, /summary recomputed.
+ * *missing (may be NULL) receives the number of trial indices no input had. */
+int dr_campaign_merge(const char *const *inputs, int n, const char *out, int force, int *missing,
+                      char *err, size_t errlen);
+
+/* `droprig bench` (bench.c): with the same rig and dt, microseconds per bare Bullet step
+ * (dr_phys_step on the rig's world, the trial's own step sequence) vs per droprig step
+ * (dr_trial_run time / steps), trials/s of a small campaign of `trials` trials on 1 and 2
+ * threads, and the share of campaign time spent in h5log calls. Prints to out. */
+int dr_bench_run(int trials, FILE *out, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,109 @@
+/* dispersion.h: campaign dispersions: parsing `dispersions:` entries and sampling them.
+ *
+ * One entry per config line `KEY: DIST(...)`, KEY any spec key (F, I, B, E, V kinds; for a
+ * V key either the whole vector, each component drawn independently, or one component
+ * `KEY.x|.y|.z`), or the campaign-only key `rig.mass_scale` (multiplies every mass key,
+ * i.e. every F key whose unit is kg; inertias follow because the rig computes them from
+ * the masses). Distributions:
+ *   uniform(a, b)              a < b, [a, b] inside the key's range
+ *   normal(mu, sigma)          sigma > 0; mu +- 6 sigma inside the key's range (the draw is
+ *                              confined to that range, which never binds in practice)
+ *   truncnormal(mu, sigma, a, b)  exact truncated normal on [a, b], a < b, inside the range
+ *   choice([v1, v2, ...])      equally likely options (enum keys take names, bools true|false)
+ *   constant(v)
+ *   plusminus(a, b)            +-U(a, b): magnitude uniform on [a, b] (0 <= a < b), sign + or -
+ *                              equally likely (e.g. a 2-3 deg perturbation either way)
+ * I keys round the drawn value to the nearest integer; E and B keys take choice/constant only.
+ *
+ * Dimensions: every dispersed scalar (a V key counts 3) is one dimension, numbered in the
+ * order of the config; dimension d becomes the /trials column dr_disp_column(d)
+ * ("p_" + key with '.' -> '_', e.g. p_release_omega_x). Entries apply in config order, so
+ * `rig.mass_scale` scales the masses as set so far.
+ *
+ * Sampling draw k uses only dr_rng_make(seed, k, DR_RNG_STREAM_DISPERSION), the dimensions
+ * in order (random: uniform and plusminus 1 draw, normal/truncnormal dr_rng_truncnormal, choice
+ * dr_rng_below, constant none). Latin hypercube: dimension d of draw k takes the stratum
+ * perm_d[k] of dr_lhs_strata(seed, d, n_draws) and u = dr_lhs_u(stratum, n, U) with one
+ * uniform U per dimension from the same per-draw stream, mapped through the inverse CDF
+ * (choice: option floor(u * n_options), so strata map evenly onto the options).
+ * Everything is a pure function of (set, seed, n_draws, k): any draw replays alone. */
+#ifndef DR_DISPERSION_H
+#define DR_DISPERSION_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "spec.h"
+
+#define DR_DISP_MAX 64         /* dispersion entries per campaign */
+#define DR_DISP_MAX_CHOICES 64 /* options of one choice() */
+#define DR_DISP_MASS_SCALE "rig.mass_scale"
+
+typedef enum {
+  DR_DIST_UNIFORM,
+  DR_DIST_NORMAL,
+  DR_DIST_TRUNCNORMAL,
+  DR_DIST_CHOICE,
+  DR_DIST_CONSTANT,
+  DR_DIST_PLUSMINUS
+} dr_dist_kind;
+
+typedef enum { DR_SAMPLING_RANDOM = 0, DR_SAMPLING_LHS = 1 } dr_sampling;
+
+typedef struct dr_dispersion {
+  char key[128];               /* as written, without "dispersions." */
+  char text[256];              /* distribution text as written, e.g. "uniform(-3, 3)" */
+  char source[300];            /* "FILE:LINE" */
+  const dr_spec_key *spec_key; /* NULL for rig.mass_scale */
+  int comp;                    /* V component 0..2 for KEY.x/.y/.z, -1 otherwise */
+  int ndim;                    /* 3 for a whole V key, else 1 */
+  int dim0;                    /* first dimension of this entry */
+  int kind;                    /* dr_dist_kind */
+  double p[4];                 /* uniform/plusminus a b | normal mu sigma | truncnormal mu sigma a b | constant v */
+  double lo, hi;               /* sampling bounds: the key's range (normal), [a, b] (truncnormal) */
+  int nchoice;
+  double choice[DR_DISP_MAX_CHOICES]; /* options as field values (enum index, 0/1, number) */
+} dr_dispersion;
+
+typedef struct dr_disp_set {
+  int n;
+  int ndims;
+  dr_dispersion d[DR_DISP_MAX];
+} dr_disp_set;
+
+void dr_disp_init(dr_disp_set *s);
+
+/* adds (or, for a key already present, replaces in place: a later file overrides an
+ * included one) the entry `key: text` read at source "FILE:LINE". Errors name
+ * "FILE:LINE: dispersions.KEY: ..." (unknown key, unknown distribution, a >= b,
+ * sigma <= 0, values out of the key's range, bad choice option). 0 ok, -1 error. */
+int dr_disp_add(dr_disp_set *s, const char *key, const char *text, const char *source, char *err,
+                size_t errlen);
+
+/* the dispersion entry and component of dimension dim */
+const dr_dispersion *dr_disp_of_dim(const dr_disp_set *s, int dim, int *comp);
+/* column name of dimension dim ("p_release_omega_x"), and its unit */
+void dr_disp_column(const dr_disp_set *s, int dim, char *name, size_t namelen, const char **unit);
+/* 1 if key (a spec key, e.g. "controller.mode") is dispersed in whole or part */
+int dr_disp_has_key(const dr_disp_set *s, const char *key);
+
+/* Latin-hypercube plan: the strata permutation of every dimension for n_draws draws */
+typedef struct dr_disp_lhs {
+  size_t n_draws;
+  int ndims;
+  size_t *perm; /* ndims x n_draws */
+} dr_disp_lhs;
+int dr_disp_lhs_init(dr_disp_lhs *l, const dr_disp_set *s, uint64_t seed, size_t n_draws);
+void dr_disp_lhs_free(dr_disp_lhs *l);
+
+/* values[0..ndims-1] of draw `draw` (lhs NULL: random sampling). I/E/B dimensions give
+ * integral values. */
+void dr_disp_sample(const dr_disp_set *s, const dr_disp_lhs *lhs, uint64_t seed, uint64_t draw,
+                    double *values);
+/* puts the values into spec, entries in config order (dr_spec_put; mass scale multiplies) */
+void dr_disp_apply(const dr_disp_set *s, const double *values, dr_spec *spec);
+
+/* inverse standard normal CDF, 0 < p < 1 (Acklam's rational approximation refined by one
+ * Halley step on erfc: |error| ~ 1e-15) */
+double dr_norm_ppf(double p);
+
+#endif

@@ -1,0 +1,120 @@
+/* test_campaign_errors.c: bad input gives exit status 2, a message naming the file (and
+ * line) and the key, and writes nothing: no output file is created, an existing one is
+ * left byte for byte untouched. */
+#include "campaign_util.h"
+
+#include "dr_test.h"
+
+static char dir[256], cfg[512], out[512], log_path[512];
+
+/* a campaign file with one dispersion line (line 6) or extra text */
+static void write_cfg(const char *dispersion, const char *extra) {
+  char text[2048];
+  snprintf(text, sizeof text,
+           "sim.after_contact: 0.2\n"
+           "release.height: 1.5\n"
+           "campaign:\n"
+           "  trials: 2\n"
+           "dispersions:\n"
+           "  %s\n%s",
+           dispersion, extra ? extra : "");
+  cu_write_text(cfg, text);
+}
+
+static void expect_usage(const char *what, const char *n1, const char *n2) {
+  int rc = cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--quiet", NULL);
+  char *msg = cu_read_text(log_path);
+  ENSURE(rc == 2);
+  ENSURE(strstr(msg, cfg) != NULL); /* names the file */
+  ENSURE(!n1 || strstr(msg, n1) != NULL);
+  ENSURE(!n2 || strstr(msg, n2) != NULL);
+  ENSURE(!cu_exists(out));
+  if (rc != 2 || !strstr(msg, cfg) || (n1 && !strstr(msg, n1)) || (n2 && !strstr(msg, n2)) || cu_exists(out))
+    fprintf(stderr, "  case %s: exit %d, message: %s", what, rc, msg);
+  free(msg);
+  remove(out);
+}
+
+static void test_bad_dispersions(void) {
+  write_cfg("release.heigth: uniform(1, 2)", NULL);
+  expect_usage("unknown key", ":6: dispersions.release.heigth", "unknown key");
+  write_cfg("release.roll: uniform(3, -3)", NULL);
+  expect_usage("a >= b", ":6: dispersions.release.roll", "not below");
+  write_cfg("release.roll: gaussian(0, 1)", NULL);
+  expect_usage("unknown distribution", ":6: dispersions.release.roll", "not a distribution");
+  write_cfg("release.roll: normal(0, 0)", NULL);
+  expect_usage("sigma <= 0", ":6: dispersions.release.roll", "sigma");
+  write_cfg("release.roll: uniform(-300, 3)", NULL);
+  expect_usage("out of range", ":6: dispersions.release.roll", "range");
+  write_cfg("controller.mode: choice([off, hover])", NULL);
+  expect_usage("bad choice", ":6: dispersions.controller.mode", "hover");
+  /* cross-field check on the sampled spec (offset beyond the stage travel) */
+  write_cfg("stage.offset_x: uniform(0.03, 0.04)", NULL);
+  expect_usage("sampled spec", "stage.offset_x", "travel");
+}
+
+static void test_bad_settings(void) {
+  write_cfg("release.roll: uniform(-3, 3)", "campaign.trails: 3\n");
+  expect_usage("unknown campaign key", ":7:", "campaign.trails");
+  write_cfg("release.roll: uniform(-3, 3)", "campaign.sampling: sobol\n");
+  expect_usage("bad sampling", ":7:", "campaign.sampling");
+  write_cfg("release.roll: uniform(-3, 3)", "release.hieght: 3\n");
+  expect_usage("unknown scenario key", ":7:", "release.hieght");
+  write_cfg("controller.mode: choice([off, center])", "campaign.paired: true\n");
+  expect_usage("paired + dispersed mode", ":6: dispersions.controller.mode", "paired");
+  write_cfg("release.roll: uniform(-3, 3)", "campaign.trials: 0\n");
+  expect_usage("zero trials", ":7:", "campaign.trials");
+}
+
+static void test_existing_output(void) {
+  write_cfg("release.roll: uniform(-3, 3)", NULL);
+  cu_write_text(out, "precious, not a campaign file\n");
+  int rc = cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--quiet", NULL);
+  char *msg = cu_read_text(log_path), *after = cu_read_text(out);
+  ENSURE(rc == 2);
+  ENSURE(strstr(msg, out) != NULL && strstr(msg, "--force") != NULL);
+  ENSURE(!strcmp(after, "precious, not a campaign file\n"));
+  free(msg);
+  free(after);
+  /* --resume on a file that is not a campaign file: refused, untouched */
+  rc = cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--quiet", NULL);
+  after = cu_read_text(out);
+  ENSURE(rc == 2);
+  ENSURE(!strcmp(after, "precious, not a campaign file\n"));
+  free(after);
+  /* --force overwrites */
+  ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--force", "--quiet", NULL) == 0);
+  ENSURE(cu_distinct_rows(out) == 2);
+  /* --resume with a different campaign file text: refused, file unchanged */
+  char *before = cu_read_text(out);
+  write_cfg("release.roll: uniform(-4, 4)", NULL);
+  rc = cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--quiet", NULL);
+  msg = cu_read_text(log_path);
+  ENSURE(rc == 2 && strstr(msg, "config") != NULL);
+  free(msg);
+  ENSURE(cu_distinct_rows(out) == 2);
+  free(before);
+  remove(out);
+  /* --resume of a file that does not exist */
+  ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", NULL) == 2);
+  ENSURE(!cu_exists(out));
+  /* options */
+  ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--shard", "2/2", NULL) == 2);
+  ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--threads", "0", NULL) == 2);
+  ENSURE(cu_run(log_path, "campaign", "-c", cfg, NULL) == 2);
+  ENSURE(!cu_exists(out));
+}
+
+int main(void) {
+  cu_tmpdir(dir, sizeof dir, "errors");
+  cu_path(cfg, sizeof cfg, dir, "bad.yaml");
+  cu_path(out, sizeof out, dir, "out.h5");
+  cu_path(log_path, sizeof log_path, dir, "droprig.log");
+  RUN_TEST(test_bad_dispersions);
+  RUN_TEST(test_bad_settings);
+  RUN_TEST(test_existing_output);
+  int rc = TEST_SUMMARY();
+  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
+  else fprintf(stderr, "files kept in %s\n", dir);
+  return rc;
+}
