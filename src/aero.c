@@ -28,31 +28,6 @@ static double part_area(const dr_part *p, const double u[3]) {
   return side + fabs(u[2]) * DR_PI * r * r;
 }
 
-/* world pose of a part: centre c and rotation Rp (part axes -> world) */
-static void part_pose(const dr_model *m, const dr_state *s, const dr_part *p, double c[3], double Rp[9],
-                      double R_body[9]) {
-  int b = p->body;
-  quat_to_m3(R_body, s->quat[b]);
-  double rel[3], cw[3];
-  v3_sub(rel, p->pos, m->body[b].com);
-  m3_apply(cw, R_body, rel);
-  v3_add(c, s->pos[b], cw);
-  m3_mul(Rp, R_body, p->rot);
-}
-
-/* propeller j: a disc on top of motor j, on the frame */
-static void prop_pose(const dr_model *m, const dr_state *s, int j, double c[3]) {
-  const dr_part *motor = NULL;
-  for (int k = 0; k < m->n_parts; k++)
-    if (m->parts[k].cls == DR_CLASS_MOTOR && m->parts[k].arm == j) motor = &m->parts[k];
-  double pos[3], rel[3], cw[3];
-  v3_copy(pos, motor->pos);
-  pos[2] += motor->half[2] + 0.005;
-  v3_sub(rel, pos, m->body[0].com);
-  m3_apply(cw, s->R, rel);
-  v3_add(c, s->pos[0], cw);
-}
-
 static void point_velocity(const dr_state *s, int b, const double c[3], double v[3]) {
   double r[3], wxr[3];
   v3_sub(r, c, s->pos[b]);
@@ -98,33 +73,40 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     for (int b = 0; b < DR_NBODY; b++) v3_scale(force_out[b], F, m->body[b].mass / m->total_mass);
     return;
   }
+  /* one rotation per body; part axes differ from body axes only by a yaw (part->rot) */
+  double Rb[DR_NBODY][9];
+  for (int b = 0; b < DR_NBODY; b++) quat_to_m3(Rb[b], s->quat[b]);
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
-    double c[3], Rp[9], Rb[9], v[3], vrel[3];
-    part_pose(m, s, p, c, Rp, Rb);
-    point_velocity(s, p->body, c, v);
+    int b = p->body;
+    double c[3], v[3], vrel[3];
+    m3_apply(c, Rb[b], m->part_rel[k]);
+    v3_add(c, c, s->pos[b]);
+    point_velocity(s, b, c, v);
     v3_sub(vrel, v, wind);
     double speed = v3_norm(vrel);
     if (speed < 1e-9) continue;
-    double u[3], up[3];
+    double u[3], ub[3], up[3];
     v3_scale(u, vrel, 1.0 / speed);
-    m3_apply_t(up, Rp, u);
+    m3_apply_t(ub, Rb[b], u);
+    m3_apply_t(up, p->rot, ub);
     double F[3], r[3], tq[3];
     drag(sp->aero_rho, part_cd(sp, p) * part_area(p, up), vrel, F);
-    v3_add(force_out[p->body], force_out[p->body], F);
-    v3_sub(r, c, s->pos[p->body]);
+    v3_add(force_out[b], force_out[b], F);
+    v3_sub(r, c, s->pos[b]);
     v3_cross(tq, r, F);
-    v3_add(torque_out[p->body], torque_out[p->body], tq);
+    v3_add(torque_out[b], torque_out[b], tq);
   }
   if (sp->aero_prop_area <= 0) return;
   for (int j = 0; j < DR_NPROP; j++) {
     double c[3], v[3], vrel[3];
-    prop_pose(m, s, j, c);
+    m3_apply(c, Rb[0], m->prop_rel[j]);
+    v3_add(c, c, s->pos[0]);
     point_velocity(s, 0, c, v);
     v3_sub(vrel, v, wind);
     double speed = v3_norm(vrel);
     if (speed < 1e-9) continue;
-    double uz = (s->R[2] * vrel[0] + s->R[5] * vrel[1] + s->R[8] * vrel[2]) / speed; /* along body z */
+    double uz = (Rb[0][2] * vrel[0] + Rb[0][5] * vrel[1] + Rb[0][8] * vrel[2]) / speed; /* along body z */
     double F[3], r[3], tq[3];
     drag(sp->aero_rho, sp->aero_cd_prop * sp->aero_prop_area * fabs(uz), vrel, F);
     v3_add(force_out[0], force_out[0], F);
@@ -147,9 +129,10 @@ double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]) {
   double total = 0;
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
-    double c[3], Rp[9], Rb[9], up[3];
-    part_pose(m, s, p, c, Rp, Rb);
-    m3_apply_t(up, Rp, u);
+    double Rb[9], ub[3], up[3];
+    quat_to_m3(Rb, s->quat[p->body]);
+    m3_apply_t(ub, Rb, u);
+    m3_apply_t(up, p->rot, ub);
     total += part_cd(sp, p) * part_area(p, up);
   }
   double uz = s->R[2] * u[0] + s->R[5] * u[1] + s->R[8] * u[2];

@@ -178,6 +178,14 @@ int dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
     v3_set(bm->inertia, I[0], I[4], I[8]);
   }
   dr_model_inertia_at(m, 0, 0, m->com, m->inertia);
+  for (int k = 0; k < m->n_parts; k++) v3_sub(m->part_rel[k], m->parts[k].pos, m->body[m->parts[k].body].com);
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    if (p->cls != DR_CLASS_MOTOR) continue;
+    /* stopped propeller: a disc just above its motor */
+    double c[3] = {p->pos[0], p->pos[1], p->pos[2] + p->half[2] + 0.005};
+    v3_sub(m->prop_rel[p->arm], c, m->body[0].com);
+  }
   m->total_mass = m->body[0].mass + m->body[1].mass + m->body[2].mass;
   /* reach: conservative radius of the frame about its CoM (for impact look-ahead) */
   m->reach = 0;

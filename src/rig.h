@@ -48,6 +48,8 @@ typedef struct dr_model {
   double arm_root[DR_NARM][3];        /* m, arm root points relative to O_B */
   double arm_dir[DR_NARM][3];         /* unit arm axes (body) */
   double reach;                       /* m, largest distance of any part point from the frame CoM */
+  double part_rel[DR_MAX_PARTS][3];   /* m, part centre relative to its body's CoM (body axes) */
+  double prop_rel[DR_NARM][3];        /* m, propeller disc centres relative to the frame CoM */
   /* derived simulation constants */
   double g;                           /* m/s^2 */
   double dt;                          /* s */

@@ -263,7 +263,7 @@ static void drive_stage(const dr_model *m, dr_state *s) {
   }
   int j[2] = {s->joint_x, s->joint_y};
   for (int a = 0; a < 2; a++) {
-    double pos = dr_phys_slider_position(s->phys, j[a]);
+    double pos = s->stage_pos[a]; /* fresh: read after the last step */
     double v = rate[a] + sp->stage_hold_gain * (s->stage_target[a] - pos);
     dr_phys_slider_drive(s->phys, j[a], v, sp->stage_force_limit);
   }
@@ -280,10 +280,9 @@ static int state_finite(const dr_state *s) {
 #define DR_GROUND_ACTIVE_GAP 2.0
 
 /* should this step be split? near the ground and moving, or in the first moments of contact */
-static int want_fine(const dr_model *m, const dr_state *s) {
+static int want_fine(const dr_model *m, const dr_state *s, double gap) {
   if (!m->spec.ground_enabled || m->spec.sim_contact_substeps <= 1) return 0;
   double speed = v3_norm(s->vel[0]) + v3_norm(s->omega[0]) * m->reach;
-  double gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
   if (gap < 3.0 * speed * m->dt + 0.005) {
     if (!s->in_contact) return 1;
     return speed > 0.05 || s->t - s->t_first < 0.05;
@@ -294,12 +293,13 @@ static int want_fine(const dr_model *m, const dr_state *s) {
 int dr_step(const dr_model *m, dr_state *s) {
   if (s->done) return 1;
   const dr_spec *sp = &m->spec;
+  double gap = INFINITY;
   if (sp->ground_enabled) {
     double speed = v3_norm(s->vel[0]) + v3_norm(s->omega[0]) * m->reach;
-    double gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
+    gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
     dr_phys_ground_active(s->phys, gap < DR_GROUND_ACTIVE_GAP + 3 * speed * m->dt);
   }
-  int n = want_fine(m, s) ? sp->sim_contact_substeps : 1;
+  int n = want_fine(m, s, gap) ? sp->sim_contact_substeps : 1;
   double h = m->dt / n;
   double t_end_rest = -1;
   for (int k = 0; k < n; k++) {

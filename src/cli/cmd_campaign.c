@@ -318,13 +318,13 @@ int dr_cmd_merge(int argc, char **argv) {
 /* ------------------------------------------------------------------ bench */
 
 int dr_cmd_bench(int argc, char **argv) {
-  long trials = 64;
+  long trials = 240; /* ~4 s on one core: shorter runs measure the scheduler, not the scaling */
   for (int i = 1; i < argc; i++) {
     if (dr_cli_is_help(argv[i])) {
       printf("usage: droprig bench [--trials N]\n\n"
-             "Measures, in one run: microseconds per bare Bullet step of the rig vs per droprig\n"
-             "trial step (same rig and dt) and their ratio; trials/s of an N-trial campaign\n"
-             "(default 64) on 1 and 2 threads and the speedup; the HDF5 logging share.\n");
+             "Measures, in one run: microseconds per physics step spent inside Bullet during a trial\n"
+             "vs per droprig trial step (same run) and their ratio; trials/s of an N-trial campaign\n"
+             "(default 240) on 1 and 2 threads and the speedup; the HDF5 logging share.\n");
       return DR_EXIT_OK;
     } else if (!strcmp(argv[i], "--trials")) {
       if (parse_count("bench", argv[i], dr_cli_value(argc, argv, &i), 2, 100000, &trials)) return DR_EXIT_USAGE;

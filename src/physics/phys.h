@@ -80,6 +80,9 @@ void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double p
 /* external force (N, through the CoM) and torque (N m) for the next step only */
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]);
 void dr_phys_step(dr_phys *p, double h);
+/* measure the time spent inside Bullet's stepSimulation (for droprig bench) */
+void dr_phys_set_timing(dr_phys *p, int on);
+double dr_phys_bullet_seconds(const dr_phys *p);
 void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);

@@ -4,6 +4,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct dr_phys {
   std::vector<btJointFeedback *> feedback;
   btRigidBody *ground = nullptr;
   bool ground_in_world = false;
+  bool timing = false;
+  double bullet_seconds = 0;
   ~dr_phys() {
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
     for (btJointFeedback *f : feedback) delete f;
@@ -191,6 +194,9 @@ void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double p
   b->applyForce(V(f), V(point) - b->getCenterOfMassPosition());
 }
 
+void dr_phys_set_timing(dr_phys *p, int on) { p->timing = on != 0; }
+double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
+
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]) {
   btRigidBody *b = p->bodies[size_t(body)];
   b->applyCentralForce(V(f));
@@ -208,7 +214,13 @@ void dr_phys_step(dr_phys *p, double h) {
     I_old[i] = R * D * R.transpose();
   }
   // maxSubSteps = 0: exactly one step of h, no interpolation
-  p->world.stepSimulation(btScalar(h), 0, btScalar(h));
+  if (p->timing) {
+    auto t0 = std::chrono::steady_clock::now();
+    p->world.stepSimulation(btScalar(h), 0, btScalar(h));
+    p->bullet_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    p->world.stepSimulation(btScalar(h), 0, btScalar(h));
+  }
   // torque-free rotation keeps L = I_world w: re-express it with the rotated inertia
   // (the gyroscopic effect, exact for the spin part whatever the step)
   for (size_t i = 0; i < p->bodies.size(); i++) {
