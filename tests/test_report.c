@@ -744,7 +744,8 @@ static void test_paper_not_found(void) {
 static void test_cli(void) {
   const char *b = bin();
   if (!b) {
-    fprintf(stderr, "  DROPRIG_BIN not set: CLI checks skipped\n");
+    fprintf(stderr, "  DROPRIG_BIN not set (ctest sets it)\n");
+    ENSURE(b != NULL);
     return;
   }
   char cmd[4096];
@@ -816,20 +817,23 @@ static void test_cli(void) {
 static void test_smoke(void) {
   const char *b = bin(), *src = source_dir();
   if (!b || !src) {
-    fprintf(stderr, "  DROPRIG_BIN / DROPRIG_SOURCE_DIR not set: smoke campaign skipped\n");
+    fprintf(stderr, "  DROPRIG_BIN / DROPRIG_SOURCE_DIR not set (ctest sets them)\n");
+    ENSURE(b && src);
     return;
   }
   char cfg[1024], cmd[4096];
   snprintf(cfg, sizeof cfg, "%s/config/smoke.yaml", src);
   if (!file_exists(cfg)) {
-    fprintf(stderr, "  %s not present: smoke campaign skipped\n", cfg);
+    fprintf(stderr, "  %s not present\n", cfg);
+    ENSURE(file_exists(cfg));
     return;
   }
   remove("test_report_smoke.h5");
   snprintf(cmd, sizeof cmd, "'%s' campaign -c '%s' -o test_report_smoke.h5 > test_report_smoke.log 2>&1", b, cfg);
   int rc = run(cmd);
   if (rc != 0 || !file_exists("test_report_smoke.h5")) {
-    fprintf(stderr, "  droprig campaign exited %d: smoke campaign skipped (see test_report_smoke.log)\n", rc);
+    fprintf(stderr, "  droprig campaign exited %d (see test_report_smoke.log)\n", rc);
+    ENSURE(rc == 0 && file_exists("test_report_smoke.h5"));
     return;
   }
   rm_rf("test_report_smoke");
@@ -849,7 +853,8 @@ static void test_smoke(void) {
              !strstr(md, "`/summary/paired` is not in this file") &&
              !strstr(md, "`/summary/loads` is not in this file") &&
              !strstr(md, "`/summary/orientation` is not in this file");
-  if (!full) fprintf(stderr, "  smoke campaign lacks /summary tables: checking numbers skipped\n");
+  if (!full) fprintf(stderr, "  smoke campaign lacks /summary tables\n");
+  ENSURE(full); /* the campaign writes every /summary table */
   free(md);
   if (full) {
     check_report("test_report_smoke.h5", "test_report_smoke", n, 1);
