@@ -55,6 +55,14 @@ double dr_part_lowest_z(const dr_part *p, const double R[9], const double c[3]) 
   return c[2] - az * p->half[2] - r * s;
 }
 
+void dr_model_part_position(const dr_model *m, int k, double off_x, double off_y, double pos[3]) {
+  const dr_part *p = &m->parts[k];
+  v3_copy(pos, p->pos);
+  /* the x carriage carries the y carriage: both move with x, only the upper one with y */
+  if (p->body >= DR_BODY_CARRIAGE_X) pos[0] += off_x;
+  if (p->body >= DR_BODY_CARRIAGE_Y) pos[1] += off_y;
+}
+
 /* inertia of a set of parts about point o (body axes) */
 static void parts_inertia(const dr_model *m, int body_mask, const double o[3], double off_x,
                           double off_y, double I[9]) {
@@ -68,9 +76,7 @@ static void parts_inertia(const dr_model *m, int body_mask, const double o[3], d
     m3_mul(tmp, p->rot, Il);
     m3_mul(tmp, tmp, R_t);
     double pos[3];
-    v3_copy(pos, p->pos);
-    if (p->body >= DR_BODY_CARRIAGE_X) pos[0] += off_x;
-    if (p->body >= DR_BODY_CARRIAGE_Y) pos[1] += off_y;
+    dr_model_part_position(m, k, off_x, off_y, pos);
     double d[3];
     v3_sub(d, pos, o);
     double d2 = v3_dot(d, d);
@@ -87,9 +93,7 @@ static void parts_com(const dr_model *m, int body_mask, double off_x, double off
     const dr_part *p = &m->parts[k];
     if (!(body_mask & (1 << p->body))) continue;
     double pos[3];
-    v3_copy(pos, p->pos);
-    if (p->body >= DR_BODY_CARRIAGE_X) pos[0] += off_x;
-    if (p->body >= DR_BODY_CARRIAGE_Y) pos[1] += off_y;
+    dr_model_part_position(m, k, off_x, off_y, pos);
     v3_axpy(s, p->mass, pos);
     M += p->mass;
   }

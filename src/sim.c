@@ -40,14 +40,10 @@ static void add_shapes(const dr_model *m, int b, dr_phys_body_def *d) {
 static double lowest_rel(const dr_model *m, const double R[9], double off_x, double off_y) {
   double zmin = 1e30;
   for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
-    double c[3];
-    v3_copy(c, p->pos);
-    if (p->body >= DR_BODY_CARRIAGE_X) c[0] += off_x;
-    if (p->body >= DR_BODY_CARRIAGE_Y) c[1] += off_y;
-    double cw[3];
+    double c[3], cw[3];
+    dr_model_part_position(m, k, off_x, off_y, c);
     m3_apply(cw, R, c);
-    double z = dr_part_lowest_z(p, R, cw);
+    double z = dr_part_lowest_z(&m->parts[k], R, cw);
     if (z < zmin) zmin = z;
   }
   return zmin;

@@ -74,6 +74,22 @@ static void rec_substep(void *user, const dr_model *m, const dr_state *s, double
   dr_contact_log_substep(&((trial_recorders *)user)->contacts, s, h);
 }
 
+static void write_series(FILE *f, const trial_recorders *r) { dr_series_write_csv(&r->series, f); }
+static void write_contacts(FILE *f, const trial_recorders *r) { dr_contact_log_write_csv(&r->contacts, f); }
+
+/* formats the CSV in memory, then writes it atomically: a failed run leaves no partial file */
+static int write_csv(const char *path, void (*fmt)(FILE *, const trial_recorders *), const trial_recorders *r) {
+  char *buf = NULL, err[1024];
+  size_t len = 0;
+  FILE *mem = open_memstream(&buf, &len);
+  fmt(mem, r);
+  fclose(mem);
+  int rc = dr_cli_write_atomic(path, buf, len, err, sizeof err);
+  if (rc != 0) fprintf(stderr, "droprig trial: %s\n", err);
+  free(buf);
+  return rc;
+}
+
 int dr_cmd_trial(int argc, char **argv) {
   dr_cli_scenario sc = {0};
   int json = 0;
@@ -143,30 +159,8 @@ int dr_cmd_trial(int argc, char **argv) {
     fprintf(stderr, "droprig trial: %s\n", err);
     status = DR_EXIT_FAIL;
   }
-  if (series_path) {
-    char *sbuf = NULL;
-    size_t slen = 0;
-    FILE *sm = open_memstream(&sbuf, &slen);
-    dr_series_write_csv(&rec.series, sm);
-    fclose(sm);
-    if (dr_cli_write_atomic(series_path, sbuf, slen, err, sizeof err) != 0) {
-      fprintf(stderr, "droprig trial: %s\n", err);
-      status = DR_EXIT_FAIL;
-    }
-    free(sbuf);
-  }
-  if (impact_path) {
-    char *sbuf = NULL;
-    size_t slen = 0;
-    FILE *sm = open_memstream(&sbuf, &slen);
-    dr_contact_log_write_csv(&rec.contacts, sm);
-    fclose(sm);
-    if (dr_cli_write_atomic(impact_path, sbuf, slen, err, sizeof err) != 0) {
-      fprintf(stderr, "droprig trial: %s\n", err);
-      status = DR_EXIT_FAIL;
-    }
-    free(sbuf);
-  }
+  if (series_path && write_csv(series_path, write_series, &rec) != 0) status = DR_EXIT_FAIL;
+  if (impact_path && write_csv(impact_path, write_contacts, &rec) != 0) status = DR_EXIT_FAIL;
   free(buf);
   dr_series_free(&rec.series);
   dr_contact_log_free(&rec.contacts);
