@@ -1,6 +1,7 @@
-/* report.c: dr_report_write: checks the output folder, reads the campaign, writes the
- * figures, report.md / report.html and trials.csv (each to a temporary name, then
- * renamed), and with --force removes figures of an older report that this one lacks. */
+/* report.c: dr_report_write: checks the output folder, reads the campaign, renders the
+ * filmstrips (through the caller's renderer), writes the figures, report.md / report.html
+ * and trials.csv (each to a temporary name, then renamed), and with --force removes files
+ * of an older report that this one lacks. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
@@ -11,14 +12,15 @@
 
 #include "report_impl.h"
 
-/* every file a report may consist of; a folder holding one of the first three "already
+/* every file a report may consist of; a folder holding one of the first N_REFUSE "already
  * contains a report" */
 static const char *const report_files[] = {
-    "report.md", "report.html", "trials.csv", "retention.png", "loads_impulse.png",
+    "report.md", "report.html", "trials.csv", "filmstrip_off.png", "filmstrip_on.png", "retention.png", "loads_impulse.png",
     "loads_peak_force.png", "gear_share.png", "arm_moment.png", "tilt_at_impact.png",
     "orientation.png", "attitude_off.png", "attitude_on.png", "stage_off.png", "stage_on.png",
     "scatter_tilt_arm.png"};
 #define N_REPORT_FILES (sizeof report_files / sizeof report_files[0])
+#define N_REFUSE 5
 
 dr_report_opts dr_default_report_opts(void) {
   dr_report_opts o;
@@ -119,7 +121,7 @@ int dr_report_write(const dr_report_opts *o, char *err, size_t errlen) {
     return DR_REPORT_BAD_INPUT;
   }
   if (!o->force)
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < N_REFUSE; k++) {
       char p[4096];
       snprintf(p, sizeof p, "%s/%s", o->out_dir, report_files[k]);
       if (exists(p)) {
@@ -151,7 +153,12 @@ int dr_report_write(const dr_report_opts *o, char *err, size_t errlen) {
   dr_doc doc = {0};
   dr_sbuf md = {0}, html = {0};
   rc = DR_REPORT_FAIL;
-  if (dr_report_build(&c, &paper, &out, &doc) != 0) {
+  dr_rfilm film[2];
+  if (dr_report_render_films(o, &c, &out, film) != 0) {
+    snprintf(err, errlen, "%s", out.err);
+    goto done;
+  }
+  if (dr_report_build(&c, &paper, film, &out, &doc) != 0) {
     snprintf(err, errlen, "%s", out.err);
     goto done;
   }

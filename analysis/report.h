@@ -4,11 +4,14 @@
  *   report.md     the same content as Markdown
  *   trials.csv    every scalar /trials column, arrays expanded as name_0, name_1, ...
  *   *.png         figures (DR_REPORT_FIG_W x DR_REPORT_FIG_H px each)
+ *   filmstrip_off.png, filmstrip_on.png
+ *                 contact sheets of one device-off and one device-on trial, when a
+ *                 renderer is given (dr_report_opts.filmstrip)
  *
  * Sections (dr_report_section_title): campaign metadata, stability retention, impact
- * loads, tilt and orientation at impact, attitude time series, tilt vs arm load, and
- * the paper's Table 3 beside the measured values. Every number that /summary holds is
- * printed from /summary (not recomputed); a table that the file lacks is recomputed
+ * loads, tilt and orientation at impact, attitude time series, tilt vs arm load, the
+ * paper's Table 3 beside the measured values, and the filmstrips. Every number that
+ * /summary holds is printed from /summary (not recomputed); a table that the file lacks is recomputed
  * from /trials when possible and labelled so, otherwise the report says it is not in
  * the file.
  *
@@ -28,7 +31,14 @@ enum { DR_REPORT_HTML = 1, DR_REPORT_MD = 2 };
 
 #define DR_REPORT_FIG_W 800
 #define DR_REPORT_FIG_H 500
-#define DR_REPORT_NSECTIONS 7
+#define DR_REPORT_NSECTIONS 8
+
+/* renders the filmstrip (contact sheet of key frames) of trial `index` of the campaign file
+ * `input` into the PNG `png_path`, with `label` (e.g. "DEVICE OFF\ntrial 0") drawn on the
+ * frames. Returns 0, or nonzero with a short reason in err, which the report prints as
+ * "... not rendered: <reason>." */
+typedef int (*dr_report_filmstrip_fn)(void *user, const char *input, int index, const char *label,
+                                      const char *png_path, char *err, size_t errlen);
 
 typedef struct dr_report_opts {
   const char *input;    /* campaign file (.h5) */
@@ -38,6 +48,16 @@ typedef struct dr_report_opts {
   const char *data_dir; /* folder holding paper/table3.csv; NULL = search, see below */
   const char *exe_path; /* argv[0] (or NULL), for the executable-relative search */
   FILE *log;            /* one line per written file; NULL = quiet */
+  /* section 8: the filmstrips of the trials the report picks (the device-off and device-on
+   * trials of section 5 when both have status ok, else the first status-ok device-off trial,
+   * its paired twin or else the first status-ok device-on trial), rendered by this function
+   * into out_dir/filmstrip_off.png and filmstrip_on.png after the folder check and before
+   * report.md / report.html are written. NULL: the section says they were not rendered,
+   * because of no_filmstrip_reason (NULL = "no renderer was given"). A failed rendering
+   * does not fail the report: the section gives the reason. */
+  dr_report_filmstrip_fn filmstrip;
+  void *filmstrip_user;
+  const char *no_filmstrip_reason;
 } dr_report_opts;
 
 /* formats html + md, no force, search the data folder, quiet */
@@ -45,8 +65,8 @@ dr_report_opts dr_default_report_opts(void);
 
 /* writes the report. Returns DR_REPORT_OK; DR_REPORT_BAD_INPUT when the input is not a
  * droprig campaign file (not HDF5, no /trials, unreadable), the options are invalid, or
- * out_dir already holds a report (report.md, report.html or trials.csv) and !force, in
- * which case nothing in out_dir is touched; DR_REPORT_FAIL when writing fails. err gets
+ * out_dir already holds a report (report.md, report.html, trials.csv, filmstrip_off.png or
+ * filmstrip_on.png) and !force, in which case nothing in out_dir is touched; DR_REPORT_FAIL when writing fails. err gets
  * a message naming the file at fault. Each output file is written to a temporary name
  * and renamed into place. */
 int dr_report_write(const dr_report_opts *o, char *err, size_t errlen);

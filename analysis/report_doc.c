@@ -152,6 +152,13 @@ void dr_doc_image(dr_doc *d, const char *file, const char *caption) {
   b->text = doc_dup(d, caption ? caption : "");
 }
 
+void dr_doc_image_sized(dr_doc *d, const char *file, const char *caption, int width, int height) {
+  dr_doc_image(d, file, caption);
+  if (d->oom || !d->n || d->b[d->n - 1].kind != DR_DOC_IMAGE) return;
+  d->b[d->n - 1].width = width;
+  d->b[d->n - 1].height = height;
+}
+
 static void table_push(dr_doc *d, dr_doc_block *b, const char *text) {
   if (d->oom) return;
   if ((b->ncells & (b->ncells - 1)) == 0) { /* grow at powers of two */
@@ -363,7 +370,7 @@ static const char *html_css =
     "th{background:#f0f4f8}\n"
     "td.r,th.r{text-align:right;font-variant-numeric:tabular-nums}\n"
     "figure{margin:1em 0}\n"
-    "figure img{max-width:100%;border:1px solid #ddd}\n"
+    "figure img{max-width:100%;height:auto;border:1px solid #ddd}\n"
     "figcaption{font-size:.9em;color:#555}\n"
     "pre{background:#f6f6f6;padding:.8em;overflow-x:auto;font-size:.85em}\n"
     "code{background:#f3f3f3;padding:0 .2em}\n"
@@ -410,7 +417,8 @@ void dr_doc_render_html(const dr_doc *d, const char *title, dr_sbuf *o) {
     case DR_DOC_IMAGE:
       dr_sb_puts(o, "<figure><img src=\"");
       html_esc(o, b->aux, 0);
-      dr_sb_printf(o, "\" width=\"%d\" height=\"%d\" alt=\"", DR_REPORT_FIG_W, DR_REPORT_FIG_H);
+      dr_sb_printf(o, "\" width=\"%d\" height=\"%d\" alt=\"", b->width > 0 ? b->width : DR_REPORT_FIG_W,
+                   b->height > 0 ? b->height : DR_REPORT_FIG_H);
       html_esc(o, b->text, 0);
       dr_sb_puts(o, "\"><figcaption>");
       html_esc(o, b->text, 1);

@@ -15,13 +15,13 @@ void dr_rout_path(const dr_rout *o, const char *name, char *buf, size_t len) {
   snprintf(buf, len, "%s/%s", o->dir, name);
 }
 
-static void tmp_path(const dr_rout *o, const char *name, char *buf, size_t len) {
+void dr_rout_tmp_path(const dr_rout *o, const char *name, char *buf, size_t len) {
   snprintf(buf, len, "%s/.%s.tmp", o->dir, name);
 }
 
 int dr_rout_record(dr_rout *o, const char *name) {
   char tmp[4096], dst[4096];
-  tmp_path(o, name, tmp, sizeof tmp);
+  dr_rout_tmp_path(o, name, tmp, sizeof tmp);
   dr_rout_path(o, name, dst, sizeof dst);
   if (rename(tmp, dst) != 0) {
     snprintf(o->err, sizeof o->err, "%.900s: cannot rename into place: %s", dst, strerror(errno));
@@ -67,7 +67,7 @@ static dr_plot_def fig_def(const char *title, const char *xlabel, const char *yl
 static int fig_done(dr_rout *o, const char *name, int plot_rc, const char *perr) {
   if (plot_rc != 0) {
     char tmp[4096];
-    tmp_path(o, name, tmp, sizeof tmp);
+    dr_rout_tmp_path(o, name, tmp, sizeof tmp);
     remove(tmp);
     snprintf(o->err, sizeof o->err, "%s", perr);
     o->failed = 1;
@@ -145,7 +145,7 @@ int dr_fig_retention(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ymin = 0.0;
   d.ymax = 100.0;
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int rc = dr_plot_bars(path, &d, s, nm, perr, sizeof perr);
   return fig_done(o, name, rc, perr);
 }
@@ -182,7 +182,7 @@ int dr_fig_loads_box(const dr_rcampaign *c, dr_rout *o, const char *name, int pe
   d.categories = dr_report_part_names;
   d.ncat = DR_NPART;
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int prc = dr_plot_box(path, &d, grp, (size_t)ng, perr, sizeof perr);
   rc = fig_done(o, name, prc, perr);
 done:
@@ -217,7 +217,7 @@ int dr_fig_hist(const dr_rcampaign *c, dr_rout *o, const char *name, int rcol, c
   d.xmin = xmin;
   d.xmax = xmax;
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int rc = dr_plot_hist(path, &d, s, (size_t)ng, 0, perr, sizeof perr);
   free(v[0]);
   free(v[1]);
@@ -259,7 +259,7 @@ int dr_fig_orientation(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ymin = 0.0;
   d.ymax = 100.0;
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
   return fig_done(o, name, rc, perr);
 }
@@ -338,7 +338,7 @@ static int fig_ts(const dr_rcampaign *c, dr_rout *o, const char *name, int which
   dr_plot_def d = fig_def(title, "time since release (s)",
                           stage ? (mm ? "stage position (mm)" : "stage position") : "angle (deg)");
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int prc = dr_plot_lines(path, &d, s, ns, perr, sizeof perr);
   rc = fig_done(o, name, prc, perr);
 done:
@@ -403,7 +403,7 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
   dr_plot_def d = fig_def("Tilt at impact vs arm load", "tilt at first contact (deg)",
                           "arm + motor impulse (N s)");
   char path[4096], perr[1024];
-  tmp_path(o, name, path, sizeof path);
+  dr_rout_tmp_path(o, name, path, sizeof path);
   int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
   rc = fig_done(o, name, prc, perr);
 done:

@@ -128,6 +128,8 @@ typedef struct dr_rcampaign {
   dr_rtable retention, orientation, loads, paired;
   int n_timeseries;          /* datasets under /timeseries */
   dr_rsample sample[2];      /* [device off, device on] */
+  long film_row[2];          /* rows of the filmstrip trials [off, on] (section 8), -1 = none */
+  int film_from_samples;     /* they are the trials of sample[] */
   /* groups of the trial-based figures: device off (0) / on (1), ok trials only */
   signed char *grp;          /* per trial: 0, 1, or -1 (failed status) */
   size_t gcount[2];          /* ok trials per group */
@@ -209,6 +211,7 @@ typedef struct dr_doc_block {
   size_t ncells;    /* header row first, row-major */
   char **cells;
   char *align;      /* table: ncols chars 'l' / 'r' */
+  int width, height;/* image: px; 0 = DR_REPORT_FIG_W x DR_REPORT_FIG_H */
 } dr_doc_block;
 
 typedef struct dr_doc {
@@ -224,6 +227,8 @@ __attribute__((format(printf, 2, 3)))
 void dr_doc_para(dr_doc *d, const char *fmt, ...);
 void dr_doc_code(dr_doc *d, const char *title, const char *lang, const char *text);
 void dr_doc_image(dr_doc *d, const char *file, const char *caption);
+/* an image of another size than the figures */
+void dr_doc_image_sized(dr_doc *d, const char *file, const char *caption, int width, int height);
 /* starts a table: ncols header cells from header[], align "lrrr" */
 void dr_doc_table(dr_doc *d, int ncols, const char *const *header, const char *align);
 /* appends one cell to the last table */
@@ -246,8 +251,10 @@ typedef struct dr_rout {
   char err[1024];
 } dr_rout;
 
-/* writes dir/name (figures) and records it; 0 written, -1 failed (o->err set) */
+/* renames dir/.name.tmp (dr_rout_tmp_path) to dir/name and records it; 0 written, -1
+ * failed (o->err set) */
 int dr_rout_record(dr_rout *o, const char *name);
+void dr_rout_tmp_path(const dr_rout *o, const char *name, char *buf, size_t len);
 void dr_rout_free(dr_rout *o);
 void dr_rout_path(const dr_rout *o, const char *name, char *buf, size_t len);
 
@@ -262,7 +269,26 @@ int dr_fig_attitude(const dr_rcampaign *c, dr_rout *o, const char *name, int whi
 int dr_fig_stage(const dr_rcampaign *c, dr_rout *o, const char *name, int which);
 int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t max_points);
 
-/* builds every section into d (writing the figures into o) */
-int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, dr_rout *o, dr_doc *d);
+/* ---- filmstrips (report_film.c) ---- */
+
+typedef struct dr_rfilm {
+  int present;        /* a trial was picked (c->film_row) */
+  int index;          /* its trial index */
+  int rendered;       /* file written */
+  char file[32];      /* "filmstrip_off.png" / "filmstrip_on.png" */
+  int width, height;  /* px of the written PNG */
+  char reason[1536];  /* why it was not rendered */
+} dr_rfilm;
+
+/* renders the picked trials through o->filmstrip into out->dir (each to a temporary name,
+ * then recorded with dr_rout_record). A rendering that fails leaves its reason in film[k];
+ * returns -1 only when a written file cannot be renamed into place (out->err). */
+int dr_report_render_films(const dr_report_opts *o, const dr_rcampaign *c, dr_rout *out, dr_rfilm film[2]);
+/* section 8 */
+void dr_report_sec_films(dr_doc *d, const dr_rcampaign *c, const dr_rfilm film[2]);
+
+/* builds every section into d (writing the figures into o); film: section 8 */
+int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr_rfilm film[2], dr_rout *o,
+                    dr_doc *d);
 
 #endif

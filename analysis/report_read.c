@@ -362,39 +362,65 @@ static int device_of_row(const dr_rtrials *t, long row) {
   return 0;
 }
 
-/* picks one device-off and one device-on trial with stored time series: the first
- * device-off one (lowest index, status ok preferred), and its device-on twin (same draw
- * and height) when that has a series too, else the first device-on one */
+/* picks one device-off and one device-on row among the candidates: the first device-off
+ * one (lowest index, status ok preferred, or required when ok_only), and its device-on twin
+ * (same draw and height) when that is a candidate too (with status ok when ok_only), else
+ * the first device-on one. cand: ncand trial indices in increasing order; ncand < 0: every
+ * trial. pick[k]: the row, or -1. */
+static void pick_pair(const dr_rtrials *t, const int *cand, long ncand, int ok_only, long pick[2]) {
+  pick[0] = pick[1] = -1;
+  int all = ncand < 0;
+  if (all) ncand = (long)t->n;
+  for (int pass = 0; pass < (ok_only ? 1 : 2); pass++) /* pass 0: status ok only */
+    for (long i = 0; i < ncand; i++) {
+      long row = all ? i : find_trial(t, cand[i]);
+      if (row < 0) continue;
+      if (pass == 0 && col_at(t, DR_RC_STATUS, row) != 0.0) continue;
+      int dev = device_of_row(t, row);
+      if (pick[dev] < 0) pick[dev] = row;
+    }
+  if (pick[0] >= 0 && t->c[DR_RC_DRAW]) { /* prefer the twin of the device-off trial */
+    double draw = col_at(t, DR_RC_DRAW, pick[0]), hgt = col_at(t, DR_RC_HEIGHT, pick[0]);
+    for (long i = 0; i < ncand; i++) {
+      long row = all ? i : find_trial(t, cand[i]);
+      if (row < 0 || device_of_row(t, row) != 1) continue;
+      if (col_at(t, DR_RC_DRAW, row) != draw) continue;
+      double h2 = col_at(t, DR_RC_HEIGHT, row);
+      if (isfinite(hgt) && h2 != hgt) continue;
+      if (ok_only && col_at(t, DR_RC_STATUS, row) != 0.0) continue;
+      pick[1] = row;
+      break;
+    }
+  }
+}
+
+/* the trials of the filmstrips (section 8): those of the time series (section 5) when both
+ * exist with status ok, else the same choice among every status-ok trial */
+static void pick_films(dr_rcampaign *c, const long ts_pick[2]) {
+  int same = 1;
+  for (int k = 0; k < 2; k++)
+    same = same && ts_pick[k] >= 0 && col_at(&c->tr, DR_RC_STATUS, ts_pick[k]) == 0.0;
+  if (same) {
+    c->film_row[0] = ts_pick[0];
+    c->film_row[1] = ts_pick[1];
+  } else {
+    pick_pair(&c->tr, NULL, -1, 1, c->film_row);
+  }
+  c->film_from_samples = same;
+}
+
+/* picks one device-off and one device-on trial with stored time series (pick_pair), reads
+ * their series, and picks the filmstrip trials */
 static int read_samples(const char *path, dr_rcampaign *c, char *err, size_t errlen) {
   int *idx = NULL, n = 0;
   if (dr_h5_list_timeseries(path, &idx, &n, err, errlen) != 0) return DR_REPORT_BAD_INPUT;
   c->n_timeseries = n;
-  long pick[2] = {-1, -1};
+  long pick[2];
   int pick_ts[2] = {-1, -1};
-  for (int pass = 0; pass < 2; pass++) /* pass 0: status ok only */
-    for (int i = 0; i < n; i++) {
-      long row = find_trial(&c->tr, idx[i]);
-      if (row < 0) continue;
-      if (pass == 0 && col_at(&c->tr, DR_RC_STATUS, row) != 0.0) continue;
-      int dev = device_of_row(&c->tr, row);
-      if (pick[dev] < 0) {
-        pick[dev] = row;
-        pick_ts[dev] = idx[i];
-      }
-    }
-  if (pick[0] >= 0 && c->tr.c[DR_RC_DRAW]) { /* prefer the twin of the device-off trial */
-    double draw = col_at(&c->tr, DR_RC_DRAW, pick[0]), hgt = col_at(&c->tr, DR_RC_HEIGHT, pick[0]);
-    for (int i = 0; i < n; i++) {
-      long row = find_trial(&c->tr, idx[i]);
-      if (row < 0 || device_of_row(&c->tr, row) != 1) continue;
-      if (col_at(&c->tr, DR_RC_DRAW, row) != draw) continue;
-      double h2 = col_at(&c->tr, DR_RC_HEIGHT, row);
-      if (isfinite(hgt) && h2 != hgt) continue;
-      pick[1] = row;
-      pick_ts[1] = idx[i];
-      break;
-    }
-  }
+  pick_pair(&c->tr, idx, n, 0, pick);
+  for (int k = 0; k < 2; k++)
+    if (pick[k] >= 0) pick_ts[k] = (int)c->tr.c[DR_RC_INDEX][pick[k]];
+  pick_films(c, pick);
   free(idx);
   for (int k = 0; k < 2; k++) {
     if (pick[k] < 0) continue;

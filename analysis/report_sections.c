@@ -1,4 +1,4 @@
-/* report_sections.c: the report's seven sections as a document (report_doc.c) plus its
+/* report_sections.c: the report's sections as a document (report_doc.c) plus its
  * figures (report_fig.c). Numbers that /summary holds are printed from /summary; pooled
  * or trial-based numbers say what they were computed from. */
 #define _POSIX_C_SOURCE 200809L
@@ -21,6 +21,7 @@ static const char *const section_titles[DR_REPORT_NSECTIONS] = {
     "5. Attitude time series of sample trials",
     "6. Tilt at impact vs arm load",
     "7. Comparison with the paper's Table 3",
+    "8. Filmstrips",
 };
 
 const char *dr_report_section_title(int i) {
@@ -767,7 +768,8 @@ static void sec_paper(dr_doc *d, const dr_rcampaign *c, const dr_paper_table *pa
 
 /* ------------------------------------------------------------ all sections */
 
-int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, dr_rout *o, dr_doc *d) {
+int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr_rfilm film[2], dr_rout *o,
+                    dr_doc *d) {
   double *buf = tmp_values(c);
   if (!buf) {
     snprintf(o->err, sizeof o->err, "%s: out of memory", o->dir);
@@ -787,6 +789,7 @@ int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, dr_rout 
   if (!o->failed) sec_timeseries(d, c, o);
   if (!o->failed) sec_scatter(d, c, o);
   if (!o->failed) sec_paper(d, c, paper, buf);
+  if (!o->failed) dr_report_sec_films(d, c, film); /* report_film.c */
   free(buf);
   if (d->oom && !o->failed) {
     snprintf(o->err, sizeof o->err, "%s: out of memory building the report", o->dir);

@@ -9,4 +9,4 @@ mkdir -p out
 DROPRIG=build/src/cli/droprig
 "$DROPRIG" campaign -c config/smoke.yaml -o out/smoke.h5 --force
 "$DROPRIG" report out/smoke.h5 -o out/report --force
-echo "report: out/report/report.html (and report.md, PNG plots, trials.csv)"
+echo "report: out/report/report.html (and report.md, PNG plots, filmstrips, trials.csv)"

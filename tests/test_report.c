@@ -5,7 +5,11 @@
  * numbers equal /summary, trials.csv has one line per trial, a foreign file and an existing
  * report folder without --force exit 2 (via $DROPRIG_BIN) leaving the old report untouched,
  * files without /summary or optional columns still give a report that says what is
- * missing, and a missing paper table is reported instead of failing.
+ * missing, and a missing paper table is reported instead of failing. Section 8 (filmstrips):
+ * through a stand-in renderer (which trials, labels, image sizes in md/html, a failed trial),
+ * and with the real `droprig report` on the smoke campaign (filmstrip_off/on.png decode at
+ * 4x3 tiles of 320x240 and are not blank, --no-render, no EGL, --force over filmstrips) and on
+ * the synthetic file (its trials cannot be re-run: the section says so).
  *
  * `test_report --big N` writes an N-trial synthetic campaign and times the report on it
  * (not part of ctest). Files are written in the working directory (ctest: build/tests). */
@@ -586,12 +590,46 @@ static int check_figures(const char *dir, const char *md) {
   for (const char *p = md; (p = strstr(p, "](")) != NULL; p += 2) {
     const char *q = p + 2, *e = strchr(q, ')');
     if (!e || e - q > 200 || e - q < 5 || strncmp(e - 4, ".png", 4)) continue;
+    if (!strncmp(q, "filmstrip_", 10)) continue; /* not a figure: check_filmstrip */
     char path[1024];
     snprintf(path, sizeof path, "%s/%.*s", dir, (int)(e - q), q);
     check_png(path);
     nfig++;
   }
   return nfig;
+}
+
+/* a filmstrip of droprig report: 4 x 3 tiles of 320 x 240, rendered (many saturated pixels:
+ * the vehicle's class colours; many distinct grey levels: sky, ground grid, shading) */
+static void check_filmstrip(const char *path) {
+  cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+  ENSURE(cairo_surface_status(img) == CAIRO_STATUS_SUCCESS);
+  if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
+    fprintf(stderr, "  cannot decode %s\n", path);
+    cairo_surface_destroy(img);
+    return;
+  }
+  int w = cairo_image_surface_get_width(img), hgt = cairo_image_surface_get_height(img);
+  int stride = cairo_image_surface_get_stride(img);
+  const unsigned char *data = cairo_image_surface_get_data(img);
+  long colourful = 0;
+  static unsigned char seen[256];
+  memset(seen, 0, sizeof seen);
+  for (int yy = 0; yy < hgt; yy++)
+    for (int xx = 0; xx < w; xx++) {
+      uint32_t p = ((const uint32_t *)(const void *)(data + (size_t)yy * stride))[xx];
+      int r = (p >> 16) & 0xFF, g = (p >> 8) & 0xFF, b = p & 0xFF;
+      int mx = r > g ? (r > b ? r : b) : (g > b ? g : b), mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+      colourful += mx > 60 && mx - mn > mx / 2;
+      seen[(r + g + b) / 3] = 1;
+    }
+  cairo_surface_destroy(img);
+  int levels = 0;
+  for (int i = 0; i < 256; i++) levels += seen[i];
+  ENSURE(w == 4 * 320 && hgt == 3 * 240);
+  ENSURE(colourful > 12 * 500); /* the vehicle in every tile */
+  ENSURE(levels > 64);
+  fprintf(stderr, "  %s: %dx%d, %ld colourful pixels, %d grey levels\n", path, w, hgt, colourful, levels);
 }
 
 static void check_report(const char *h5, const char *dir, size_t ntrials, int full) {
@@ -655,12 +693,111 @@ static void test_synthetic(void) {
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
   check_report(h5, dir, (size_t)n, 1);
+  char *md = slurp("test_report_syn/report.md", NULL);
+  ENSURE(md && strstr(md, "The filmstrips were not rendered: no renderer was given to the report.\n"));
+  free(md);
   /* the CSV header expands arrays and keeps every column */
   char *csv = slurp("test_report_syn/trials.csv", NULL);
   ENSURE(csv && strncmp(csv, "index,status,draw,device,cfg_release_height,", 44) == 0);
   ENSURE(csv && strstr(csv, ",com_0,com_1,com_2,inertia_0,") != NULL);
   ENSURE(csv && strstr(csv, ",loads_arm_root_moment_max_3,") != NULL);
   free(csv);
+}
+
+/* a stand-in for the renderer of `droprig report`: writes a small PNG, or fails for one trial */
+typedef struct fake_film {
+  int calls, index[4], fail_index;
+  char label[4][64];
+} fake_film;
+
+static int fake_filmstrip(void *user, const char *input, int index, const char *label, const char *png_path, char *err,
+                          size_t errlen) {
+  fake_film *f = user;
+  (void)input;
+  if (f->calls < 4) {
+    f->index[f->calls] = index;
+    snprintf(f->label[f->calls], sizeof f->label[f->calls], "%s", label ? label : "");
+  }
+  f->calls++;
+  if (index == f->fail_index) {
+    snprintf(err, errlen, "stand-in failure for trial %d.", index);
+    return -1;
+  }
+  cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 64, 48);
+  cairo_t *cr = cairo_create(s);
+  cairo_set_source_rgb(cr, 0.2, 0.6, 0.6);
+  cairo_paint(cr);
+  cairo_destroy(cr);
+  int rc = cairo_surface_write_to_png(s, png_path) == CAIRO_STATUS_SUCCESS ? 0 : -1;
+  cairo_surface_destroy(s);
+  return rc;
+}
+
+/* section 8 through a stand-in renderer: the trials of section 5 (0 and 1), their labels,
+ * the images in md and html with their own size, a failed trial, --force semantics */
+static void test_filmstrip_section(void) {
+  const char *h5 = "test_report_syn.h5", *dir = "test_report_film";
+  rm_rf(dir);
+  fake_film ff = {.fail_index = -1};
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = dir;
+  o.filmstrip = fake_filmstrip;
+  o.filmstrip_user = &ff;
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  ENSURE(ff.calls == 2 && ff.index[0] == 0 && ff.index[1] == 1);
+  ENSURE(!strcmp(ff.label[0], "DEVICE OFF\ntrial 0") && !strcmp(ff.label[1], "DEVICE ON\ntrial 1"));
+  char *md = slurp("test_report_film/report.md", NULL), *html = slurp("test_report_film/report.html", NULL);
+  ENSURE(md && strstr(md, "\n## 8. Filmstrips\n") && strstr(md, "### 8.1 Device off") && strstr(md, "### 8.2 Device on"));
+  ENSURE(md && strstr(md, "They are the trials of section 5 (one dispersion draw with the device off and on)."));
+  ENSURE(md && strstr(md, "![Trial 0, device off (controller mode center), draw 0: release 15 m, tilt at impact "));
+  ENSURE(md && strstr(md, "](filmstrip_off.png)") && strstr(md, "](filmstrip_on.png)"));
+  ENSURE(md && !strstr(md, "not rendered"));
+  ENSURE(html && strstr(html, "<img src=\"filmstrip_off.png\" width=\"64\" height=\"48\""));
+  ENSURE(html && strstr(html, "<img src=\"filmstrip_on.png\" width=\"64\" height=\"48\""));
+  ENSURE(html && strstr(html, "<img src=\"retention.png\" width=\"800\" height=\"500\""));
+  ENSURE(file_exists("test_report_film/filmstrip_off.png") && !file_exists("test_report_film/.filmstrip_off.png.tmp"));
+  free(md);
+  free(html);
+
+  /* a folder holding only a filmstrip already holds a report: refused, untouched */
+  rm_rf("test_report_film2");
+  mkdir("test_report_film2", 0777);
+  FILE *g = fopen("test_report_film2/filmstrip_on.png", "w");
+  fputs("old", g);
+  fclose(g);
+  o.out_dir = "test_report_film2";
+  ff.calls = 0;
+  ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_BAD_INPUT);
+  ENSURE(strstr(err, "filmstrip_on.png") && strstr(err, "--force"));
+  ENSURE(ff.calls == 0 && !file_exists("test_report_film2/report.md"));
+  char *old = slurp("test_report_film2/filmstrip_on.png", NULL);
+  ENSURE(old && !strcmp(old, "old"));
+  free(old);
+
+  /* --force, trial 1 fails: its reason in one sentence, the other still shown, the old
+   * filmstrip_on.png removed as stale */
+  o.force = 1;
+  ff.fail_index = 1;
+  ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_OK);
+  md = slurp("test_report_film2/report.md", NULL);
+  ENSURE(md && strstr(md, "](filmstrip_off.png)") && !strstr(md, "](filmstrip_on.png)"));
+  ENSURE(md && strstr(md, "Trial 1 was not rendered: stand-in failure for trial 1.\n"));
+  ENSURE(!file_exists("test_report_film2/filmstrip_on.png") && !file_exists("test_report_film2/.filmstrip_on.png.tmp"));
+  free(md);
+
+  /* no renderer, with the caller's reason */
+  o.filmstrip = NULL;
+  o.no_filmstrip_reason = "`--no-render` was given";
+  ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_OK);
+  md = slurp("test_report_film2/report.md", NULL);
+  ENSURE(md && strstr(md, "The filmstrips were not rendered: `--no-render` was given.\n"));
+  ENSURE(md && !strstr(md, "### 8.1"));
+  ENSURE(!file_exists("test_report_film2/filmstrip_off.png")); /* stale */
+  free(md);
 }
 
 static void test_minimal_file(void) {
@@ -672,10 +809,18 @@ static void test_minimal_file(void) {
   o.input = h5;
   o.out_dir = dir;
   char err[2048] = "";
+  fake_film ff = {.fail_index = -1};
+  o.filmstrip = fake_filmstrip;
+  o.filmstrip_user = &ff;
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
   check_report(h5, dir, (size_t)n, 0);
+  /* no time series: the first ok device-off trial and its twin */
+  ENSURE(ff.calls == 2 && ff.index[0] == 0 && ff.index[1] == 1);
+  char *m0 = slurp("test_report_min/report.md", NULL);
+  ENSURE(m0 && strstr(m0, "They are the first device-off trial with status ok and its paired twin"));
+  free(m0);
   char *md = slurp("test_report_min/report.md", NULL);
   ENSURE(md && strstr(md, "No `/timeseries` in this file") != NULL);
   ENSURE(md && strstr(md, "`/summary/retention` is not in this file") != NULL);
@@ -785,8 +930,19 @@ static void test_cli(void) {
   /* an existing report is refused without --force and left untouched */
   const char *dir = "test_report_cli";
   rm_rf(dir);
-  snprintf(cmd, sizeof cmd, "'%s' report test_report_syn.h5 -o %s -q", b, dir);
+  snprintf(cmd, sizeof cmd, "'%s' report test_report_syn.h5 -o %s -q 2> test_report_err.txt", b, dir);
   ENSURE(run(cmd) == 0);
+  /* the synthetic file has no stored scenario to re-run (no campaign_resolved): section 8 and
+   * one warning say so, and the report is written */
+  char *m0 = slurp("test_report_cli/report.md", NULL);
+  ENSURE(m0 && strstr(m0, "\n## 8. Filmstrips\n"));
+  ENSURE(m0 && strstr(m0, "The filmstrips were not rendered: the trial cannot be re-run from this file ("));
+  ENSURE(m0 && strstr(m0, "campaign_resolved"));
+  free(m0);
+  e = slurp("test_report_err.txt", NULL);
+  ENSURE(e && strstr(e, "warning: filmstrip of trial 0 not rendered") && !strstr(e, "trial 1 not rendered"));
+  free(e);
+  ENSURE(!file_exists("test_report_cli/filmstrip_off.png") && !file_exists("test_report_cli/.filmstrip_off.png.tmp"));
   size_t len0 = 0;
   char *before = slurp("test_report_cli/report.md", &len0);
   FILE *g = fopen("test_report_cli/report.md", "a"); /* mark it: a rewrite would drop this */
@@ -811,6 +967,86 @@ static void test_cli(void) {
   ENSURE(after && !strstr(after, "MARKER") && before && !strcmp(after, before));
   free(after);
   free(before);
+}
+
+/* section 8 of the smoke report (test_report_smoke/): both filmstrips rendered and shown
+ * (or, without EGL, the reason); then --no-render, no EGL, and --force over filmstrips */
+static void check_smoke_filmstrips(const char *b) {
+  char cmd[4096];
+  char *md = slurp("test_report_smoke/report.md", NULL), *html = slurp("test_report_smoke/report.html", NULL);
+  ENSURE(md && html);
+  if (!md || !html) {
+    free(md);
+    free(html);
+    return;
+  }
+  ENSURE(strstr(md, "\n## 8. Filmstrips\n") && strstr(html, "\">8. Filmstrips</h2>"));
+  if (strstr(md, "the headless EGL renderer could not be opened")) {
+    fprintf(stderr, "  no EGL here: the filmstrips are not rendered (checked: the section says why)\n");
+  } else {
+    ENSURE(!strstr(md, "not rendered"));
+    ENSURE(strstr(md, "### 8.1 Device off") && strstr(md, "### 8.2 Device on"));
+    ENSURE(strstr(md, "](filmstrip_off.png)") && strstr(md, "](filmstrip_on.png)"));
+    ENSURE(strstr(md, ", device off (controller mode off), draw ") && strstr(md, ", device on (controller mode roll_pitch), draw "));
+    ENSURE(strstr(html, "<img src=\"filmstrip_off.png\" width=\"1280\" height=\"720\""));
+    ENSURE(strstr(html, "<img src=\"filmstrip_on.png\" width=\"1280\" height=\"720\""));
+    check_filmstrip("test_report_smoke/filmstrip_off.png");
+    check_filmstrip("test_report_smoke/filmstrip_on.png");
+    ENSURE(!file_exists("test_report_smoke/frame_0000.png")); /* no frame files */
+  }
+  free(md);
+  free(html);
+
+  /* --no-render: the sentence, no filmstrips */
+  rm_rf("test_report_smoke_nr");
+  snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr -q --no-render", b);
+  ENSURE(run(cmd) == 0);
+  md = slurp("test_report_smoke_nr/report.md", NULL);
+  ENSURE(md && strstr(md, "The filmstrips were not rendered: `--no-render` was given.\n"));
+  free(md);
+  html = slurp("test_report_smoke_nr/report.html", NULL);
+  ENSURE(html && strstr(html, "The filmstrips were not rendered: <code>--no-render</code> was given."));
+  free(html);
+  ENSURE(!file_exists("test_report_smoke_nr/filmstrip_off.png") && !file_exists("test_report_smoke_nr/filmstrip_on.png"));
+
+  /* no EGL vendor (glvnd): the renderer's reason, exit 0 (as test_render_cli: without glvnd the
+     variable has no effect) */
+  rm_rf("test_report_smoke_noegl");
+  snprintf(cmd, sizeof cmd,
+           "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json '%s' report test_report_smoke.h5 -o test_report_smoke_noegl -q "
+           "2> test_report_err.txt", b);
+  ENSURE(run(cmd) == 0);
+  md = slurp("test_report_smoke_noegl/report.md", NULL);
+  if (md && strstr(md, "](filmstrip_off.png)")) fprintf(stderr, "  (EGL is not glvnd: no-EGL path not exercised)\n");
+  else {
+    ENSURE(md && strstr(md, "The filmstrips were not rendered: the headless EGL renderer could not be opened (") &&
+           strstr(md, "EGL"));
+    ENSURE(!file_exists("test_report_smoke_noegl/filmstrip_off.png"));
+    char *e = slurp("test_report_err.txt", NULL);
+    ENSURE(e && strstr(e, "warning: filmstrip of trial"));
+    free(e);
+  }
+  free(md);
+
+  /* --force covers the filmstrips: without it a folder holding only them is refused and
+     untouched; with --force and --no-render the old ones go (they would show other trials) */
+  remove("test_report_smoke_nr/report.md");
+  remove("test_report_smoke_nr/report.html");
+  remove("test_report_smoke_nr/trials.csv");
+  FILE *g = fopen("test_report_smoke_nr/filmstrip_off.png", "w");
+  fputs("old", g);
+  fclose(g);
+  snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr 2> test_report_err.txt", b);
+  ENSURE(run(cmd) == 2);
+  char *e = slurp("test_report_err.txt", NULL);
+  ENSURE(e && strstr(e, "filmstrip_off.png") && strstr(e, "--force"));
+  free(e);
+  char *old = slurp("test_report_smoke_nr/filmstrip_off.png", NULL);
+  ENSURE(old && !strcmp(old, "old") && !file_exists("test_report_smoke_nr/report.md"));
+  free(old);
+  snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr -q --force --no-render", b);
+  ENSURE(run(cmd) == 0);
+  ENSURE(!file_exists("test_report_smoke_nr/filmstrip_off.png") && file_exists("test_report_smoke_nr/report.md"));
 }
 
 /* a real smoke campaign, once `droprig campaign` exists */
@@ -856,6 +1092,7 @@ static void test_smoke(void) {
   if (!full) fprintf(stderr, "  smoke campaign lacks /summary tables\n");
   ENSURE(full); /* the campaign writes every /summary table */
   free(md);
+  check_smoke_filmstrips(b);
   if (full) {
     check_report("test_report_smoke.h5", "test_report_smoke", n, 1);
   } else {
@@ -902,6 +1139,7 @@ int main(int argc, char **argv) {
     rc = big(atoi(argv[2]));
   } else {
     RUN_TEST(test_synthetic);
+    RUN_TEST(test_filmstrip_section);
     RUN_TEST(test_minimal_file);
     RUN_TEST(test_unfinished);
     RUN_TEST(test_paper_not_found);

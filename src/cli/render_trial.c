@@ -1,0 +1,512 @@
+/* render_trial.c: one trial run and rendered headless: frame capture during the run (an
+ * observer of dr_trial_run), the key-frame choice and the filmstrip, the output folder guard. */
+#define _POSIX_C_SOURCE 200809L
+#include "render_trial.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include "campaign.h"
+#include "cli.h"
+#include "config.h"
+#include "render.h"
+#include "render_scene.h"
+#include "rig.h"
+#include "trial.h"
+
+#define R_NKEY_PRE 3 /* filmstrip tiles before first contact, at least */
+
+/* ---------- capture observer ---------- */
+
+typedef struct frame_info {
+  double t, tilt_deg;
+  int contact; /* the first-contact frame */
+} frame_info;
+
+typedef struct capture {
+  const dr_model *m;
+  dr_render *r;
+  dr_render_scene scene;
+  int w, h;
+  double fps;
+  long next_k;        /* next frame time index: t_k = k / fps */
+  double last_h;      /* s, length of the last physics (sub-)step */
+  float azimuth, distance;
+  int contact_frame;  /* index of the first-contact frame, -1 = none */
+  int contact_taken;  /* the first-contact (sub-)step has been seen */
+  int first_class;    /* part class of first contact */
+  int n, cap, max_frames;
+  frame_info *info;
+  unsigned char **mem; /* frames held in memory (no dir), else NULL */
+  unsigned char *rgb;
+  const char *dir;     /* frame files, or NULL */
+  const char *label;   /* top-right label, or NULL */
+  int failed, truncated, nonfinite;
+  char err[1024];
+} capture;
+
+static void frame_path(char *buf, size_t n, const char *dir, int k) { snprintf(buf, n, "%s/frame_%04d.png", dir, k); }
+
+/* room for frame c->n; 0 or -1 (out of memory, c->err) */
+static int grow(capture *c) {
+  if (c->n < c->cap) return 0;
+  int nc = c->cap ? 2 * c->cap : 256;
+  frame_info *ni = realloc(c->info, (size_t)nc * sizeof *ni);
+  if (ni) c->info = ni;
+  unsigned char **nm = NULL;
+  if (ni && !c->dir && (nm = realloc(c->mem, (size_t)nc * sizeof *nm))) c->mem = nm;
+  if (!ni || (!c->dir && !nm)) {
+    snprintf(c->err, sizeof c->err, "out of memory");
+    return -1;
+  }
+  c->cap = nc;
+  return 0;
+}
+
+/* the caller's label at the top right: twice the overlay text size when that fits in 45 % of
+   the width, black on a light box */
+static void draw_label(capture *c) {
+  static const unsigned char ink[3] = {0, 0, 0}, paper[3] = {255, 255, 255};
+  int base = c->h / 240 > 1 ? c->h / 240 : 1, scale = 2 * base, tw, th;
+  dr_overlay_text_size(c->label, scale, &tw, &th);
+  if (tw > c->w * 45 / 100) {
+    scale = base;
+    dr_overlay_text_size(c->label, scale, &tw, &th);
+  }
+  int pad = 2 * scale, x = c->w - tw - 2 * pad;
+  dr_overlay_box(c->rgb, c->w, c->h, x, 0, tw + 2 * pad, th + 2 * pad, paper, 0.8f);
+  dr_overlay_text(c->rgb, c->w, c->h, x + pad, pad, scale, ink, c->label);
+}
+
+static void capture_frame(capture *c, const dr_state *s, double t, double h, int is_contact) {
+  if (c->failed || c->truncated) return;
+  for (int b = 0; b < DR_NBODY; b++)
+    for (int i = 0; i < 4; i++)
+      if (!isfinite(s->quat[b][i]) || (i < 3 && !isfinite(s->pos[b][i]))) {
+        c->nonfinite++; /* numerical blow-up (status nan): nothing to draw */
+        return;
+      }
+  if (c->n >= c->max_frames) {
+    c->truncated = 1;
+    return;
+  }
+  dr_render_frame f;
+  dr_render_frame_from_state(c->m, s, t, h, &f);
+  dr_render_camera cam;
+  if (isfinite(s->ground_z)) {
+    cam = dr_render_follow_camera(&c->scene, &f, c->distance);
+  } else {
+    /* vacuum: no ground to frame; the grid (a visual reference only) stays 20 m below */
+    double zlow = f.body_pos[0][2] - 20.0;
+    c->scene.ground_z = (float)(zlow < 0.0 ? zlow : 0.0);
+    cam = dr_render_follow_camera(&c->scene, &f, c->distance);
+    for (int i = 0; i < 3; i++) cam.target[i] = (float)f.body_pos[0][i];
+  }
+  cam.azimuth_deg = c->azimuth;
+  if (dr_render_draw(c->r, &c->scene, &f, &cam, c->rgb, c->err, sizeof c->err) != 0) {
+    c->failed = 1;
+    return;
+  }
+  if (is_contact && c->first_class >= 0 && c->first_class < DR_NCLASS) {
+    /* name the part that hit, under the renderer's overlay (4 lines) */
+    static const unsigned char ink[3] = {150, 0, 0}, paper[3] = {255, 255, 255};
+    char text[64];
+    int scale = c->h / 240 > 1 ? c->h / 240 : 1, tw, th, pad = 2 * scale;
+    int y = 4 * DR_OVERLAY_CELL_H * scale + 3 * pad;
+    snprintf(text, sizeof text, "FIRST CONTACT: %s", dr_class_names[c->first_class]);
+    dr_overlay_text_size(text, scale, &tw, &th);
+    dr_overlay_box(c->rgb, c->w, c->h, 0, y, tw + 2 * pad, th + 2 * pad, paper, 0.75f);
+    dr_overlay_text(c->rgb, c->w, c->h, pad, y + pad, scale, ink, text);
+  }
+  if (c->label && c->label[0]) draw_label(c);
+  if (c->dir) {
+    char path[4200];
+    frame_path(path, sizeof path, c->dir, c->n);
+    if (dr_png_write(path, c->w, c->h, c->rgb, c->err, sizeof c->err) != 0) {
+      c->failed = 1;
+      return;
+    }
+  }
+  if (grow(c) != 0) {
+    c->failed = 1;
+    return;
+  }
+  if (!c->dir) {
+    size_t bytes = (size_t)c->w * (size_t)c->h * 3;
+    if (!(c->mem[c->n] = malloc(bytes))) {
+      snprintf(c->err, sizeof c->err, "out of memory for frame %d", c->n);
+      c->failed = 1;
+      return;
+    }
+    memcpy(c->mem[c->n], c->rgb, bytes);
+  }
+  c->info[c->n].t = t;
+  c->info[c->n].tilt_deg = f.tilt_deg;
+  c->info[c->n].contact = is_contact;
+  if (is_contact) c->contact_frame = c->n;
+  c->n++;
+}
+
+static void cap_step(void *user, const dr_model *m, const dr_state *s) {
+  capture *c = user;
+  /* the step nearest a frame time (steps are at most 1/fps long) */
+  if (s->t >= (double)c->next_k / c->fps - 0.5 * m->dt) {
+    capture_frame(c, s, s->t, s->nsub > 0 ? c->last_h : 0.0, 0);
+    c->next_k = (long)floor(s->t * c->fps + 0.5) + 1;
+  } else if (s->done && c->n > 0 && s->t > c->info[c->n - 1].t + 0.5 * m->dt) {
+    /* the end of the run (at rest) when it falls between two frame times */
+    capture_frame(c, s, s->t, s->nsub > 0 ? c->last_h : 0.0, 0);
+  }
+}
+
+static void cap_substep(void *user, const dr_model *m, const dr_state *s, double h) {
+  capture *c = user;
+  (void)m;
+  c->last_h = h;
+  if (s->contact_seen && !c->contact_taken) {
+    c->first_class = s->first_class;
+    c->contact_taken = 1; /* once, even if the capture fails or is truncated */
+    capture_frame(c, s, s->t + h, h, 1); /* s->t is advanced after this hook */
+  }
+}
+
+static void capture_free(capture *c) {
+  if (c->mem)
+    for (int i = 0; i < c->n; i++) free(c->mem[i]);
+  free(c->mem);
+  free(c->info);
+  free(c->rgb);
+  dr_render_close(c->r);
+}
+
+/* ---------- filmstrip ---------- */
+
+/* indices of the key frames, increasing; returns their count. Before first contact: the
+   release, the last frame before it and frames between, more of them (up to 7) when the
+   vehicle tumbles in the fall (one per 45 deg of tilt change); the rest after it. */
+static int pick_keys(const frame_info *info, int n, int contact, int *keys) {
+  int k = 0, want_pre = R_NKEY_PRE;
+  if (contact > 0) {
+    double var = 0;
+    for (int i = 1; i < contact; i++) var += fabs(info[i].tilt_deg - info[i - 1].tilt_deg);
+    want_pre += (int)fmin(4.0, floor(var / 45.0));
+  }
+  if (n <= DR_RTRIAL_NKEY) {
+    for (int i = 0; i < n; i++) keys[k++] = i;
+    return k;
+  }
+  if (contact < 0) {
+    for (int j = 0; j < DR_RTRIAL_NKEY; j++)
+      keys[k++] = (int)floor((double)j * (n - 1) / (DR_RTRIAL_NKEY - 1) + 0.5);
+    return k;
+  }
+  int pre_avail = contact, post_avail = n - 1 - contact;
+  int npre = pre_avail < want_pre ? pre_avail : want_pre;
+  int npost = DR_RTRIAL_NKEY - 1 - npre;
+  if (npost > post_avail) npost = post_avail;
+  npre = DR_RTRIAL_NKEY - 1 - npost;
+  if (npre > pre_avail) npre = pre_avail;
+  if (npre == 1) keys[k++] = 0;
+  else
+    for (int j = 0; j < npre; j++) keys[k++] = (int)floor((double)j * (contact - 1) / (npre - 1) + 0.5);
+  keys[k++] = contact;
+  int prev = contact;
+  for (int j = 1; j <= npost; j++) {
+    /* denser just after the impact, ending at the last frame */
+    int idx = contact + (int)floor(post_avail * pow((double)j / npost, 1.5) + 0.5);
+    if (idx <= prev) idx = prev + 1;
+    keys[k++] = idx;
+    prev = idx;
+  }
+  return k;
+}
+
+static int write_filmstrip(const capture *c, const char *path, char *err, size_t errlen) {
+  int keys[DR_RTRIAL_NKEY], nk = pick_keys(c->info, c->n, c->contact_frame, keys), rc = 0;
+  unsigned char *img[DR_RTRIAL_NKEY] = {0};
+  const unsigned char *tiles[DR_RTRIAL_NKEY] = {0};
+  char cap_text[DR_RTRIAL_NKEY][96];
+  const char *caps[DR_RTRIAL_NKEY];
+  for (int i = 0; i < nk && !rc; i++) {
+    if (c->mem) tiles[i] = c->mem[keys[i]];
+    else {
+      char fp[4200];
+      int w, h;
+      frame_path(fp, sizeof fp, c->dir, keys[i]);
+      if (dr_png_read(fp, &w, &h, &img[i], err, errlen) != 0) rc = -1;
+      else if (w != c->w || h != c->h) {
+        snprintf(err, errlen, "%s: %dx%d, expected %dx%d", fp, w, h, c->w, c->h);
+        rc = -1;
+      }
+      tiles[i] = img[i];
+    }
+    const frame_info *fi = &c->info[keys[i]];
+    if (fi->contact)
+      snprintf(cap_text[i], sizeof cap_text[i], "#%d %.3fs %.0fdeg HIT %s", keys[i], fi->t, fi->tilt_deg,
+               c->first_class >= 0 && c->first_class < DR_NCLASS ? dr_class_names[c->first_class] : "");
+    else snprintf(cap_text[i], sizeof cap_text[i], "#%d %.3fs %.0fdeg", keys[i], fi->t, fi->tilt_deg);
+    caps[i] = cap_text[i];
+  }
+  if (!rc) rc = dr_filmstrip_write(path, c->w, c->h, nk, tiles, caps, DR_RTRIAL_COLS, err, errlen);
+  for (int i = 0; i < nk; i++) free(img[i]);
+  return rc;
+}
+
+/* ---------- output directory ---------- */
+
+static int is_frame_name(const char *n) {
+  /* frame_DDDD.png */
+  if (strlen(n) != 14 || strncmp(n, "frame_", 6) || strcmp(n + 10, ".png")) return 0;
+  for (int i = 6; i < 10; i++)
+    if (n[i] < '0' || n[i] > '9') return 0;
+  return 1;
+}
+
+static int is_render_output(const char *n) {
+  return is_frame_name(n) || !strcmp(n, "filmstrip.png") || !strcmp(n, "drop.mp4");
+}
+
+/* 1 when dir holds render output (first such name in found), 0 none, -1 error */
+static int dir_has_render(const char *dir, char *found, size_t n, char *err, size_t errlen) {
+  DIR *d = opendir(dir);
+  if (!d) {
+    snprintf(err, errlen, "%s: cannot list: %s", dir, strerror(errno));
+    return -1;
+  }
+  struct dirent *e;
+  int any = 0;
+  while ((e = readdir(d)))
+    if (is_render_output(e->d_name)) {
+      if (!any) snprintf(found, n, "%s", e->d_name);
+      any = 1;
+    }
+  closedir(d);
+  return any;
+}
+
+static int dir_clear_render(const char *dir, char *err, size_t errlen) {
+  DIR *d = opendir(dir);
+  if (!d) {
+    snprintf(err, errlen, "%s: cannot list: %s", dir, strerror(errno));
+    return -1;
+  }
+  struct dirent *e;
+  int rc = 0;
+  while ((e = readdir(d)))
+    if (is_render_output(e->d_name)) {
+      char p[4200];
+      snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+      if (remove(p) != 0 && !rc) {
+        snprintf(err, errlen, "%s: cannot remove: %s", p, strerror(errno));
+        rc = -1;
+      }
+    }
+  closedir(d);
+  return rc;
+}
+
+/* mkdir -p */
+static int make_dirs(const char *dir, char *err, size_t errlen) {
+  char p[4096];
+  size_t n = strlen(dir);
+  if (n == 0 || n >= sizeof p) {
+    snprintf(err, errlen, "output directory name is empty or too long");
+    return -1;
+  }
+  memcpy(p, dir, n + 1);
+  for (size_t i = 1; i <= n; i++) {
+    if (p[i] != '/' && p[i] != '\0') continue;
+    char keep = p[i];
+    p[i] = '\0';
+    if (mkdir(p, 0777) != 0 && errno != EEXIST) {
+      snprintf(err, errlen, "%s: cannot create directory: %s", p, strerror(errno));
+      return -1;
+    }
+    p[i] = keep;
+  }
+  struct stat st;
+  if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+    snprintf(err, errlen, "%s: not a directory", dir);
+    return -1;
+  }
+  return 0;
+}
+
+/* the output directory before the renderer is opened: an earlier render is not replaced
+   without force. 0 or DR_EXIT_USAGE with err. */
+static int check_dir(const dr_render_trial_opts *o, char *err, size_t errlen) {
+  struct stat st;
+  if (stat(o->dir, &st) != 0) return 0;
+  if (!S_ISDIR(st.st_mode)) {
+    snprintf(err, errlen, "-o %s: exists and is not a directory", o->dir);
+    return DR_EXIT_USAGE;
+  }
+  char found[300], e2[8500];
+  int has = dir_has_render(o->dir, found, sizeof found, e2, sizeof e2);
+  if (has < 0) {
+    snprintf(err, errlen, "%s", e2);
+    return DR_EXIT_USAGE;
+  }
+  if (has && !o->force) {
+    snprintf(err, errlen, "-o %s already holds a render (%s); use --force to replace it, or another DIR", o->dir,
+             found);
+    return DR_EXIT_USAGE;
+  }
+  return 0;
+}
+
+/* ---------- the run ---------- */
+
+static int render_model(const dr_model *model, unsigned long long seed, unsigned long long index,
+                        const dr_render_trial_opts *o, capture *cap, dr_render_trial_info *info, char *err,
+                        size_t errlen) {
+  int w = o->width, h = o->height;
+  if (o->fps > 1.0 / model->dt * (1 + 1e-9)) {
+    snprintf(err, errlen, "--fps %g is faster than the simulation steps (1/sim.dt = %g per s)", o->fps,
+             1.0 / model->dt);
+    return DR_EXIT_USAGE;
+  }
+  if (o->keep_frames) {
+    int rc = check_dir(o, err, errlen);
+    if (rc) return rc;
+  }
+  /* the renderer before anything is written: no EGL device is a failure, not bad input */
+  char e2[8500];
+  if (dr_render_open(w, h, &cap->r, e2, sizeof e2) != 0) {
+    snprintf(err, errlen, "cannot open the headless renderer: %s", e2);
+    info->no_renderer = 1;
+    return DR_EXIT_FAIL;
+  }
+  snprintf(info->backend, sizeof info->backend, "%s", dr_render_backend(cap->r));
+  if (o->keep_frames) {
+    if (make_dirs(o->dir, e2, sizeof e2) != 0) {
+      snprintf(err, errlen, "-o %s", e2);
+      return DR_EXIT_USAGE;
+    }
+    if (o->force && dir_clear_render(o->dir, e2, sizeof e2) != 0) {
+      snprintf(err, errlen, "--force: %s", e2);
+      return DR_EXIT_FAIL;
+    }
+  }
+  size_t frame_bytes = (size_t)w * (size_t)h * 3;
+  cap->m = model;
+  cap->w = w;
+  cap->h = h;
+  cap->fps = o->fps;
+  cap->dir = o->keep_frames ? o->dir : NULL;
+  cap->label = o->label;
+  cap->max_frames = DR_RTRIAL_MAX_FRAMES;
+  if (!o->keep_frames && DR_RTRIAL_MEM_LIMIT / frame_bytes < (size_t)cap->max_frames)
+    cap->max_frames = (int)(DR_RTRIAL_MEM_LIMIT / frame_bytes);
+  cap->contact_frame = -1;
+  cap->first_class = -1;
+  cap->azimuth = dr_render_release_azimuth(model);
+  /* about 4 vehicle radii: the vehicle fills about 40 % of the view height */
+  cap->distance = (float)fmax(0.5, 4.0 * model->reach);
+  if (!(cap->rgb = malloc(frame_bytes))) {
+    snprintf(err, errlen, "out of memory for %dx%d images", w, h);
+    return DR_EXIT_FAIL;
+  }
+  if (dr_render_scene_from_model(model, 0.0, &cap->scene, err, errlen) != 0) return DR_EXIT_FAIL;
+  dr_observer obs = {cap, cap_step, cap_substep};
+  if (dr_trial_run(model, seed, index, &info->res, &obs, err, errlen) != 0) return DR_EXIT_FAIL;
+  info->nframes = cap->n;
+  info->contact_frame = cap->contact_frame;
+  info->nonfinite = cap->nonfinite;
+  info->truncated = cap->truncated;
+  if (cap->failed) {
+    snprintf(err, errlen, "frame %d: %s", cap->n, cap->err);
+    return DR_EXIT_FAIL;
+  }
+  if (cap->n == 0) {
+    snprintf(err, errlen, "no frame captured");
+    return DR_EXIT_FAIL;
+  }
+  if (o->filmstrip) snprintf(info->filmstrip, sizeof info->filmstrip, "%s", o->filmstrip);
+  else snprintf(info->filmstrip, sizeof info->filmstrip, "%s/filmstrip.png", o->dir);
+  if (write_filmstrip(cap, info->filmstrip, e2, sizeof e2) != 0) {
+    snprintf(err, errlen, "filmstrip: %s", e2);
+    return DR_EXIT_FAIL;
+  }
+  return DR_EXIT_OK;
+}
+
+int dr_render_trial(const dr_spec *spec, unsigned long long seed, unsigned long long index, const char *src,
+                    const dr_render_trial_opts *o, dr_render_trial_info *info, char *err, size_t errlen) {
+  memset(info, 0, sizeof *info);
+  info->contact_frame = -1;
+  if (o->keep_frames ? !o->dir || !o->dir[0] : !o->filmstrip || !o->filmstrip[0]) {
+    snprintf(err, errlen, "%s: no output %s given", src, o->keep_frames ? "directory" : "filmstrip path");
+    return DR_EXIT_USAGE;
+  }
+  dr_model *model = malloc(sizeof *model);
+  capture *cap = calloc(1, sizeof *cap);
+  int status;
+  if (!model || !cap) {
+    snprintf(err, errlen, "out of memory");
+    status = DR_EXIT_FAIL;
+  } else if (dr_model_build(spec, model, err, errlen) != 0) {
+    char inner[4096];
+    snprintf(inner, sizeof inner, "%s", err);
+    snprintf(err, errlen, "%s: %s", src, inner);
+    status = DR_EXIT_USAGE;
+  } else {
+    status = render_model(model, seed, index, o, cap, info, err, errlen);
+  }
+  if (cap) capture_free(cap);
+  free(cap);
+  free(model);
+  return status;
+}
+
+int dr_render_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec *spec, unsigned long long *seed,
+                                  char *err, size_t errlen) {
+  if (access(h5, R_OK) != 0) {
+    snprintf(err, errlen, "%s: cannot read: %s", h5, strerror(errno));
+    return DR_EXIT_USAGE;
+  }
+  char cerr[2048];
+  dr_campaign *camp = NULL;
+  if (dr_campaign_load_stored(h5, &camp, cerr, sizeof cerr) != 0) {
+    snprintf(err, errlen, "%s", cerr);
+    return DR_EXIT_USAGE;
+  }
+  int rc = 0;
+  if (trial >= (unsigned long long)camp->n_trials) {
+    snprintf(err, errlen, "%s: --trial %llu is out of range (the campaign has trials 0..%d)", h5, trial,
+             camp->n_trials - 1);
+    rc = DR_EXIT_USAGE;
+  } else if (dr_campaign_trial_spec(camp, (int)trial, spec, NULL, cerr, sizeof cerr) != 0) {
+    snprintf(err, errlen, "%s: %s", h5, cerr);
+    rc = DR_EXIT_USAGE;
+  } else {
+    *seed = camp->seed;
+  }
+  dr_campaign_free(camp);
+  return rc;
+}
+
+int dr_render_campaign_trial(const char *h5, int trial, const dr_render_trial_opts *o, dr_render_trial_info *info,
+                             dr_spec *spec, char *err, size_t errlen) {
+  dr_spec local;
+  unsigned long long seed = 0;
+  if (!spec) spec = &local;
+  memset(info, 0, sizeof *info);
+  info->contact_frame = -1;
+  if (trial < 0) {
+    snprintf(err, errlen, "%s: trial %d is out of range", h5, trial);
+    return DR_EXIT_USAGE;
+  }
+  int rc = dr_render_load_campaign_trial(h5, (unsigned long long)trial, spec, &seed, err, errlen);
+  if (rc) return rc;
+  char src[1200];
+  snprintf(src, sizeof src, "%s trial %d", h5, trial);
+  return dr_render_trial(spec, seed, (unsigned long long)trial, src, o, info, err, errlen);
+}

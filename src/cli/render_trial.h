@@ -1,0 +1,62 @@
+/* render_trial.h: one drop run and rendered headless (EGL) into PNG frames and a filmstrip
+ * contact sheet: the work behind `droprig render` and the filmstrips of `droprig report`.
+ *
+ * A frame is captured every 1/fps s of simulated time from release to the end of the run, plus
+ * one at the exact physics (sub-)step of first contact. The filmstrip holds DR_RTRIAL_NKEY key
+ * frames in DR_RTRIAL_COLS columns (cols*w x rows*h px): the release, the fall, the first-contact
+ * frame and the frames after it. Messages (err) carry no "droprig render: " prefix. */
+#ifndef DR_RENDER_TRIAL_H
+#define DR_RENDER_TRIAL_H
+#include <stddef.h>
+
+#include "result.h"
+#include "spec.h"
+
+#define DR_RTRIAL_MAX_FRAMES 10000 /* frame_0000 .. frame_9999 */
+#define DR_RTRIAL_NKEY 12          /* filmstrip tiles */
+#define DR_RTRIAL_COLS 4           /* filmstrip columns */
+/* without keep_frames the frames are held in memory: at most this many bytes of them */
+#define DR_RTRIAL_MEM_LIMIT ((size_t)512 << 20)
+
+typedef struct dr_render_trial_opts {
+  int width, height;     /* px per frame */
+  double fps;            /* frames per second of simulated time, at most 1/sim.dt */
+  const char *dir;       /* keep_frames: folder of frame_NNNN.png (created when missing) */
+  const char *filmstrip; /* contact sheet path; NULL = dir/filmstrip.png */
+  int keep_frames;       /* 0: no frame files, only the filmstrip (dir is not used) */
+  int force;             /* keep_frames: an earlier render in dir (frame_NNNN.png, filmstrip.png,
+                            drop.mp4) is deleted first; without it, it is an error */
+  const char *label;     /* drawn at the top right of every frame ('\n' breaks lines); NULL = none */
+} dr_render_trial_opts;
+
+typedef struct dr_render_trial_info {
+  dr_result res;       /* the run */
+  int nframes;         /* frames captured */
+  int contact_frame;   /* index of the first-contact frame, -1 = none */
+  int nonfinite;       /* frames left out: the state was not finite */
+  int truncated;       /* stopped at the frame limit (the filmstrip is written all the same) */
+  int no_renderer;     /* the headless renderer could not be opened (no EGL display) */
+  char filmstrip[4200];/* the contact sheet written */
+  char backend[256];   /* dr_render_backend of the renderer used */
+} dr_render_trial_info;
+
+/* runs spec with the random streams (seed, index) and renders it. src names the scenario in
+   messages. Returns DR_EXIT_OK; DR_EXIT_USAGE (bad spec, fps or dir, detected before anything is
+   written); DR_EXIT_FAIL when the renderer cannot be opened (info->no_renderer, nothing written),
+   or the run, a frame or the filmstrip failed. A truncated run returns DR_EXIT_OK with
+   info->truncated set. info is filled as far as the work got. */
+int dr_render_trial(const dr_spec *spec, unsigned long long seed, unsigned long long index, const char *src,
+                    const dr_render_trial_opts *o, dr_render_trial_info *info, char *err, size_t errlen);
+
+/* trial `trial` of a campaign file as `droprig campaign` ran it: the stored base scenario
+   (config_resolved), that trial's dispersions (and device half when paired) and the campaign
+   seed (*seed; the stream index is the trial index). 0, or DR_EXIT_USAGE with err. */
+int dr_render_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec *spec, unsigned long long *seed,
+                                  char *err, size_t errlen);
+
+/* dr_render_load_campaign_trial + dr_render_trial: renders trial `trial` of campaign file h5.
+   spec (may be NULL) receives the trial's scenario. Return values as dr_render_trial. */
+int dr_render_campaign_trial(const char *h5, int trial, const dr_render_trial_opts *o, dr_render_trial_info *info,
+                             dr_spec *spec, char *err, size_t errlen);
+
+#endif
