@@ -694,7 +694,8 @@ static void sec_paper(dr_doc *d, const dr_rcampaign *c, const dr_paper_table *pa
   dr_doc_para(d, "%s", dr_sb_str(&s));
   dr_sb_free(&s);
 
-  /* the device's effect in this campaign */
+  /* the device's effect in this campaign; the closing paragraph must agree with it */
+  int gain = 0; /* a statistically significant improvement */
   if (m.have_ret[0] && m.have_ret[1]) {
     double delta = 100.0 * (m.rate[1] - m.rate[0]);
     int significant;
@@ -713,6 +714,7 @@ static void sec_paper(dr_doc *d, const dr_rcampaign *c, const dr_paper_table *pa
                   "pooled, unpaired); the Wilson intervals %s.", delta,
                   significant ? "do not overlap" : "overlap, so the difference is not resolved by this campaign");
     }
+    gain = significant && delta > 0;
   }
   dr_doc_para(d, "In free fall without air, moving the battery is an internal force: it cannot create a net "
               "torque about the centre of mass, so the device can only act through forces that do not pass "
@@ -750,6 +752,12 @@ static void sec_paper(dr_doc *d, const dr_rcampaign *c, const dr_paper_table *pa
                    "lever arm of drag and, at touchdown, of the contact forces, but cannot produce the "
                    "m_s g d torque of the paper's pivot experiment. ",
                    dr_fmt_pct(x[1], sizeof x[1], m.rate[1]), on_lo);
+    else if (off_high && gain)
+      dr_sb_printf(&w, "With the device the retention rises to %s, a statistically significant gain (above): "
+                   "the device helps, through drag and contact, but the contrast is far smaller than the "
+                   "paper's (below %g %% to above %g %%) because the vehicle already keeps its attitude in "
+                   "most trials without it. ",
+                   dr_fmt_pct(x[1], sizeof x[1], m.rate[1]), off_hi, on_lo);
     else if (off_high)
       dr_sb_printf(&w, "With the device the retention is %s as well: the vehicle stays level with or without "
                    "the device, so the paper's contrast between the two does not appear in this campaign. ",

@@ -21,6 +21,10 @@ int dr_cli_scenario_arg(dr_cli_scenario *sc, int argc, char **argv, int *i);
 /* loads the spec; prints the error and returns DR_EXIT_USAGE on bad input */
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec);
 int dr_cli_is_help(const char *a);
+struct dr_model;
+/* loads the spec and builds the model (malloc'd into *out); on bad input prints
+ * "droprig CMD: ..." and returns DR_EXIT_USAGE */
+int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, struct dr_model **out);
 /* value of an option that takes one: argv[++*i], or an error message */
 const char *dr_cli_value(int argc, char **argv, int *i);
 /* writes text to path atomically (temp file + rename); 0 ok */

@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "config.h"
+#include "rig.h"
 
 int dr_cli_is_help(const char *a) { return !strcmp(a, "-h") || !strcmp(a, "--help"); }
 
@@ -74,4 +75,24 @@ int dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err,
     return -1;
   }
   return 0;
+}
+
+int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, dr_model **out) {
+  *out = NULL;
+  dr_spec spec;
+  int rc = dr_cli_load_spec(sc, &spec);
+  if (rc) return rc;
+  char err[1024];
+  dr_model *m = malloc(sizeof *m);
+  if (!m) {
+    fprintf(stderr, "droprig %s: out of memory\n", cmd);
+    return DR_EXIT_FAIL;
+  }
+  if (dr_model_build(&spec, m, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig %s: %s: %s\n", cmd, sc->config ? sc->config : "(defaults)", err);
+    free(m);
+    return DR_EXIT_USAGE;
+  }
+  *out = m;
+  return DR_EXIT_OK;
 }

@@ -126,16 +126,10 @@ int dr_cmd_trial(int argc, char **argv) {
       return DR_EXIT_USAGE;
     }
   }
-  dr_spec spec;
-  int rc = dr_cli_load_spec(&sc, &spec);
+  dr_model *model;
+  int rc = dr_cli_load_model(&sc, "trial", &model);
   if (rc) return rc;
   char err[1024];
-  dr_model *model = malloc(sizeof *model);
-  if (dr_model_build(&spec, model, err, sizeof err) != 0) {
-    fprintf(stderr, "droprig trial: %s: %s\n", sc.config ? sc.config : "(defaults)", err);
-    free(model);
-    return DR_EXIT_USAGE;
-  }
   trial_recorders rec;
   dr_series_init(&rec.series);
   dr_contact_log_init(&rec.contacts);
@@ -184,16 +178,9 @@ int dr_cmd_rig(int argc, char **argv) {
     fprintf(stderr, "droprig rig: unknown option '%s'\n", argv[i]);
     return DR_EXIT_USAGE;
   }
-  dr_spec spec;
-  int rc = dr_cli_load_spec(&sc, &spec);
+  dr_model *model;
+  int rc = dr_cli_load_model(&sc, "rig", &model);
   if (rc) return rc;
-  char err[1024];
-  dr_model *model = malloc(sizeof *model);
-  if (dr_model_build(&spec, model, err, sizeof err) != 0) {
-    fprintf(stderr, "droprig rig: %s\n", err);
-    free(model);
-    return DR_EXIT_USAGE;
-  }
   dr_model_print(model, stdout);
   free(model);
   return DR_EXIT_OK;
