@@ -104,7 +104,21 @@ static void parts_com(const dr_model *m, int body_mask, double off_x, double off
 void dr_model_inertia_at(const dr_model *m, double off_x, double off_y, double com[3], double I[9]) {
   double M;
   parts_com(m, 7, off_x, off_y, com, &M);
-  parts_inertia(m, 7, com, off_x, off_y, I);
+  /* each body's own inertia (scaled) plus its mass at its CoM: the parallel-axis theorem */
+  for (int i = 0; i < 9; i++) I[i] = 0;
+  for (int b = 0; b < DR_NBODY; b++) {
+    const dr_body_model *bm = &m->body[b];
+    double d[3];
+    v3_copy(d, bm->com);
+    if (b >= DR_BODY_CARRIAGE_X) d[0] += off_x;
+    if (b >= DR_BODY_CARRIAGE_Y) d[1] += off_y;
+    v3_sub(d, d, com);
+    double d2 = v3_dot(d, d);
+    for (int r = 0; r < 3; r++) {
+      I[r * 4] += bm->inertia[r];
+      for (int c = 0; c < 3; c++) I[r * 3 + c] += bm->mass * ((r == c ? d2 : 0) - d[r] * d[c]);
+    }
+  }
 }
 
 int dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
@@ -180,6 +194,7 @@ int dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
       return -1;
     }
     v3_set(bm->inertia, I[0], I[4], I[8]);
+    v3_scale(bm->inertia, bm->inertia, s->rig_inertia_scale);
   }
   dr_model_inertia_at(m, 0, 0, m->com, m->inertia);
   for (int k = 0; k < m->n_parts; k++) v3_sub(m->part_rel[k], m->parts[k].pos, m->body[m->parts[k].body].com);

@@ -170,6 +170,8 @@ enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
   F(rig_carriage_mass, "rig.carriage_mass", 0.14, 1e-4, 10.0, "kg", "mass of each carriage")       \
   V(rig_carriage_size, "rig.carriage_size", 0.070, 0.070, 0.010, 1e-3, 1.0, "m",                   \
     "carriage plate, full size")                                                                   \
+  F(rig_inertia_scale, "rig.inertia_scale", 1.0, 0.1, 10.0, "-",                                   \
+    "scales each body's inertia about its own CoM (uncertainty of the part estimate)")            \
   F(battery_mass, "battery.mass", 0.20, 1e-4, 10.0, "kg", "battery: the shifting mass m_s")        \
   V(battery_size, "battery.size", 0.075, 0.035, 0.035, 1e-3, 1.0, "m", "battery box, full size")   \
   /* loads */                                                                                      \

@@ -60,6 +60,22 @@ static void hub_and_battery_parallel_axis(void) {
   free(m);
 }
 
+/* rig.inertia_scale scales each body's own inertia; the system adds the parallel-axis terms */
+static void inertia_scale(void) {
+  const char *one[] = {"rig.inertia_scale=1"}, *two[] = {"rig.inertia_scale=2"};
+  dr_model *a = tu_model(one, 1), *b = tu_model(two, 1);
+  for (int k = 0; k < DR_NBODY; k++) ENSURE_NEAR(b->body[k].inertia[0], 2 * a->body[k].inertia[0], 1e-15);
+  double pa = 0, pb = 0; /* parallel-axis part of the system Ixx is unchanged */
+  for (int k = 0; k < DR_NBODY; k++) {
+    pa += a->body[k].inertia[0];
+    pb += b->body[k].inertia[0];
+  }
+  ENSURE_NEAR(b->inertia[0] - pb, a->inertia[0] - pa, 1e-12);
+  ENSURE(b->inertia[0] > 1.5 * a->inertia[0]);
+  free(a);
+  free(b);
+}
+
 static void quad7_file_equals_the_defaults(void) {
   char path[1024], err[1024];
   snprintf(path, sizeof path, "%s/config/rig/quad7.yaml", src_dir());
@@ -121,6 +137,7 @@ int main(void) {
   RUN_TEST(masses_add_up_to_the_paper);
   RUN_TEST(motor_ring_inertia);
   RUN_TEST(hub_and_battery_parallel_axis);
+  RUN_TEST(inertia_scale);
   RUN_TEST(quad7_file_equals_the_defaults);
   RUN_TEST(nested_dotted_and_include);
   RUN_TEST(config_errors_name_file_line_key_value);

@@ -24,6 +24,7 @@ rig:
   stage_size: [0.077, 0.077, 0.010] # m, paper: 77 x 77 mm footprint
   carriage_mass: 0.14     # kg each, paper: two stacked carriages ~0.14 kg each
   carriage_size: [0.070, 0.070, 0.010]  # m (estimate)
+  inertia_scale: 1.0      # -, each body's inertia about its CoM as computed from the parts (dispersable)
 battery:
   mass: 0.20              # kg, paper: 4S pack ~0.20 kg = the shifting mass m_s
   size: [0.075, 0.035, 0.035]  # m, a 4S 1300-1500 mAh pack (~73 x 35 x 36 mm)
