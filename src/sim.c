@@ -90,6 +90,7 @@ int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t ind
   if (sp->sim_recenter) v3_copy(s->origin, frame_world);
   dr_phys_world_def wd = {sp->sim_gravity, sp->ground_enabled, 0.0 - s->origin[2], sp->ground_friction,
                           sp->ground_restitution, sp->ground_stiffness, sp->ground_damping,
+                          sp->ground_model == DR_CONTACT_HUNT_CROSSLEY, sp->ground_hc_damping,
                           sp->sim_solver_iterations};
   s->phys = dr_phys_create(&wd);
   if (!s->phys) {

@@ -26,6 +26,7 @@ enum { DR_MODE_OFF = 0, DR_MODE_CENTER = 1, DR_MODE_ROLL_ONLY = 2, DR_MODE_ROLL_
 enum { DR_LAW_MAP = 0, DR_LAW_PID = 1 };
 enum { DR_GUST_NONE = 0, DR_GUST_DRYDEN = 1 };
 enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
+enum { DR_CONTACT_KELVIN_VOIGT = 0, DR_CONTACT_HUNT_CROSSLEY = 1 };
 
 #define DR_SPEC_FIELDS(F, I, B, E, V)                                                              \
   /* release */                                                                                    \
@@ -59,7 +60,11 @@ enum { DR_AERO_PARTS = 0, DR_AERO_POINT = 1 };
   F(ground_stiffness, "ground.stiffness", 5.0e4, 1.0e2, 1.0e9, "N/m",                              \
     "contact stiffness per contact point (implicit spring, Bullet ERP/CFM)")                      \
   F(ground_damping, "ground.damping", 200.0, 0.0, 1.0e7, "N s/m",                                  \
-    "contact damping per contact point")                                                           \
+    "contact damping per contact point (kelvin_voigt: F = k x + c v)")                            \
+  E(ground_model, "ground.model", DR_CONTACT_KELVIN_VOIGT, "kelvin_voigt|hunt_crossley",           \
+    "contact damping: constant (force jumps to c v at touch) or proportional to depth")           \
+  F(ground_hc_damping, "ground.hc_damping", 1.0e4, 0.0, 1.0e9, "N s/m^2",                          \
+    "hunt_crossley: F = k x + lambda x v per contact point (no jump at touch)")                   \
   /* stage (the two-axis CoM shifting stage) */                                                    \
   E(stage_mount, "stage.mount", DR_MOUNT_UNDER, "under|over",                                      \
     "stage under-slung below the hub (the paper's design) or on top of the hub")                  \

@@ -5,7 +5,8 @@
  * spring-damper (setContactStiffnessAndDamping): per contact point the solver uses
  * ERP = h k / (h k + c) and CFM = 1 / (h k + c), i.e. a unilateral spring k with
  * dashpot c, integrated implicitly; split impulse is off so the spring acts on
- * velocity. Friction is Coulomb with two directions; restitution is Bullet's
+ * velocity. Hunt-Crossley: the same with c = lambda x (x the depth of that point at
+ * the start of the step), set per point through Bullet's contact-added callback. Friction is Coulomb with two directions; restitution is Bullet's
  * (product of the pair; vehicle bodies are set to 1 so the ground's value is used). */
 #ifndef DR_PHYS_H
 #define DR_PHYS_H
@@ -42,7 +43,9 @@ typedef struct dr_phys_world_def {
   double friction;          /* - */
   double restitution;       /* - */
   double stiffness;         /* N/m per contact point */
-  double damping;           /* N s/m per contact point */
+  double damping;           /* N s/m per contact point (Kelvin-Voigt) */
+  int hunt_crossley;        /* 1: damping lambda x (depth) instead of a constant */
+  double hc_lambda;         /* N s/m^2, Hunt-Crossley damping per contact point */
   int solver_iterations;
 } dr_phys_world_def;
 

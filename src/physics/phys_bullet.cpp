@@ -5,6 +5,7 @@
 
 #include <cassert>
 #include <chrono>
+#include <mutex>
 #include <cmath>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct dr_phys {
   btRigidBody *ground = nullptr;
   bool ground_in_world = false;
   bool timing = false;
+  bool hunt_crossley = false;
+  double stiffness = 0, hc_lambda = 0;
+  double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
   ~dr_phys() {
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
@@ -44,6 +48,27 @@ struct dr_phys {
     for (btCollisionShape *s : shapes) delete s;
   }
 };
+
+namespace {
+// Hunt-Crossley per contact point: damping proportional to the depth, so the contact force
+// starts at zero instead of jumping to c v. Bullet calls this for every point it adds or
+// refreshes; the ground carries its world in the user pointer.
+bool hunt_crossley_point(btManifoldPoint &cp, const btCollisionObjectWrapper *w0, int, int,
+                         const btCollisionObjectWrapper *w1, int, int) {
+  const btCollisionObject *o0 = w0->getCollisionObject(), *o1 = w1->getCollisionObject();
+  const btCollisionObject *ground = (o0->getCollisionFlags() & btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK) ? o0 : o1;
+  const dr_phys *p = static_cast<const dr_phys *>(ground->getUserPointer());
+  if (!p || !p->hunt_crossley) return false;
+  double depth = cp.getDistance() < 0 ? -cp.getDistance() : 0.0;
+  double hk = p->step_h * p->stiffness, c = p->hc_lambda * depth;
+  double denom = hk + c;
+  cp.m_contactERP = btScalar(hk / denom);
+  cp.m_contactCFM = btScalar(1.0 / denom);  // the solver divides by h, as for stiffness/damping
+  cp.m_contactPointFlags |= BT_CONTACT_FLAG_HAS_CONTACT_ERP | BT_CONTACT_FLAG_HAS_CONTACT_CFM;
+  return true;
+}
+std::once_flag hc_once;
+}  // namespace
 
 extern "C" {
 
@@ -71,6 +96,15 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
     p->ground->setFriction(btScalar(def->friction));
     p->ground->setRestitution(btScalar(def->restitution));
     p->ground->setContactStiffnessAndDamping(btScalar(def->stiffness), btScalar(def->damping));
+    if (def->hunt_crossley) {
+      // the callback is one process-wide pointer in Bullet: set once, stateless, per-world data
+      std::call_once(hc_once, [] { gContactAddedCallback = hunt_crossley_point; });
+      p->hunt_crossley = true;
+      p->stiffness = def->stiffness;
+      p->hc_lambda = def->hc_lambda;
+      p->ground->setUserPointer(p);
+      p->ground->setCollisionFlags(p->ground->getCollisionFlags() | btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+    }
   }
   return p;
 }
@@ -204,6 +238,7 @@ void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const d
 }
 
 void dr_phys_step(dr_phys *p, double h) {
+  p->step_h = h;
   // world inertia of each body before the step (Bullet solves with it)
   btMatrix3x3 I_old[kMaxBodies];
   for (size_t i = 0; i < p->bodies.size(); i++) {
