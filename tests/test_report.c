@@ -1049,6 +1049,54 @@ static void check_smoke_filmstrips(const char *b) {
   ENSURE(!file_exists("test_report_smoke_nr/filmstrip_off.png") && file_exists("test_report_smoke_nr/report.md"));
 }
 
+/* section 7's closing paragraph says "significant gain" exactly when the pooled McNemar test
+ * of /summary/paired is significant with c > b; expect_gain: 1 yes, 0 no, -1 either */
+static void check_conclusion(const char *h5, const char *md_path, int expect_gain) {
+  dr_schema s;
+  void *rows = NULL;
+  size_t n = 0;
+  char err[512];
+  ENSURE(dr_h5_read_table(h5, "/summary/paired", &s, &rows, &n, err, sizeof err) == 0);
+  int cb = dr_schema_find(&s, "off_only"), cc = dr_schema_find(&s, "on_only");
+  ENSURE(cb >= 0 && cc >= 0);
+  int bsum = 0, csum = 0;
+  for (size_t i = 0; i < n && cb >= 0 && cc >= 0; i++) {
+    bsum += *dr_row_i32(&s, rows, i, cb);
+    csum += *dr_row_i32(&s, rows, i, cc);
+  }
+  free(rows);
+  double chi2, p;
+  dr_mcnemar(bsum, csum, &chi2, &p);
+  char *md = slurp(md_path, NULL);
+  ENSURE(md != NULL);
+  if (!md) return;
+  int says_gain = strstr(md, "a statistically significant gain") != NULL;
+  int says_none = strstr(md, "the paper's contrast between the two does not appear") != NULL;
+  fprintf(stderr, "  %s: b %d, c %d, exact p %.3g; report says gain %d, no contrast %d\n", h5, bsum, csum, p,
+          says_gain, says_none);
+  ENSURE(says_gain == (p < 0.05 && csum > bsum));
+  ENSURE(!(says_gain && says_none));
+  if (expect_gain >= 0) ENSURE(says_gain == expect_gain);
+  free(md);
+}
+
+/* the closing paragraph of section 7 must agree with the paired test the report prints:
+ * a real, deterministic campaign with tumbling releases (60 paired draws of tumble.yaml) */
+static void test_conclusion_follows_mcnemar(void) {
+  const char *b = bin(), *src = source_dir();
+  ENSURE(b && src);
+  if (!b || !src) return;
+  char cmd[4096];
+  remove("test_report_tumble.h5");
+  snprintf(cmd, sizeof cmd,
+           "'%s' campaign -c '%s/config/tumble.yaml' --trials 60 -o test_report_tumble.h5 --quiet > /dev/null 2>&1", b, src);
+  ENSURE(run(cmd) == 0);
+  rm_rf("test_report_tumble");
+  snprintf(cmd, sizeof cmd, "'%s' report test_report_tumble.h5 -o test_report_tumble -q --no-render", b);
+  ENSURE(run(cmd) == 0);
+  check_conclusion("test_report_tumble.h5", "test_report_tumble/report.md", 1);
+}
+
 /* a real smoke campaign, once `droprig campaign` exists */
 static void test_smoke(void) {
   const char *b = bin(), *src = source_dir();
@@ -1095,6 +1143,7 @@ static void test_smoke(void) {
   check_smoke_filmstrips(b);
   if (full) {
     check_report("test_report_smoke.h5", "test_report_smoke", n, 1);
+    check_conclusion("test_report_smoke.h5", "test_report_smoke/report.md", 0);
   } else {
     char *m2 = slurp(path, NULL);
     for (int i = 0; i < DR_REPORT_NSECTIONS; i++) ENSURE(m2 && strstr(m2, dr_report_section_title(i)));
@@ -1145,6 +1194,7 @@ int main(int argc, char **argv) {
     RUN_TEST(test_paper_not_found);
     RUN_TEST(test_cli);
     RUN_TEST(test_smoke);
+    RUN_TEST(test_conclusion_follows_mcnemar);
     rc = TEST_SUMMARY();
   }
   cairo_debug_reset_static_data();
