@@ -15,8 +15,7 @@ int dr_part_of_child(const dr_model *m, int body, int child) {
   return -1;
 }
 
-double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
-  (void)h;
+double dr_loads_accumulate(const dr_model *m, dr_state *s) {
   double Jz = 0, best = 0;
   int best_class = -1;
   double ob[3], rel[3];

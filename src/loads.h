@@ -13,8 +13,8 @@
 #define DR_LOADS_H
 #include "sim.h"
 
-/* after one physics step of h: add the step's contacts; returns the total vertical impulse */
-double dr_loads_accumulate(const dr_model *m, dr_state *s, double h);
+/* after one physics step: add the step's contacts; returns the total vertical impulse */
+double dr_loads_accumulate(const dr_model *m, dr_state *s);
 /* after one sim.dt: close the force window when it is full (or when force != 0) */
 void dr_loads_close_window(const dr_model *m, dr_state *s, int force);
 /* part index in m->parts of child `child` of body `body`, or -1 */

@@ -128,8 +128,8 @@ int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t ind
   double pa[3], zero[3] = {0, 0, 0};
   double tr = sp->stage_travel;
   v3_sub(pa, m->body[DR_BODY_CARRIAGE_X].com, m->body[DR_BODY_FRAME].com);
-  pa[0] += 0; /* slider coordinate 0 = centred carriage */
-  /* the carriage starts at its offset: the joint frame in A is at the centred position */
+  /* slider coordinate 0 = centred carriage: the joint frame in A sits at the centred position,
+     so a carriage that starts at its offset starts at that slider coordinate */
   s->joint_x = dr_phys_add_slider(s->phys, DR_BODY_FRAME, DR_BODY_CARRIAGE_X, pa, I3, zero, I3, -tr, tr);
   v3_sub(pa, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
   s->joint_y = dr_phys_add_slider(s->phys, DR_BODY_CARRIAGE_X, DR_BODY_CARRIAGE_Y, pa, rz, zero, rz, -tr, tr);
@@ -140,9 +140,6 @@ int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t ind
     double pivot[3], axis[3] = {1, 0, 0};
     v3_scale(pivot, m->body[DR_BODY_FRAME].com, -1.0);
     s->joint_pivot = dr_phys_add_world_hinge(s->phys, DR_BODY_FRAME, pivot, axis, s->pivot_locked);
-    double com[3], I[9];
-    dr_model_inertia_at(m, off_x, off_y, com, I);
-    s->pivot_inertia = I[0] + m->total_mass * (com[1] * com[1] + com[2] * com[2]);
   }
   s->stage_target[0] = off_x;
   s->stage_target[1] = off_y;
@@ -228,8 +225,8 @@ static void drive_device(const dr_model *m, dr_state *s, double h) {
   }
 }
 
-/* carriage drive force and work over the last step of h, from the joints' axial forces */
-static void stage_power(const dr_model *m, dr_state *s, const double pos_before[2], double h) {
+/* carriage drive force and work over the last step, from the joints' axial forces */
+static void stage_power(const dr_model *m, dr_state *s, const double pos_before[2]) {
   /* the device's job is the flight: at impact the carriages slam into their end stops, which
      says nothing about the drive, so stage metrics stop at first contact */
   if (s->contact_seen) return;
@@ -244,7 +241,6 @@ static void stage_power(const dr_model *m, dr_state *s, const double pos_before[
   }
   s->stage_energy = dr_stage_energy(&s->stage);
   s->stage_missed = s->stage.axis[0].missed + s->stage.axis[1].missed;
-  (void)h;
 }
 
 /* device off: the stage is locked (hold) or moved open loop (sine), an ideal actuator */
@@ -329,10 +325,10 @@ int dr_step(const dr_model *m, dr_state *s) {
     if (n > 1) s->nfine++;
     read_kinematics(m, s);
     for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
-    stage_power(m, s, pos_before, h);
+    stage_power(m, s, pos_before);
     s->n_contacts = dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
     if (s->n_contacts > DR_MAX_CONTACTS) s->n_contacts = DR_MAX_CONTACTS;
-    double Jz = dr_loads_accumulate(m, s, h);
+    double Jz = dr_loads_accumulate(m, s);
     if (Jz > 0 && !s->contact_seen) {
       s->contact_seen = 1;
       s->t_first = s->t + 0.5 * h; /* the crossing lies within this step */

@@ -57,7 +57,6 @@ typedef struct dr_state {
   double stage_max_offset;         /* m */
   /* fixture and metrics */
   int joint_pivot;                 /* hinge of the pivot fixture, -1 = free */
-  double pivot_inertia;            /* kg m^2, system inertia about the hinge at release */
   int pivot_locked;                /* the pivot hinge is held (static torque measurement) */
   double pivot_torque;             /* N m, gravity torque about the hinge, from its reaction (NAN: free) */
   double cda_release;              /* m^2, Cd A along the fall at release */

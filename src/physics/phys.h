@@ -77,9 +77,6 @@ double dr_phys_slider_position(dr_phys *p, int joint); /* m, from current transf
 /* N, force the slider applied to its body B along the slider axis in the last step (motor and
  * end stops), from joint feedback */
 double dr_phys_slider_force(dr_phys *p, int joint);
-double dr_phys_hinge_angle(dr_phys *p, int joint);       /* rad */
-/* external force (N) at a world point (m) for the next step only */
-void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]);
 /* external force (N, through the CoM) and torque (N m) for the next step only */
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]);
 void dr_phys_step(dr_phys *p, double h);

@@ -218,16 +218,6 @@ double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], 
   return tau.dot(V(axis_world));
 }
 
-double dr_phys_hinge_angle(dr_phys *p, int joint) {
-  btHingeConstraint *h = static_cast<btHingeConstraint *>(p->joints[size_t(joint)]);
-  return h->getHingeAngle();
-}
-
-void dr_phys_apply_force(dr_phys *p, int body, const double f[3], const double point[3]) {
-  btRigidBody *b = p->bodies[size_t(body)];
-  b->applyForce(V(f), V(point) - b->getCenterOfMassPosition());
-}
-
 void dr_phys_set_timing(dr_phys *p, int on) { p->timing = on != 0; }
 double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
 
