@@ -118,13 +118,6 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
   }
 }
 
-void dr_aero_apply(const dr_model *m, dr_state *s) {
-  if (!m->spec.aero_enabled) return;
-  double F[DR_NBODY][3], T[DR_NBODY][3];
-  dr_aero_forces(m, s, F, T);
-  for (int b = 0; b < DR_NBODY; b++) dr_phys_apply_force_torque(s->phys, b, F[b], T[b]);
-}
-
 double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]) {
   const dr_spec *sp = &m->spec;
   if (sp->aero_model == DR_AERO_POINT) return sp->aero_point_cda;

@@ -22,7 +22,6 @@ void dr_aero_gust_step(const dr_model *m, dr_state *s, double h);
 void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NBODY][3],
                     double torque_out[DR_NBODY][3]);
 /* apply the drag of the current state to the physics bodies for the next step */
-void dr_aero_apply(const dr_model *m, dr_state *s);
 /* Cd x A of the vehicle for a relative wind along u (unit, world), at the current attitude */
 double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]);
 

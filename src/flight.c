@@ -190,7 +190,7 @@ void dr_flight_apply(const dr_model *m, dr_state *s, double h) {
       v3_add(tau, tau, rxD);
     }
   }
-  dr_phys_apply_force_torque(s->phys, DR_BODY_FRAME, F, tau);
+  dr_state_apply_force(s, DR_BODY_FRAME, F, tau);
 }
 
 int dr_flight_stage_target(const dr_model *m, const dr_state *s, double target[2]) {

@@ -52,9 +52,13 @@ static double lowest_rel(const dr_model *m, const double R[9], double off_x, dou
 static void read_kinematics(const dr_model *m, dr_state *s) {
   double msum = 0, c[3] = {0, 0, 0}, cv[3] = {0, 0, 0};
   for (int b = 0; b < DR_NBODY; b++) {
-    double p[3];
-    dr_phys_get_body(s->phys, b, p, s->quat[b], s->vel[b], s->omega[b]);
-    v3_add(s->pos[b], p, s->origin);
+    if (s->coasting) {
+      dr_coast_body(&s->coast, b, s->pos[b], s->quat[b], s->vel[b], s->omega[b]);
+    } else {
+      double p[3];
+      dr_phys_get_body(s->phys, b, p, s->quat[b], s->vel[b], s->omega[b]);
+      v3_add(s->pos[b], p, s->origin);
+    }
     v3_axpy(c, m->body[b].mass, s->pos[b]);
     v3_axpy(cv, m->body[b].mass, s->vel[b]);
     msum += m->body[b].mass;
@@ -64,8 +68,13 @@ static void read_kinematics(const dr_model *m, dr_state *s) {
   quat_to_m3(s->R, s->quat[0]);
   m3_to_euler(s->R, &s->roll, &s->pitch, &s->yaw);
   s->tilt = m3_tilt(s->R);
-  s->stage_pos[0] = dr_phys_slider_position(s->phys, s->joint_x);
-  s->stage_pos[1] = dr_phys_slider_position(s->phys, s->joint_y);
+  if (s->coasting) {
+    s->stage_pos[0] = s->coast.s[0];
+    s->stage_pos[1] = s->coast.s[1];
+  } else {
+    s->stage_pos[0] = dr_phys_slider_position(s->phys, s->joint_x);
+    s->stage_pos[1] = dr_phys_slider_position(s->phys, s->joint_y);
+  }
   s->ground_z = m->spec.ground_enabled ? dr_phys_ground_z(s->phys) + s->origin[2] : -INFINITY;
 }
 
@@ -256,6 +265,27 @@ double dr_state_end_time(const dr_model *m, const dr_state *s) {
   return sp->sim_duration;
 }
 
+void dr_state_apply_force(dr_state *s, int b, const double F[3], const double T[3]) {
+  if (s->coasting) {
+    v3_add(s->coast_F[b], s->coast_F[b], F);
+    v3_add(s->coast_T[b], s->coast_T[b], T);
+  } else {
+    dr_phys_apply_force_torque(s->phys, b, F, T);
+  }
+}
+
+/* slider motor a (0: x, 1: y): target rate (m/s) and force limit (N) for the next step */
+static void slider_drive(dr_state *s, int a, double v, double fmax) {
+  s->drive_target[a] = v;
+  s->drive_fmax[a] = fmax;
+  dr_phys_slider_drive(s->phys, a == 0 ? s->joint_x : s->joint_y, v, fmax);
+}
+
+/* N, slider motor force on carriage a over the last step, along its axis */
+static double slider_force(const dr_state *s, int a) {
+  return s->coasting ? s->coast.motor_force[a] : dr_phys_slider_force(s->phys, a == 0 ? s->joint_x : s->joint_y);
+}
+
 /* device on: IMU -> estimator -> controller -> stepper -> slider motors, every physics step */
 static void drive_device(const dr_model *m, dr_state *s, double h) {
   const dr_spec *sp = &m->spec;
@@ -289,11 +319,10 @@ static void drive_device(const dr_model *m, dr_state *s, double h) {
       target[a] = sp->controller_on_landing == DR_ON_LANDING_CENTER ? 0.0 : (double)s->stage.axis[a].counter / k;
   }
   dr_stage_update(&s->stage, &m->si, h, target, s->stage_pos, rp, rv);
-  int j[2] = {s->joint_x, s->joint_y};
   double fmax = s->landed && sp->controller_on_landing == DR_ON_LANDING_OFF ? 0.0 : sp->stage_force_limit;
   for (int a = 0; a < 2; a++) {
     s->stage_target[a] = target[a];
-    dr_phys_slider_drive(s->phys, j[a], rv[a] + sp->stage_hold_gain * (rp[a] - s->stage_pos[a]), fmax);
+    slider_drive(s, a, rv[a] + sp->stage_hold_gain * (rp[a] - s->stage_pos[a]), fmax);
   }
 }
 
@@ -326,11 +355,10 @@ static void check_stops(const dr_model *m, dr_state *s) {
 
 /* carriage drive force and work over the last step, from the joints' axial forces */
 static void stage_power(const dr_model *m, dr_state *s, const double pos_before[2]) {
-  int j[2] = {s->joint_x, s->joint_y};
   if (s->contact_seen) {
     /* the drives' positive work may raise the vehicle's energy; the energy audit allows it */
     for (int a = 0; a < 2; a++) {
-      double w = dr_phys_slider_force(s->phys, j[a]) * (s->stage_pos[a] - pos_before[a]);
+      double w = slider_force(s, a) * (s->stage_pos[a] - pos_before[a]);
       if (w > 0) s->drive_work_after += w;
     }
     /* the device's job is the flight: at impact the carriages slam into their end stops, which
@@ -338,7 +366,7 @@ static void stage_power(const dr_model *m, dr_state *s, const double pos_before[
     return;
   }
   for (int a = 0; a < 2; a++) {
-    double F = dr_phys_slider_force(s->phys, j[a]);
+    double F = slider_force(s, a);
     double dx = s->stage_pos[a] - pos_before[a];
     s->stage_work += fabs(F * dx);
     /* at an end stop the stop takes the load, not the rack */
@@ -360,11 +388,10 @@ static void drive_stage(const dr_model *m, dr_state *s) {
     rate[0] = sp->stage_offset_x * w * cos(w * s->t);
     rate[1] = sp->stage_offset_y * w * cos(w * s->t);
   }
-  int j[2] = {s->joint_x, s->joint_y};
   for (int a = 0; a < 2; a++) {
     double pos = s->stage_pos[a]; /* fresh: read after the last step */
     double v = rate[a] + sp->stage_hold_gain * (s->stage_target[a] - pos);
-    dr_phys_slider_drive(s->phys, j[a], v, sp->stage_force_limit);
+    slider_drive(s, a, v, sp->stage_force_limit);
   }
 }
 
@@ -505,17 +532,36 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
   return n >= nmax ? nmax : (int)n;
 }
 
-/* solver iterations for the next step: the impact's, unless no part can reach the ground in
- * three steps and no carriage is within 2 mm of an end stop (then only the two slider
- * constraints and their motors are in the solve) */
-static int want_iterations(const dr_model *m, const dr_state *s, double gap, double travel3, int fine) {
+/* free flight for the next step: no part can reach the ground in three steps, no carriage
+ * is within 2 mm of an end stop (or gets there in three steps), no pivot fixture. Then only
+ * the two slider constraints and their motors act: Bullet solves them with
+ * sim.flight_iterations, or (sim.coast) the reduced integrator takes the step */
+static int free_flight(const dr_model *m, const dr_state *s, double gap, double travel3, int fine) {
   const dr_spec *sp = &m->spec;
-  if (fine || sp->sim_fine_always || s->n_contacts > 0) return sp->sim_solver_iterations;
-  if (sp->ground_enabled && gap < travel3 + 0.005) return sp->sim_solver_iterations;
-  for (int a = 0; a < 2; a++)
-    if (fabs(s->stage_pos[a]) > sp->stage_travel - 0.002) return sp->sim_solver_iterations;
-  if (s->joint_pivot >= 0) return sp->sim_solver_iterations;
-  return sp->sim_flight_iterations < sp->sim_solver_iterations ? sp->sim_flight_iterations : sp->sim_solver_iterations;
+  if (fine || sp->sim_fine_always || s->n_contacts > 0 || s->joint_pivot >= 0) return 0;
+  if (sp->ground_enabled && gap < travel3 + 0.005) return 0;
+  for (int a = 0; a < 2; a++) {
+    double rate = s->coasting ? s->coast.sd[a] : 0.0;
+    if (fabs(s->stage_pos[a]) + 3.0 * m->dt * fabs(rate) > sp->stage_travel - 0.002) return 0;
+  }
+  return 1;
+}
+
+/* gives the step to the reduced integrator (on) or back to Bullet (off) */
+static void set_coasting(const dr_model *m, dr_state *s, int on) {
+  if (on == s->coasting) return;
+  if (on) dr_coast_enter(&s->coast, m, (const double(*)[3])s->pos, (const double(*)[4])s->quat,
+                         (const double(*)[3])s->vel, (const double(*)[3])s->omega);
+  s->coasting = on;
+}
+
+/* Bullet's bodies follow the coasting state (its collision queries and the hand-back read them) */
+static void coast_sync(dr_state *s) {
+  for (int b = 0; b < DR_NBODY; b++) {
+    double p[3];
+    v3_sub(p, s->pos[b], s->origin);
+    dr_phys_set_body(s->phys, b, p, s->quat[b], s->vel[b], s->omega[b]);
+  }
 }
 
 int dr_step(const dr_model *m, dr_state *s) {
@@ -530,8 +576,11 @@ int dr_step(const dr_model *m, dr_state *s) {
   }
   int n = want_substeps(m, s, gap, travel3);
   s->force_decided = s->ground_force;
-  int iters = want_iterations(m, s, gap, travel3, n > 1);
-  if (iters != s->iterations) {
+  int flying = free_flight(m, s, gap, travel3, n > 1);
+  set_coasting(m, s, flying && sp->sim_coast);
+  int iters = flying && sp->sim_flight_iterations < sp->sim_solver_iterations ? sp->sim_flight_iterations
+                                                                               : sp->sim_solver_iterations;
+  if (!s->coasting && iters != s->iterations) {
     dr_phys_set_solver_iterations(s->phys, iters);
     s->iterations = iters;
   }
@@ -547,21 +596,30 @@ int dr_step(const dr_model *m, dr_state *s) {
     dr_aero_gust_step(m, s, h);
     if (sp->aero_enabled) {
       if (k == 0 || sp->sim_fine_always) dr_aero_forces(m, s, aeroF, aeroT);
-      for (int b = 0; b < DR_NBODY; b++) dr_phys_apply_force_torque(s->phys, b, aeroF[b], aeroT[b]);
+      for (int b = 0; b < DR_NBODY; b++) dr_state_apply_force(s, b, aeroF[b], aeroT[b]);
     }
     dr_flight_apply(m, s, h); /* rotors: thrust and yaw torque at the rotors (src/flight.h) */
     if (s->joint_pivot >= 0 && sp->fixture_pivot_damping > 0) {
       /* bearing friction about the hinge (body x) */
       double ax[3] = {s->R[0], s->R[3], s->R[6]}, tq[3], zero[3] = {0, 0, 0};
       v3_scale(tq, ax, -sp->fixture_pivot_damping * v3_dot(s->omega[0], ax));
-      dr_phys_apply_force_torque(s->phys, DR_BODY_FRAME, zero, tq);
+      dr_state_apply_force(s, DR_BODY_FRAME, zero, tq);
     }
 
     double v_before[3];
     v3_copy(v_before, s->com_vel);
     double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
     double E_before = s->contact_seen ? 0.0 : dr_state_energy(m, s);
-    dr_phys_step(s->phys, h);
+    if (s->coasting) {
+      const double g[3] = {0, 0, -sp->sim_gravity};
+      dr_coast_step(&s->coast, h, g, (const double(*)[3])s->coast_F, (const double(*)[3])s->coast_T,
+                    s->drive_target, s->drive_fmax);
+      memset(s->coast_F, 0, sizeof s->coast_F);
+      memset(s->coast_T, 0, sizeof s->coast_T);
+      s->ncoast++;
+    } else {
+      dr_phys_step(s->phys, h);
+    }
     s->nsub++;
     if (s->joint_pivot >= 0) {
       /* the hinge holds against gravity: the gravity torque about the pivot is minus its torque */
@@ -573,10 +631,11 @@ int dr_step(const dr_model *m, dr_state *s) {
     }
     if (n > 1) s->nfine++;
     read_kinematics(m, s);
+    if (s->coasting) coast_sync(s);
     for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
     stage_power(m, s, pos_before);
     if (s->device) check_stops(m, s);
-    s->n_contacts = dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
+    s->n_contacts = s->coasting ? 0 : dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
     if (s->n_contacts > DR_MAX_CONTACTS) { /* the shim returns the full count: the rest are dropped */
       s->n_contacts = DR_MAX_CONTACTS;
       s->warn_contact_overflow++;

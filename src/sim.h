@@ -14,6 +14,7 @@
 #define DR_SIM_H
 #include <stdint.h>
 
+#include "coast.h"
 #include "controller.h"
 #include "estimator.h"
 #include "flight.h"
@@ -145,6 +146,14 @@ typedef struct dr_state {
   double force_decided;            /* N, ground_force when the last step was scheduled */
   int iterations;                  /* solver iterations set in the physics world */
   dr_phys_body_def *bare_defs;     /* during dr_state_init only: receives the body definitions (bench) */
+  /* flight in reduced coordinates (sim.coast, src/coast.h): Bullet is not stepped meanwhile */
+  int coasting;                    /* the last step coasted */
+  long ncoast;                     /* steps coasted */
+  dr_coast coast;
+  double coast_F[DR_NBODY][3];     /* N, external forces gathered for the coasting step (gravity excluded) */
+  double coast_T[DR_NBODY][3];     /* N m, external torques about the bodies' CoMs */
+  double drive_target[2];          /* m/s, slider motor targets as last set */
+  double drive_fmax[2];            /* N, slider motor force limits as last set */
   int n_contacts;                  /* contacts after the last physics step */
   dr_phys_contact contacts[DR_MAX_CONTACTS];
 } dr_state;
@@ -155,6 +164,8 @@ int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index,
 int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
                      char *err, size_t errlen);
 void dr_state_free(dr_state *s);
+/* apply an external force (N, at body b's CoM) and torque (N m), world, for the next physics step */
+void dr_state_apply_force(dr_state *s, int b, const double F[3], const double T[3]);
 /* advance one sim.dt; returns 1 when the run has ended (s->done), else 0 */
 int dr_step(const dr_model *m, dr_state *s);
 /* height of the vehicle's lowest point above the ground (m), from the part geometry */

@@ -133,6 +133,10 @@ double dr_phys_bench_bare(const dr_phys_world_def *def, const dr_phys_body_def b
 void dr_phys_set_timing(dr_phys *p, int on);
 double dr_phys_bullet_seconds(const dr_phys *p);
 void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]);
+/* set a body's state (physics-world position, attitude (x, y, z, w), velocity, angular
+ * velocity), as the reduced flight integrator hands it over (src/coast.h) */
+void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double quat[4], const double vel[3],
+                      const double omega[3]);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);

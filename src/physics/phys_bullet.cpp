@@ -564,6 +564,18 @@ void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], doubl
   if (omega) out3(omega, b->getAngularVelocity());
 }
 
+void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double quat[4], const double vel[3],
+                      const double omega[3]) {
+  btRigidBody *b = p->bodies[size_t(body)];
+  btQuaternion qr{static_cast<btScalar>(quat[0]), static_cast<btScalar>(quat[1]), static_cast<btScalar>(quat[2]), static_cast<btScalar>(quat[3])};
+  btTransform t(qr, V(pos));
+  b->setCenterOfMassTransform(t);  // also the interpolation transform
+  b->setLinearVelocity(V(vel));
+  b->setAngularVelocity(V(omega));
+  b->setInterpolationLinearVelocity(V(vel));
+  b->setInterpolationAngularVelocity(V(omega));
+}
+
 void dr_phys_shift(dr_phys *p, const double d[3]) {
   btVector3 s = V(d);
   for (btRigidBody *b : p->bodies) {
