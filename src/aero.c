@@ -30,13 +30,6 @@ static double part_area(const dr_part *p, const double u[3]) {
   return side + fabs(u[2]) * DR_PI * r * r;
 }
 
-static void point_velocity(const dr_state *s, int b, const double c[3], double v[3]) {
-  double r[3], wxr[3];
-  v3_sub(r, c, s->pos[b]);
-  v3_cross(wxr, s->omega[b], r);
-  v3_add(v, s->vel[b], wxr);
-}
-
 void dr_aero_wind(const dr_model *m, const dr_state *s, double wind[3]) {
   v3_add(wind, m->spec.aero_wind, s->gust);
 }
@@ -75,46 +68,58 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     for (int b = 0; b < DR_NBODY; b++) v3_scale(force_out[b], F, m->body[b].mass / m->total_mass);
     return;
   }
-  /* one rotation per body; part axes differ from body axes only by a yaw (part->rot) */
-  double Rb[DR_NBODY][9];
-  for (int b = 0; b < DR_NBODY; b++) quat_to_m3(Rb[b], s->quat[b]);
+  /* in body axes: one rotation per body for the air velocity and the rates, one back for
+     the sums (part axes differ from body axes only by a yaw, part->rot) */
+  double Rb[DR_NBODY][9], vb[DR_NBODY][3], wb[DR_NBODY][3], Fb[DR_NBODY][3], Tb[DR_NBODY][3];
+  for (int b = 0; b < DR_NBODY; b++) {
+    double va[3];
+    quat_to_m3(Rb[b], s->quat[b]);
+    v3_sub(va, s->vel[b], wind);
+    m3_apply_t(vb[b], Rb[b], va);
+    m3_apply_t(wb[b], Rb[b], s->omega[b]);
+    v3_set(Fb[b], 0, 0, 0);
+    v3_set(Tb[b], 0, 0, 0);
+  }
+  const double half_rho = 0.5 * sp->aero_rho;
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
     if (dr_part_classes[p->cls].drag == DR_DRAG_NONE) continue;
     int b = p->body;
-    /* r: part centre from the body's CoM (world); vrel: its velocity through the air */
-    double r[3], wxr[3], vrel[3];
-    m3_apply(r, Rb[b], m->part_rel[k]);
-    v3_cross(wxr, s->omega[b], r);
-    for (int i = 0; i < 3; i++) vrel[i] = s->vel[b][i] + wxr[i] - wind[i];
+    /* the part centre's velocity through the air (body axes) */
+    const double *r = m->part_rel[k];
+    double vrel[3];
+    v3_cross(vrel, wb[b], r);
+    v3_add(vrel, vrel, vb[b]);
     double speed2 = v3_dot(vrel, vrel);
     if (speed2 < 1e-18) continue;
-    double speed = sqrt(speed2), u[3], ub[3], up[3];
+    double speed = sqrt(speed2), u[3], up[3];
     v3_scale(u, vrel, 1.0 / speed);
-    m3_apply_t(ub, Rb[b], u);
-    m3_apply_t(up, p->rot, ub);
+    m3_apply_t(up, p->rot, u);
     double F[3], tq[3];
-    v3_scale(F, vrel, -0.5 * sp->aero_rho * part_cd(sp, p) * part_area(p, up) * speed);
-    v3_add(force_out[b], force_out[b], F);
+    v3_scale(F, vrel, -half_rho * part_cd(sp, p) * part_area(p, up) * speed);
+    v3_add(Fb[b], Fb[b], F);
     v3_cross(tq, r, F);
-    v3_add(torque_out[b], torque_out[b], tq);
+    v3_add(Tb[b], Tb[b], tq);
   }
-  if (sp->aero_prop_area <= 0) return;
-  for (int j = 0; j < DR_NPROP; j++) {
-    double c[3], v[3], vrel[3];
-    m3_apply(c, Rb[0], m->prop_rel[j]);
-    v3_add(c, c, s->pos[0]);
-    point_velocity(s, 0, c, v);
-    v3_sub(vrel, v, wind);
-    double speed = v3_norm(vrel);
-    if (speed < 1e-9) continue;
-    double uz = (Rb[0][2] * vrel[0] + Rb[0][5] * vrel[1] + Rb[0][8] * vrel[2]) / speed; /* along body z */
-    double F[3], r[3], tq[3];
-    drag(sp->aero_rho, sp->aero_cd_prop * sp->aero_prop_area * fabs(uz), vrel, F);
-    v3_add(force_out[0], force_out[0], F);
-    v3_sub(r, c, s->pos[0]);
-    v3_cross(tq, r, F);
-    v3_add(torque_out[0], torque_out[0], tq);
+  if (sp->aero_prop_area > 0) {
+    for (int j = 0; j < DR_NPROP; j++) {
+      const double *r = m->prop_rel[j];
+      double vrel[3];
+      v3_cross(vrel, wb[0], r);
+      v3_add(vrel, vrel, vb[0]);
+      double speed = v3_norm(vrel);
+      if (speed < 1e-9) continue;
+      double uz = vrel[2] / speed; /* along body z */
+      double F[3], tq[3];
+      drag(sp->aero_rho, sp->aero_cd_prop * sp->aero_prop_area * fabs(uz), vrel, F);
+      v3_add(Fb[0], Fb[0], F);
+      v3_cross(tq, r, F);
+      v3_add(Tb[0], Tb[0], tq);
+    }
+  }
+  for (int b = 0; b < DR_NBODY; b++) {
+    m3_apply(force_out[b], Rb[b], Fb[b]);
+    m3_apply(torque_out[b], Rb[b], Tb[b]);
   }
 }
 
