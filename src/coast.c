@@ -8,12 +8,7 @@
 
 #define NQ 5 /* generalized speeds about the CoM: w (3), ds/dt (2) */
 
-/* the configuration's geometry: attitude, slider axes (world), each body's CoM from the frame
- * CoM (r) and from the system CoM (rho), and D_b: how body b moves relative to the system CoM
- * per unit slider rate (columns: x, y) */
-typedef struct geom {
-  double R[9], ex[3], ey[3], r[DR_NBODY][3], rho[DR_NBODY][3], D[DR_NBODY][2][3];
-} geom;
+typedef dr_coast_geom geom; /* coast.h */
 
 static void geom_of(const dr_coast *c, geom *g) {
   quat_to_m3(g->R, c->q);
@@ -98,10 +93,9 @@ static void chol_solve(const double Lc[NQ][NQ], const double b[NQ], double x[NQ]
 
 /* velocities from the momenta at the current configuration (and the mass matrix's factor there) */
 static void update_velocities(dr_coast *c) {
-  geom g;
-  geom_of(c, &g);
+  geom_of(c, &c->g);
   double pi[NQ] = {c->L[0], c->L[1], c->L[2], c->ps[0], c->ps[1]}, u[NQ];
-  mass_matrix(c, &g, c->chol);
+  mass_matrix(c, &c->g, c->chol);
   chol(c->chol);
   chol_solve((const double(*)[NQ])c->chol, pi, u);
   v3_copy(c->w, u);
@@ -167,8 +161,7 @@ void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3
 
 void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_NBODY][3],
                    const double T[DR_NBODY][3], const double target[2], const double flim[2]) {
-  geom ge;
-  geom_of(c, &ge);
+  const geom ge = c->g; /* the configuration now */
   /* impulses of the external forces (gravity: on the CoM only) and of the configuration
      terms dT/ds_a = sum m_b (w x rho_b + D_b ds/dt) . (w x D_ba), at the configuration now */
   double Fsum[3] = {0, 0, 0}, tau[3] = {0, 0, 0}, Q[2] = {0, 0};
@@ -240,12 +233,11 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
 }
 
 void dr_coast_body(const dr_coast *c, int b, double pos[3], double quat[4], double vel[3], double omega[3]) {
-  geom g;
-  geom_of(c, &g);
-  if (pos) v3_add(pos, c->X, g.rho[b]);
+  const geom *g = &c->g;
+  if (pos) v3_add(pos, c->X, g->rho[b]);
   if (quat) memcpy(quat, c->q, sizeof c->q);
   if (vel) {
-    body_rel_velocity(&g, b, c->w, c->sd, vel);
+    body_rel_velocity(g, b, c->w, c->sd, vel);
     v3_add(vel, vel, c->V);
   }
   if (omega) v3_copy(omega, c->w);

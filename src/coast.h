@@ -27,6 +27,13 @@
 
 #include "rig.h"
 
+/* the geometry of a configuration: attitude, slider axes (world), each body's CoM from the
+ * frame CoM (r, m) and from the system CoM (rho, m), and D_b: body b's velocity relative to the
+ * system CoM per unit slider rate (columns x, y; -) */
+typedef struct dr_coast_geom {
+  double R[9], ex[3], ey[3], r[DR_NBODY][3], rho[DR_NBODY][3], D[DR_NBODY][2][3];
+} dr_coast_geom;
+
 typedef struct dr_coast {
   /* the model (dr_coast_enter) */
   double mass[DR_NBODY];           /* kg */
@@ -44,6 +51,7 @@ typedef struct dr_coast {
   /* at the current configuration, from the momenta */
   double w[3];                     /* rad/s, angular velocity (world) */
   double sd[2];                    /* m/s, slider rates */
+  dr_coast_geom g;                 /* geometry of the current configuration */
   double chol[5][5];               /* Cholesky factor (lower) of the 5x5 mass matrix of (w, ds/dt) */
   double motor_force[2];           /* N, slider motor force on the carriage over the last step (along its axis) */
 } dr_coast;
