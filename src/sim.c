@@ -584,6 +584,14 @@ int dr_step(const dr_model *m, dr_state *s) {
     dr_phys_set_solver_iterations(s->phys, iters);
     s->iterations = iters;
   }
+  /* a base step with contact: the contacts take all the iterations, the slider rows (which
+     converge in the flight's) sim.joint_iterations; fine sub-steps solve everything alike */
+  int ji = !flying && n == 1 && !sp->sim_fine_always && s->joint_pivot < 0 && sp->sim_joint_iterations < iters
+               ? sp->sim_joint_iterations : 0;
+  if (!s->coasting && ji != s->joint_iterations) {
+    dr_phys_set_joint_iterations(s->phys, ji);
+    s->joint_iterations = ji;
+  }
   double h = m->dt / n;
   /* drag changes little over one base step: on fine sub-steps it is evaluated once per
      sim.dt and held (sim.fine_always: every sub-step, the reference) */

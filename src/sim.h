@@ -145,6 +145,7 @@ typedef struct dr_state {
   double ground_force;             /* N, vertical ground force over the last physics step */
   double force_decided;            /* N, ground_force when the last step was scheduled */
   int iterations;                  /* solver iterations set in the physics world */
+  int joint_iterations;            /* solver iterations of the joint rows (0: the world's) */
   dr_phys_body_def *bare_defs;     /* during dr_state_init only: receives the body definitions (bench) */
   /* flight in reduced coordinates (sim.coast, src/coast.h): Bullet is not stepped meanwhile */
   int coasting;                    /* the last step coasted */

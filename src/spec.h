@@ -94,6 +94,8 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
     "sequential-impulse solver iterations per step")                                               \
   I(sim_flight_iterations, "sim.flight_iterations", 10, 1, 1000, "-",                              \
     "solver iterations while no part can reach the ground and no carriage is near an end stop")  \
+  I(sim_joint_iterations, "sim.joint_iterations", 10, 0, 1000, "-",                                \
+    "solver iterations of the slider rows on base steps with contact (contacts keep sim.solver_iterations); 0: all rows the same") \
   B(sim_coast, "sim.coast", 1,                                                                     \
     "flight without contact in reduced coordinates (frame + carriages on sliders, src/coast.h); false: Bullet steps it") \
   B(sim_fine_always, "sim.fine_always", 0,                                                         \

@@ -120,6 +120,9 @@ void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const d
 void dr_phys_step(dr_phys *p, double h);
 /* sequential-impulse iterations of the following steps (free flight needs fewer than an impact) */
 void dr_phys_set_solver_iterations(dr_phys *p, int iterations);
+/* solver iterations for the slider rows only (not the end stops, not a hinge), at most the
+ * world's; <= 0: the world's */
+void dr_phys_set_joint_iterations(dr_phys *p, int iterations);
 /* droprig bench's reference: a bare Bullet world of the given bodies (body 0 the frame, then
  * the carriages) on two plain btSliderConstraints (body 0-1 along x, 1-2 along y of the given
  * joint frames, Bullet's own +-travel limits), the ground plane with Bullet's default contact,

@@ -515,6 +515,11 @@ double dr_phys_bench_bare(const dr_phys_world_def *def, const dr_phys_body_def b
   return secs;
 }
 
+void dr_phys_set_joint_iterations(dr_phys *p, int iterations) {
+  for (btTypedConstraint *c : p->joints)
+    if (c->getConstraintType() == SLIDER_CONSTRAINT_TYPE) c->setOverrideNumSolverIterations(iterations > 0 ? iterations : -1);
+}
+
 void dr_phys_set_timing(dr_phys *p, int on) { p->timing = on != 0; }
 double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
 
