@@ -19,15 +19,16 @@ static double part_cd(const dr_spec *sp, const dr_part *p) {
   }
 }
 
-/* projected area of a part along unit direction u given in part axes */
-static double part_area(const dr_part *p, const double u[3]) {
+/* projected area of a part across the velocity v (part axes, speed |v|), times |v| (m^3/s):
+ * with a unit vector (speed 1) it is the projected area along that direction */
+static double part_area_speed(const dr_part *p, const double v[3], double speed) {
   if (p->shape == DR_SHAPE_BOX)
-    return 4.0 * (fabs(u[0]) * p->half[1] * p->half[2] + fabs(u[1]) * p->half[0] * p->half[2] +
-                  fabs(u[2]) * p->half[0] * p->half[1]);
+    return 4.0 * (fabs(v[0]) * p->half[1] * p->half[2] + fabs(v[1]) * p->half[0] * p->half[2] +
+                  fabs(v[2]) * p->half[0] * p->half[1]);
   double r = p->half[0], L = 2.0 * p->half[2];
-  double side = sqrt(fmax(0.0, 1.0 - u[2] * u[2])) * 2.0 * r * L;
-  if (p->shape == DR_SHAPE_CAPSULE) return side + DR_PI * r * r;
-  return side + fabs(u[2]) * DR_PI * r * r;
+  double side = sqrt(fmax(0.0, speed * speed - v[2] * v[2])) * 2.0 * r * L;
+  if (p->shape == DR_SHAPE_CAPSULE) return side + speed * DR_PI * r * r;
+  return side + fabs(v[2]) * DR_PI * r * r;
 }
 
 void dr_aero_wind(const dr_model *m, const dr_state *s, double wind[3]) {
@@ -92,11 +93,10 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     v3_add(vrel, vrel, vb[b]);
     double speed2 = v3_dot(vrel, vrel);
     if (speed2 < 1e-18) continue;
-    double speed = sqrt(speed2), u[3], up[3];
-    v3_scale(u, vrel, 1.0 / speed);
-    m3_apply_t(up, p->rot, u);
-    double F[3], tq[3];
-    v3_scale(F, vrel, -half_rho * part_cd(sp, p) * part_area(p, up) * speed);
+    double vp[3], F[3], tq[3];
+    m3_apply_t(vp, p->rot, vrel);
+    double speed = p->shape == DR_SHAPE_BOX ? 0.0 : sqrt(speed2); /* a box's area needs no norm */
+    v3_scale(F, vrel, -half_rho * part_cd(sp, p) * part_area_speed(p, vp, speed));
     v3_add(Fb[b], Fb[b], F);
     v3_cross(tq, r, F);
     v3_add(Tb[b], Tb[b], tq);
@@ -133,7 +133,7 @@ double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]) {
     quat_to_m3(Rb, s->quat[p->body]);
     m3_apply_t(ub, Rb, u);
     m3_apply_t(up, p->rot, ub);
-    total += part_cd(sp, p) * part_area(p, up);
+    total += part_cd(sp, p) * part_area_speed(p, up, 1.0);
   }
   double uz = s->R[2] * u[0] + s->R[5] * u[1] + s->R[8] * u[2];
   total += DR_NPROP * sp->aero_cd_prop * sp->aero_prop_area * fabs(uz);
