@@ -28,6 +28,7 @@
 #define DR_MAX_MESSAGES 10     /* per-trial warnings printed before going quiet */
 
 #define DR_CHECKPOINT_S 30.0   /* s between HDF5 checkpoints of a running campaign (default) */
+#define DR_WRITE_BLOCK 4096    /* rows read back from the journal per /trials append */
 
 static void iso_now(char *buf, size_t len) {
   time_t t = time(NULL);
@@ -724,7 +725,9 @@ typedef struct ts_ref {
   uint64_t offset;  /* payload offset of the DR_JREC_SERIES record */
 } ts_ref;
 
-/* everything the journal holds, in memory except the series samples */
+/* where the journal holds everything: in memory only the offset of each trial's row and
+ * the list of stored series; the rows themselves are read back from the journal when the
+ * HDF5 file is built (write_output), so memory does not grow with the row size */
 typedef struct run_state {
   const dr_campaign *c;
   dr_journal *j;
@@ -732,9 +735,8 @@ typedef struct run_state {
   char tmp[4096];       /* OUT.tmp: where the HDF5 file is built */
   char shard[32];
   char created[40];     /* creation time of the campaign (first run), ISO-8601 */
-  char *rows;           /* every journalled row, journal order */
-  size_t nrows, cap;
-  unsigned char *done;  /* [n_trials]: a row for this index is journalled */
+  uint64_t *row_off;    /* [n_trials]: journal payload offset of the index's first journalled
+                           row (the one the file keeps, as dr_rows_sort_dedupe), 0: none yet */
   int n_distinct, n_failed; /* distinct rows, rows with status != ok */
   ts_ref *ts;
   size_t nts, tscap;
@@ -799,27 +801,17 @@ static void progress(writer *w, int final) {
 
 /* ---- journal contents */
 
-static int rs_add_row(run_state *rs, const void *row, char *err, size_t errlen) {
+/* notes a journalled row (payload at off, never 0: the file magic comes first); the
+ * first row of an index is the one kept */
+static void rs_add_row(run_state *rs, const void *row, uint64_t off) {
   const dr_schema *s = &rs->c->schema;
-  if (rs->nrows == rs->cap) {
-    size_t cap = rs->cap ? 2 * rs->cap : 256;
-    char *r = realloc(rs->rows, cap * s->row_size);
-    if (!r) {
-      snprintf(err, errlen, "%s: out of memory for %zu rows", rs->out, cap);
-      return -1;
-    }
-    rs->rows = r;
-    rs->cap = cap;
-  }
-  memcpy(rs->rows + rs->nrows * s->row_size, row, s->row_size);
-  rs->nrows++;
   int index = *dr_row_i32(s, (void *)row, 0, 0);
-  if (!rs->done[index]) {
-    rs->done[index] = 1;
+  DR_ASSERT(off > 0 && index >= 0 && index < rs->c->n_trials);
+  if (!rs->row_off[index]) {
+    rs->row_off[index] = off;
     rs->n_distinct++;
     if (*dr_row_i32(s, (void *)row, 0, 1) != DR_STATUS_OK) rs->n_failed++;
   }
-  return 0;
 }
 
 static int rs_add_ts(run_state *rs, int index, int nsamples, int nchan, uint64_t off, char *err, size_t errlen) {
@@ -993,7 +985,8 @@ static int scan_record(void *user, const dr_jrec *r) {
                r->index);
       return 2;
     }
-    return rs_add_row(rs, r->data, sc->err, sc->errlen) ? 1 : 0;
+    rs_add_row(rs, r->data, r->offset);
+    return 0;
   }
   int32_t ns = 0, nc = 0;
   if (r->len >= 8) {
@@ -1030,8 +1023,10 @@ static int journal_series(run_state *rs, int index, int nsamples, const double *
 static int journal_row(run_state *rs, const void *row, char *err, size_t errlen) {
   const dr_schema *s = &rs->c->schema;
   int index = *dr_row_i32(s, (void *)row, 0, 0);
-  if (dr_journal_append(rs->j, DR_JREC_ROW, index, row, s->row_size, NULL, err, errlen) != 0) return -1;
-  return rs_add_row(rs, row, err, errlen);
+  uint64_t off;
+  if (dr_journal_append(rs->j, DR_JREC_ROW, index, row, s->row_size, &off, err, errlen) != 0) return -1;
+  rs_add_row(rs, row, off);
+  return 0;
 }
 
 static int cmp_ts(const void *a, const void *b) {
@@ -1056,12 +1051,14 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   dr_h5_meta meta = {dr_version(), c->config_yaml, c->seed, c->n_trials, rs->shard, rs->created};
   dr_h5 *h = NULL;
   if (dr_h5_create(rs->tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) return -1;
-  size_t rsz = c->schema.row_size, n = rs->nrows;
-  char *rows = n ? malloc(n * rsz) : NULL;
+  size_t rsz = c->schema.row_size, n = (size_t)rs->n_distinct;
+  size_t blk = n < DR_WRITE_BLOCK ? n : DR_WRITE_BLOCK;
+  char *rows = blk ? malloc(blk * rsz) : NULL;
   double *data = NULL;
   size_t datacap = 0;
-  int rc = -1;
-  if (n && !rows) {
+  dr_summary_cols sc;
+  int rc = -1, have_sc = 0;
+  if (blk && !rows) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     goto bad;
   }
@@ -1070,7 +1067,7 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   for (size_t i = 0; i < rs->nts; i++) {
     const ts_ref *t = &rs->ts[i];
     if (i + 1 < rs->nts && rs->ts[i + 1].index == t->index) continue; /* a rerun's later copy wins */
-    if (!rs->done[t->index]) continue;                                 /* its row was torn off */
+    if (!rs->row_off[t->index]) continue;                                 /* its row was torn off */
     size_t need = (size_t)t->nsamples * (size_t)t->nchan;
     if (need > datacap) {
       double *d = realloc(data, need * sizeof *d);
@@ -1086,18 +1083,42 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
                                errlen) != 0)
       goto bad;
   }
-  if (n) memcpy(rows, rs->rows, n * rsz);
-  if (dr_rows_sort_dedupe(&c->schema, rows, &n) != 0) {
-    snprintf(err, errlen, "%s: out of memory sorting the rows", rs->out);
-    goto bad;
+  if (final) {
+    if (dr_summary_cols_init(&sc, &c->schema, n) != 0) {
+      snprintf(err, errlen, "%s: out of memory for the /summary columns", rs->out);
+      goto bad;
+    }
+    have_sc = 1;
   }
-  if (n && dr_h5_append(h, rows, n, err, errlen) != 0) goto bad;
-  if (final && (dr_summary_write(h, &c->schema, rows, n, c->paired, err, errlen) != 0 ||
+  /* the rows by index, the first journalled one of each (dr_rows_sort_dedupe's choice),
+     read back from the journal and appended a block at a time */
+  size_t put = 0, nb = 0;
+  for (int i = 0; i < c->n_trials; i++) {
+    if (rs->row_off[i]) {
+      char *row = rows + nb * rsz;
+      if (dr_journal_read_at(rs->j, rs->row_off[i], row, rsz, err, errlen) != 0) goto bad;
+      if (*dr_row_i32(&c->schema, row, 0, 0) != i) {
+        snprintf(err, errlen, "%s: damaged campaign journal (the row of trial %d reads back as trial %d)",
+                 dr_journal_path(rs->j), i, *dr_row_i32(&c->schema, row, 0, 0));
+        goto bad;
+      }
+      nb++;
+    }
+    if (nb && (nb == blk || i == c->n_trials - 1)) {
+      if (dr_h5_append(h, rows, nb, err, errlen) != 0) goto bad;
+      if (have_sc) dr_summary_cols_put(&sc, &c->schema, rows, put, nb);
+      put += nb;
+      nb = 0;
+    }
+  }
+  DR_ASSERT(put == n);
+  if (final && (dr_summary_write_input(h, &c->schema, &sc.in, c->paired, err, errlen) != 0 ||
                 dr_h5_write_attr_f64(h, "/", "run_time_s", run_time, err, errlen) != 0))
     goto bad;
   if (dr_h5_write_attr_int(h, "/", "complete", final ? 1 : 0, err, errlen) != 0) goto bad;
   rc = 0;
 bad:
+  if (have_sc) dr_summary_cols_free(&sc);
   free(rows);
   free(data);
   if (rc != 0) {
@@ -1326,11 +1347,9 @@ void dr_campaign_signal_raise(int sig) {
 static const char *sig_name(int sig) { return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : "a signal"; }
 
 static void rs_free(run_state *rs) {
-  free(rs->rows);
-  free(rs->done);
+  free(rs->row_off);
   free(rs->ts);
-  rs->rows = NULL;
-  rs->done = NULL;
+  rs->row_off = NULL;
   rs->ts = NULL;
 }
 
@@ -1444,7 +1463,7 @@ static int open_run(run_state *rs, const dr_campaign_run_opts *o, int *noop, cha
     snprintf(err, errlen, "%s is a directory, not a campaign file", path);
     return DR_CAMPAIGN_USAGE;
   }
-  if (!(rs->done = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+  if (!(rs->row_off = calloc((size_t)(c->n_trials ? c->n_trials : 1), sizeof *rs->row_off))) {
     snprintf(err, errlen, "%s: out of memory for %d trials", path, c->n_trials);
     return DR_CAMPAIGN_FAIL;
   }
@@ -1597,7 +1616,7 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   if (todo)
     for (int i = sk; i < c->n_trials; i += sn) {
       total++;
-      if (rs.done[i]) present++;
+      if (rs.row_off[i]) present++;
       else todo[ntodo++] = i;
     }
   w.c = c;

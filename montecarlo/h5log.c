@@ -37,6 +37,9 @@ struct dr_h5 {
   hid_t trials;   /* the /trials dataset */
   hid_t mtype;    /* memory compound type of `schema` */
   hsize_t nrows;  /* current extent of /trials */
+  int in_order;   /* /trials was empty at create and every row since came with a strictly
+                     increasing index: already sorted and unique, dr_h5_finish reads nothing */
+  int last_index; /* index of the last row appended (in_order) */
   int n_trials;   /* planned trial count (root attribute) */
   char *path;
   dr_schema schema; /* the caller's row layout */
@@ -950,6 +953,8 @@ static int create_impl(const char *path, int force, const dr_h5_meta *meta,
   what = "/trials";
   if ((h->mtype = schema_mtype(&h->schema)) < 0) goto bad;
   if ((h->trials = create_table(h->file, DR_TRIALS, &h->schema, h->mtype)) < 0) goto bad;
+  h->in_order = 1;
+  h->last_index = -1;
   what = "groups /timeseries and /summary";
   if (ensure_group(h->file, DR_TS_GROUP) < 0 || ensure_group(h->file, DR_SUMMARY_GROUP) < 0)
     goto bad;
@@ -1111,12 +1116,15 @@ dr_rc dr_h5_append(dr_h5 *h, const void *rows, size_t nrows, char *err, size_t e
   DR_ASSERT(h);
   if (nrows == 0) return DR_OK;
   DR_ASSERT(rows);
+  int in_order = h->in_order, last = h->last_index;
   for (size_t i = 0; i < nrows; i++) {
     int ix;
     memcpy(&ix, (const char *)rows + i * h->schema.row_size + h->schema.cols[0].offset, sizeof ix);
     if (ix < 0 || ix >= h->n_trials)
       return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: row %zu of this batch has trial index %d outside "
                   "[0, n_trials=%d)", h->path, i, ix, h->n_trials));
+    if (ix <= last) in_order = 0;
+    last = ix;
   }
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
@@ -1124,8 +1132,11 @@ dr_rc dr_h5_append(dr_h5 *h, const void *rows, size_t nrows, char *err, size_t e
   if (table_write(h->trials, h->mtype, h->nrows, (hsize_t)nrows, rows) < 0)
     rc = dr_h5i_h5fail(err, errlen, "%s: cannot append %zu rows to /trials at row %llu", h->path,
                 nrows, (unsigned long long)h->nrows);
-  else
+  else {
     h->nrows += nrows;
+    h->in_order = in_order;
+    h->last_index = last;
+  }
   dr_h5i_quiet_end(&q);
   return dr_h5i_rc(rc);
 }
@@ -1322,7 +1333,9 @@ static int finish_impl(dr_h5 *h, char *err, size_t errlen) {
   void *rows = NULL;
   size_t n = 0;
   int changed = 0;
-  if (read_all_impl(h, &rows, &n, &changed, err, errlen) < 0) return -1;
+  /* rows appended in order need no re-sort: reading them all back would make the memory of
+     finishing grow with the table (campaign.c streams 100,000s of rows) */
+  if (!h->in_order && read_all_impl(h, &rows, &n, &changed, err, errlen) < 0) return -1;
   int rc = 0;
   if (changed) {
     /* write the sorted table beside the old one and swap links: a kill before the

@@ -181,7 +181,9 @@ dr_rc dr_h5_write_attr_int(dr_h5 *h, const char *obj_path, const char *attr, int
 
 /* rewrites /trials sorted by index without duplicate indices (first row of a repeated
  * index kept), then closes and frees h, also on error. Sorted/deduplicated output is what
- * makes resume and shard merge give the identical table. */
+ * makes resume and shard merge give the identical table. A handle from dr_h5_create whose
+ * rows all came with strictly increasing indices is left as it is (nothing read back:
+ * finishing a streamed table takes no memory per row). */
 dr_rc dr_h5_finish(dr_h5 *h, char *err, size_t errlen);
 
 /* closes without finishing (error, Ctrl-C after a flush); rows since the last flush are

@@ -260,13 +260,14 @@ void dr_summary_free(dr_summary *s) {
 enum { IN_STATUS, IN_HEIGHT, IN_MODE, IN_RETAINED, IN_MAX_TILT, IN_ORIENT, IN_TIPPED, IN_DRAW, IN_DEVICE,
        IN_IMPULSE, IN_PEAK = IN_IMPULSE + DR_NCLASS, IN_N = IN_PEAK + DR_NCLASS };
 
-dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n, dr_summary_input *in,
-                                 double **cols) {
+_Static_assert(IN_N == DR_SUMMARY_NCOLS, "summary.h's DR_SUMMARY_NCOLS counts the input slots");
+
+dr_rc dr_summary_cols_init(dr_summary_cols *sc, const dr_schema *s, size_t n) {
   static const char *const names[IN_IMPULSE] = {"status", "cfg_release_height", "cfg_controller_mode",
                                                 "retained", "max_tilt", "orientation_at_impact",
                                                 "tipped_over", "draw", "device"};
-  int ci[IN_N];
   size_t used = 0;
+  memset(sc, 0, sizeof *sc);
   for (int k = 0; k < IN_N; k++) {
     char buf[64];
     const char *name = names[k < IN_IMPULSE ? k : 0];
@@ -275,24 +276,17 @@ dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n,
       snprintf(buf, sizeof buf, "loads_%s_%s", dr_class_names[c], k >= IN_PEAK ? "peak_force" : "impulse");
       name = buf;
     }
-    ci[k] = dr_schema_find(s, name);
-    if (ci[k] >= 0 && s->cols[ci[k]].count != 1) ci[k] = -1; /* scalars only */
-    used += ci[k] >= 0;
+    sc->col[k] = dr_schema_find(s, name);
+    if (sc->col[k] >= 0 && s->cols[sc->col[k]].count != 1) sc->col[k] = -1; /* scalars only */
+    used += sc->col[k] >= 0;
   }
-  memset(in, 0, sizeof *in);
-  in->n = n;
-  double *block = malloc((used && n ? used * n : 1) * sizeof *block);
-  *cols = block;
-  if (!block) return DR_FAIL;
-  const double *slot[IN_N];
+  sc->in.n = n;
+  sc->block = malloc((used && n ? used * n : 1) * sizeof *sc->block);
+  if (!sc->block) return DR_FAIL;
   size_t b = 0;
-  for (int k = 0; k < IN_N; k++) {
-    slot[k] = NULL;
-    if (ci[k] < 0) continue;
-    double *col = block + b++ * n;
-    for (size_t i = 0; i < n; i++) col[i] = colv(s, rows, i, ci[k]);
-    slot[k] = col;
-  }
+  for (int k = 0; k < IN_N; k++) sc->dst[k] = sc->col[k] < 0 ? NULL : sc->block + b++ * n;
+  dr_summary_input *in = &sc->in;
+  double *const *slot = sc->dst;
   in->status = slot[IN_STATUS];
   in->height = slot[IN_HEIGHT];
   in->mode = slot[IN_MODE];
@@ -306,6 +300,35 @@ dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n,
     in->impulse[c] = slot[IN_IMPULSE + c];
     in->peak_force[c] = slot[IN_PEAK + c];
   }
+  return DR_OK;
+}
+
+void dr_summary_cols_put(dr_summary_cols *sc, const dr_schema *s, const void *rows, size_t start, size_t count) {
+  DR_ASSERT(sc && start + count <= sc->in.n);
+  for (int k = 0; k < IN_N; k++) {
+    if (!sc->dst[k]) continue;
+    double *col = sc->dst[k] + start;
+    for (size_t i = 0; i < count; i++) col[i] = colv(s, rows, i, sc->col[k]);
+  }
+}
+
+void dr_summary_cols_free(dr_summary_cols *sc) {
+  if (!sc) return;
+  free(sc->block);
+  memset(sc, 0, sizeof *sc);
+}
+
+dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n, dr_summary_input *in,
+                                 double **cols) {
+  dr_summary_cols sc;
+  dr_rc rc = dr_summary_cols_init(&sc, s, n);
+  *cols = sc.block;
+  if (rc != DR_OK) {
+    memset(in, 0, sizeof *in);
+    return rc;
+  }
+  dr_summary_cols_put(&sc, s, rows, 0, n);
+  *in = sc.in;
   return DR_OK;
 }
 
@@ -455,14 +478,12 @@ static int write_tables(dr_h5 *h, const dr_summary *sm, dr_schema *t, char *err,
   return write_rows(h, "paired", t, sm, sm->npairs, row_paired, err, errlen);
 }
 
-dr_rc dr_summary_write(dr_h5 *h, const dr_schema *s, const void *rows, size_t n, int paired,
-                       char *err, size_t errlen) {
-  dr_summary_input in;
+dr_rc dr_summary_write_input(dr_h5 *h, const dr_schema *s, const dr_summary_input *in, int paired, char *err,
+                             size_t errlen) {
   dr_summary sm;
-  double *cols = NULL;
   dr_schema *t = malloc(sizeof *t);
   int rc = -1;
-  if (!t || dr_summary_input_from_rows(s, rows, n, &in, &cols) != 0 || dr_summary_compute(&in, paired, &sm) != 0) {
+  if (!t || dr_summary_compute(in, paired, &sm) != 0) {
     snprintf(err, errlen, "%s: out of memory computing /summary", dr_h5_path(h));
     goto done;
   }
@@ -475,7 +496,20 @@ dr_rc dr_summary_write(dr_h5 *h, const dr_schema *s, const void *rows, size_t n,
                             err, errlen)))
     rc = -1;
 done:
-  free(cols);
   free(t);
   return rc == 0 ? DR_OK : DR_FAIL;
+}
+
+dr_rc dr_summary_write(dr_h5 *h, const dr_schema *s, const void *rows, size_t n, int paired,
+                       char *err, size_t errlen) {
+  dr_summary_input in;
+  double *cols = NULL;
+  if (dr_summary_input_from_rows(s, rows, n, &in, &cols) != 0) {
+    free(cols);
+    snprintf(err, errlen, "%s: out of memory computing /summary", dr_h5_path(h));
+    return DR_FAIL;
+  }
+  dr_rc rc = dr_summary_write_input(h, s, &in, paired, err, errlen);
+  free(cols);
+  return rc;
 }

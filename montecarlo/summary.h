@@ -109,6 +109,22 @@ void dr_summary_free(dr_summary *s); /* NULL-safe, leaves *s empty */
 dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n, dr_summary_input *in,
                                  double **cols);
 
+/* the same input filled block by block, for a caller that streams its rows (campaign.c
+ * reads them back from its journal): dr_summary_cols_init finds the columns of s and
+ * allocates 8 bytes per trial for each one present (at most DR_SUMMARY_NCOLS), put copies
+ * rows [start, start + count) of the n, and sc->in is the input once all n are put.
+ * dr_summary_input_from_rows is init + one put. DR_OK, DR_FAIL out of memory. */
+#define DR_SUMMARY_NCOLS (9 + 2 * DR_NCLASS) /* status ... device, then impulse, peak_force per class */
+typedef struct dr_summary_cols {
+  dr_summary_input in;          /* its pointers point into block */
+  double *block;                /* malloc'd: n doubles per present column */
+  int col[DR_SUMMARY_NCOLS];    /* schema column of each input slot, -1 absent */
+  double *dst[DR_SUMMARY_NCOLS]; /* the slot's n doubles in block, NULL absent */
+} dr_summary_cols;
+dr_rc dr_summary_cols_init(dr_summary_cols *sc, const dr_schema *s, size_t n);
+void dr_summary_cols_put(dr_summary_cols *sc, const dr_schema *s, const void *rows, size_t start, size_t count);
+void dr_summary_cols_free(dr_summary_cols *sc); /* NULL-safe, leaves *sc empty */
+
 /* 1 if row i is retained by the rule above (status not checked); criterion text if wanted */
 int dr_summary_retained(const dr_schema *s, const void *rows, size_t i);
 const char *dr_summary_criterion(const dr_schema *s);
@@ -117,5 +133,8 @@ const char *dr_summary_criterion(const dr_schema *s);
  * DR_OK, or DR_FAIL (HDF5, out of memory) with err. */
 dr_rc dr_summary_write(dr_h5 *h, const dr_schema *s, const void *rows, size_t n, int paired,
                        char *err, size_t errlen);
+/* the same from an input already built (dr_summary_cols); s gives the retention criterion */
+dr_rc dr_summary_write_input(dr_h5 *h, const dr_schema *s, const dr_summary_input *in, int paired, char *err,
+                             size_t errlen);
 
 #endif
