@@ -28,7 +28,7 @@
 #define DR_MAX_MESSAGES 10     /* per-trial warnings printed before going quiet */
 
 #define DR_CHECKPOINT_S 30.0   /* s between HDF5 checkpoints of a running campaign (default) */
-#define DR_WRITE_BLOCK 4096    /* rows read back from the journal per /trials append */
+#define DR_WRITE_BLOCK (1 << 20) /* bytes of rows read back from the journal per /trials append */
 
 static void iso_now(char *buf, size_t len) {
   time_t t = time(NULL);
@@ -1052,7 +1052,8 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   dr_h5 *h = NULL;
   if (dr_h5_create(rs->tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) return -1;
   size_t rsz = c->schema.row_size, n = (size_t)rs->n_distinct;
-  size_t blk = n < DR_WRITE_BLOCK ? n : DR_WRITE_BLOCK;
+  size_t blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1; /* ~1000 rows of ~1 kB */
+  if (blk > n) blk = n;
   char *rows = blk ? malloc(blk * rsz) : NULL;
   double *data = NULL;
   size_t datacap = 0;
