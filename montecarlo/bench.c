@@ -7,6 +7,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include <omp.h>
 #include <stdio.h>
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
@@ -67,15 +70,28 @@ static int campaign_rate(const char *cfg, const char *out, int threads, dr_campa
   return rc == DR_CAMPAIGN_OK ? 0 : -1;
 }
 
-/* kB, resident set now */
-static long rss_kb(void) {
-  FILE *f = fopen("/proc/self/statm", "r");
-  long pages = 0, rss = 0;
-  if (f) {
-    if (fscanf(f, "%ld %ld", &pages, &rss) != 2) rss = 0;
-    fclose(f);
-  }
-  return rss * (sysconf(_SC_PAGESIZE) / 1024);
+/* kB, peak resident set (VmHWM) of this process, 0 when unknown */
+static long peak_rss_kb(void) {
+  FILE *f = fopen("/proc/self/status", "r");
+  char line[256];
+  long kb = 0;
+  while (f && fgets(line, sizeof line, f))
+    if (!strncmp(line, "VmHWM:", 6)) kb = atol(line + 6);
+  if (f) fclose(f);
+  return kb;
+}
+
+/* resets the peak resident set to the current one (Linux clear_refs 5), so that the next
+ * peak_rss_kb is the peak of what runs in between; 0 ok, -1 when the kernel refuses (the
+ * peak is then the process's since it started) */
+static int peak_rss_reset(void) {
+#ifdef __GLIBC__
+  malloc_trim(0); /* the heap a previous campaign freed does not count against the next */
+#endif
+  FILE *f = fopen("/proc/self/clear_refs", "w");
+  if (!f) return -1;
+  int ok = fputs("5", f) >= 0;
+  return fclose(f) == 0 && ok ? 0 : -1;
 }
 
 static dr_model *bench_model(const char *const *sets, int n, char *err, size_t errlen) {
@@ -129,8 +145,17 @@ static double calib_rate(int threads) {
   return rate / threads;
 }
 
+/* "peak RSS 31.2 MB" for a run_yaml peak */
+static const char *peak_text(long kb, char *buf, size_t len) {
+  snprintf(buf, len, "peak RSS %.1f MB%s", (kb < 0 ? -kb : kb) / 1024.0,
+           kb < 0 ? " (of the process: /proc/self/clear_refs refused)" : "");
+  return buf;
+}
+
+/* runs the campaign text; *peak_kb: the peak resident set during the run (kB), negative
+ * when it could not be reset first (then the process's peak since it started) */
 static int run_yaml(const char *dir, const char *name, const char *text, int threads, dr_campaign_stats *st,
-                    double *cpus, long *rss_after, char *err, size_t errlen) {
+                    double *cpus, long *peak_kb, char *err, size_t errlen) {
   char cfg[1200], h5[1200];
   snprintf(cfg, sizeof cfg, "%s/%s.yaml", dir, name);
   snprintf(h5, sizeof h5, "%s/%s.h5", dir, name);
@@ -138,8 +163,9 @@ static int run_yaml(const char *dir, const char *name, const char *text, int thr
     snprintf(err, errlen, "%s: cannot write", cfg);
     return -1;
   }
+  int reset = peak_rss_reset();
   int rc = campaign_rate(cfg, h5, threads, st, cpus, err, errlen);
-  if (rss_after) *rss_after = rss_kb();
+  if (peak_kb) *peak_kb = reset == 0 ? peak_rss_kb() : -peak_rss_kb();
   unlink(h5);
   unlink(cfg);
   return rc;
@@ -211,18 +237,19 @@ static int bench_targets(const char *dir, FILE *out, char *err, size_t errlen) {
   dr_campaign_stats st;
   double cpus;
   long rss;
+  char pk[96];
   snprintf(text, sizeof text, paper, 1000);
   if (run_yaml(dir, "paper", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
   fprintf(out, "  paper-table3 (2000 trials), 2 threads: %.1f s, %.1f trials/s, CPUs used %.2f (target <= 15 s)%s\n",
           st.wall_s, st.n_run / st.wall_s, cpus, st.wall_s <= 15 ? "" : "  ** above target **");
   fflush(out);
-  fprintf(out, "  trials/s against trial count (paper-table3 draws, paired, 2 threads; resident memory after):\n");
+  fprintf(out, "  trials/s against trial count (paper-table3 draws, paired, 2 threads; peak resident memory of each run):\n");
   const int draws[] = {5, 50, 500, 10000};
   for (int i = 0; i < 4; i++) {
     snprintf(text, sizeof text, paper, draws[i]);
     if (run_yaml(dir, "count", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
-    fprintf(out, "    %6d trials  %7.1f s  %7.1f trials/s  %.2f CPUs  RSS %ld MB%s\n", 2 * draws[i], st.wall_s,
-            st.n_run / st.wall_s, cpus, rss / 1024,
+    fprintf(out, "    %6d trials  %7.1f s  %7.1f trials/s  %.2f CPUs  %s%s\n", 2 * draws[i], st.wall_s,
+            st.n_run / st.wall_s, cpus, peak_text(rss, pk, sizeof pk),
             draws[i] == 10000 ? (st.wall_s < 120 ? "  (target < 120 s)" : "  ** above the 120 s target **") : "");
     fflush(out);
   }
@@ -232,16 +259,23 @@ static int bench_targets(const char *dir, FILE *out, char *err, size_t errlen) {
                        "campaign:\n  trials: %d\n  seed: 11\n  sampling: random\n  store_timeseries: 4\n"
                        "  flush_every: 64\n"
                        "dispersions:\n  release.roll: uniform(-3, 3)\n  release.pitch: uniform(-3, 3)\n";
-  fprintf(out, "  per-trial cost against trial count (short trials: 0.3 m drop, 0.05 s after contact; 2 threads):\n");
+  fprintf(out, "  per-trial cost against trial count (short trials: 0.3 m drop, 0.05 s after contact; 2 threads;\n"
+               "  peak resident memory of each run, and its growth per trial over the 1000-trial run):\n");
   const int counts[] = {10, 100, 1000, 10000, 100000};
   double us_first = 0;
+  long peak_1000 = 0;
   for (int i = 0; i < 5; i++) {
     snprintf(text, sizeof text, shorty, counts[i]);
     if (run_yaml(dir, "short", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
     double us = 1e6 * st.wall_s / st.n_run;
     if (i == 1) us_first = us;
-    fprintf(out, "    %6d trials  %7.1f s  %8.1f trials/s  %7.1f us/trial  %.2f CPUs  RSS %ld MB%s\n", counts[i],
-            st.wall_s, st.n_run / st.wall_s, us, cpus, rss / 1024,
+    if (i == 2) peak_1000 = rss;
+    char grow[96] = "";
+    double per = i > 2 ? 1024.0 * (double)(labs(rss) - labs(peak_1000)) / (counts[i] - counts[2]) : 0;
+    if (i > 2)
+      snprintf(grow, sizeof grow, " (%+.0f B/trial%s)", per, per > 1024 ? ": ** grows with the campaign **" : "");
+    fprintf(out, "    %6d trials  %7.1f s  %8.1f trials/s  %7.1f us/trial  %.2f CPUs  %s%s%s\n", counts[i],
+            st.wall_s, st.n_run / st.wall_s, us, cpus, peak_text(rss, pk, sizeof pk), grow,
             i >= 2 && us > 1.2 * us_first ? "  ** per-trial cost grew > 20 % over 100 trials **" : "");
     fflush(out);
   }

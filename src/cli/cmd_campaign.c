@@ -402,7 +402,7 @@ int dr_cmd_bench(int argc, char **argv) {
              "release height (2-100 m) and sim.after_contact; microseconds per physics step inside\n"
              "Bullet vs per droprig step; trials/s of an N-trial campaign (default 240) on 1 and 2\n"
              "threads and the speedup (target >= 1.9 on free cores); the HDF5 logging share (< 5 %%);\n"
-             "config/paper-table3.yaml (2000 trials, target <= 15 s) and trials/s with memory against\n"
+             "config/paper-table3.yaml (2000 trials, target <= 15 s) and trials/s with peak memory against\n"
              "trial count.\n");
       return DR_EXIT_OK;
     } else if (!strcmp(argv[i], "--trials")) {
