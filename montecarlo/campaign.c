@@ -1273,32 +1273,82 @@ static int file_complete(const char *path) {
   return dr_h5_read_attr_f64(path, "/", "run_time_s", &v, e, sizeof e) == 0;
 }
 
+/* distinct trial indices in /trials of path (a finished file: its rows), read a block at a
+ * time; 0 when unreadable */
+static int file_distinct_rows(const dr_campaign *c, const char *path) {
+  dr_schema *fs = malloc(sizeof *fs);
+  dr_h5_trials_reader *rd = NULL;
+  unsigned char *has = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1);
+  char *rows = NULL, e[1024];
+  size_t n = 0;
+  int count = 0;
+  if (fs && has && dr_h5_trials_open(path, fs, &rd, &n, e, sizeof e) == 0 && fs->ncols > 0 &&
+      !strcmp(fs->cols[0].name, "index") && fs->cols[0].type == DR_COL_I32 && fs->row_size > 0) {
+    size_t blk = DR_WRITE_BLOCK / fs->row_size > 0 ? DR_WRITE_BLOCK / fs->row_size : 1;
+    if ((rows = malloc(blk * fs->row_size)))
+      for (size_t at = 0; at < n; at += blk) {
+        size_t m = n - at < blk ? n - at : blk;
+        if (dr_h5_trials_read(rd, at, m, rows, e, sizeof e) != 0) break;
+        for (size_t i = 0; i < m; i++) {
+          int ix = *dr_row_i32(fs, rows, i, 0);
+          if (ix >= 0 && ix < c->n_trials && !has[ix]) {
+            has[ix] = 1;
+            count++;
+          }
+        }
+      }
+  }
+  dr_h5_trials_close(rd);
+  free(rows);
+  free(has);
+  free(fs);
+  return count;
+}
+
 /* --resume of an unfinished file without a journal (written by droprig before the
- * journal, or its journal deleted): the journal is seeded from the file's rows + series */
+ * journal, or its journal deleted): the journal is seeded from the file's rows + series.
+ * The file is read a block of rows at a time: first which indices have a row, then the
+ * series of those (journalled and synced first: a journalled row implies its series), then
+ * the first row of each index in file order (dr_rows_sort_dedupe's choice), synced per
+ * block, so the journal's queue holds one block, not the file. */
 static int seed_from_file(run_state *rs, char *err, size_t errlen) {
   const dr_campaign *c = rs->c;
   dr_schema *fs = malloc(sizeof *fs);
-  void *rows = NULL;
-  size_t n = 0;
+  dr_h5_trials_reader *rd = NULL;
+  char *rows = NULL;
+  unsigned char *has = NULL;
+  size_t n = 0, rsz = c->schema.row_size, blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1;
   int *idx = NULL, nts = 0, rc = DR_CAMPAIGN_USAGE;
   if (!fs) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     return DR_CAMPAIGN_FAIL;
   }
-  if (dr_h5_read_trials(rs->out, fs, &rows, &n, err, errlen) != 0) goto done;
+  if (dr_h5_trials_open(rs->out, fs, &rd, &n, err, errlen) != 0) goto done;
   if (!dr_schema_equal(fs, &c->schema)) {
     snprintf(err, errlen, "%s: --resume: /trials columns differ from this campaign's (another droprig version?)",
              rs->out);
     goto done;
   }
-  if (dr_rows_sort_dedupe(&c->schema, rows, &n) != 0 ||
-      dr_h5_list_timeseries(rs->out, &idx, &nts, err, errlen) != 0)
-    goto done;
+  if (dr_h5_list_timeseries(rs->out, &idx, &nts, err, errlen) != 0) goto done;
   rc = DR_CAMPAIGN_FAIL;
+  if (blk > n) blk = n ? n : 1;
+  if (!(rows = malloc(blk * rsz)) || !(has = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+    snprintf(err, errlen, "%s: out of memory", rs->out);
+    goto done;
+  }
+  for (size_t at = 0; at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) {
+      rc = DR_CAMPAIGN_USAGE;
+      goto done;
+    }
+    for (size_t i = 0; i < m; i++) {
+      int ix = *dr_row_i32(&c->schema, rows, i, 0);
+      if (ix >= 0 && ix < c->n_trials) has[ix] = 1;
+    }
+  }
   for (int k = 0; k < nts; k++) {
-    int present = 0;
-    for (size_t i = 0; i < n && !present; i++) present = *dr_row_i32(&c->schema, rows, i, 0) == idx[k];
-    if (!present || idx[k] < 0 || idx[k] >= c->n_trials) continue;
+    if (idx[k] < 0 || idx[k] >= c->n_trials || !has[idx[k]]) continue;
     dr_h5_timeseries ts;
     if (dr_h5_read_timeseries(rs->out, idx[k], &ts, err, errlen) != 0) {
       rc = DR_CAMPAIGN_USAGE;
@@ -1308,20 +1358,30 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
     dr_h5_timeseries_free(&ts);
     if (bad) goto done;
   }
-  for (size_t i = 0; i < n; i++) {
-    int ix = *dr_row_i32(&c->schema, rows, i, 0);
-    if (ix < 0 || ix >= c->n_trials) continue;
-    if (journal_row(rs, (char *)rows + i * c->schema.row_size, err, errlen) != 0) goto done;
+  if (dr_journal_sync(rs->j, err, errlen) != 0) goto done;
+  for (size_t at = 0; at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) {
+      rc = DR_CAMPAIGN_USAGE;
+      goto done;
+    }
+    for (size_t i = 0; i < m; i++) {
+      int ix = *dr_row_i32(&c->schema, rows, i, 0);
+      if (ix < 0 || ix >= c->n_trials || rs->row_off[ix]) continue; /* fill row, or a later copy */
+      if (journal_row(rs, rows + i * rsz, err, errlen) != 0) goto done;
+    }
+    if (dr_journal_sync(rs->j, err, errlen) != 0) goto done;
   }
   rc = dr_journal_sync(rs->j, err, errlen) == 0 ? DR_CAMPAIGN_OK : DR_CAMPAIGN_FAIL;
 done:
-  free(idx);
+  dr_h5_trials_close(rd);
+  free(has);
   free(rows);
+  free(idx);
   free(fs);
   return rc;
 }
 
-/* the only global: the signal that asked the campaign to stop (SIGINT, SIGTERM), 0 if none */
 static volatile sig_atomic_t dr_campaign_sig = 0;
 static int dr_campaign_handlers = 0;
 
@@ -1600,13 +1660,7 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   rc = open_run(&rs, o, &noop, err, errlen);
   if (rc != DR_CAMPAIGN_OK) goto out;
   if (noop) {
-    void *rows = NULL;
-    size_t n = 0;
-    dr_schema *fs = malloc(sizeof *fs);
-    if (fs && dr_h5_read_trials(path, fs, &rows, &n, err, errlen) == 0 && dr_rows_sort_dedupe(fs, rows, &n) == 0)
-      st.n_rows = (int)n;
-    free(rows);
-    free(fs);
+    st.n_rows = file_distinct_rows(c, path);
     if (!o->quiet) fprintf(stderr, "droprig campaign: %s is already complete; nothing to resume\n", path);
     goto out;
   }

@@ -228,6 +228,16 @@ dr_rc dr_h5_read_table(const char *path, const char *dset, dr_schema *schema_out
 dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, size_t *nrows,
                         char *err, size_t errlen);
 
+/* /trials of a file read a block of rows at a time, in file order, packed per the stored
+ * type as dr_h5_read_trials (the whole table never in memory): open rebuilds *schema_out
+ * and gives the row count; read fills rows [start, start + n) into rows (n * row_size
+ * bytes, padding zeroed). DR_OK, or the errors of dr_h5_read_trials / rows past the end. */
+typedef struct dr_h5_trials_reader dr_h5_trials_reader;
+dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
+                        char *err, size_t errlen);
+dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen);
+void dr_h5_trials_close(dr_h5_trials_reader *r); /* NULL-safe */
+
 typedef struct dr_h5_timeseries {
   int index;      /* trial index */
   int nsamples;

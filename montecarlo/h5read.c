@@ -488,6 +488,88 @@ dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, si
   return dr_h5i_rc(dr_h5_read_table(path, DR_TRIALS, schema_out, rows, nrows, err, errlen));
 }
 
+struct dr_h5_trials_reader {
+  hid_t file, dset, mtype;
+  hsize_t nrows;
+  dr_schema schema;
+  char *path;
+};
+
+void dr_h5_trials_close(dr_h5_trials_reader *r) {
+  if (!r) return;
+  dr_h5i_quiet q;
+  dr_h5i_quiet_begin(&q);
+  dr_h5i_close_id(&r->mtype, H5Tclose);
+  dr_h5i_close_id(&r->dset, H5Dclose);
+  dr_h5i_close_id(&r->file, H5Fclose);
+  dr_h5i_quiet_end(&q);
+  free(r->path);
+  free(r);
+}
+
+static int trials_open_impl(const char *path, dr_schema *s, dr_h5_trials_reader *r, char *err, size_t errlen) {
+  int orc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &r->file, err, errlen);
+  if (orc < 0) return orc;
+  if (dr_h5i_is_dataset(r->file, DR_TRIALS) <= 0) return dr_h5i_fail(err, errlen, "%s: no dataset %s", path, DR_TRIALS);
+  if ((r->dset = H5Dopen2(r->file, DR_TRIALS, H5P_DEFAULT)) < 0)
+    return dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, DR_TRIALS);
+  if (dr_h5i_schema_from_dataset(r->dset, s, path, DR_TRIALS, err, errlen) < 0) return -1;
+  hid_t ft = H5Dget_type(r->dset);
+  r->mtype = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
+  dr_h5i_close_id(&ft, H5Tclose);
+  if (r->mtype < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of %s", path, DR_TRIALS);
+  if (dr_h5i_table_nrows(r->dset, &r->nrows) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, DR_TRIALS);
+  r->schema = *s;
+  return 0;
+}
+
+dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
+                        char *err, size_t errlen) {
+  DR_ASSERT(path && schema_out && out && nrows);
+  *out = NULL;
+  *nrows = 0;
+  dr_h5_trials_reader *r = calloc(1, sizeof *r);
+  if (!r || !(r->path = dr_h5i_dup_str(path))) {
+    free(r);
+    return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: out of memory", path));
+  }
+  r->file = r->dset = r->mtype = H5I_INVALID_HID;
+  dr_h5i_quiet q;
+  dr_h5i_quiet_begin(&q);
+  int rc = trials_open_impl(path, schema_out, r, err, errlen);
+  dr_h5i_quiet_end(&q);
+  if (rc < 0) {
+    dr_h5_trials_close(r);
+    return dr_h5i_rc(rc);
+  }
+  *out = r;
+  *nrows = (size_t)r->nrows;
+  return DR_OK;
+}
+
+dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen) {
+  DR_ASSERT(r && (n == 0 || rows));
+  if (n == 0) return DR_OK;
+  if (start > (size_t)r->nrows || n > (size_t)r->nrows - start)
+    return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: rows [%zu, %zu) of %s are past its %llu rows", r->path, start,
+                                 start + n, DR_TRIALS, (unsigned long long)r->nrows));
+  dr_h5i_quiet q;
+  dr_h5i_quiet_begin(&q);
+  hsize_t st = start, cnt = n;
+  hid_t fspace = H5Dget_space(r->dset), mspace = H5Screate_simple(1, &cnt, NULL);
+  int rc = -1;
+  if (fspace >= 0 && mspace >= 0 && H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &st, NULL, &cnt, NULL) >= 0) {
+    memset(rows, 0, n * r->schema.row_size);
+    if (H5Dread(r->dset, r->mtype, mspace, fspace, H5P_DEFAULT, rows) >= 0) rc = 0;
+  }
+  if (rc < 0) dr_h5i_h5fail(err, errlen, "%s: cannot read rows [%zu, %zu) of %s", r->path, start, start + n, DR_TRIALS);
+  dr_h5i_close_id(&mspace, H5Sclose);
+  dr_h5i_close_id(&fspace, H5Sclose);
+  dr_h5i_quiet_end(&q);
+  if (rc == 0) dr_h5i_zero_padding(&r->schema, rows, n);
+  return dr_h5i_rc(rc);
+}
+
 static int read_ts_impl(const char *path, int index, dr_h5_timeseries *ts, char *err,
                         size_t errlen) {
   memset(ts, 0, sizeof *ts);

@@ -38,13 +38,13 @@ int dr_progress_line(dr_progress *p, double now_s, int done, int run, int ok, in
 
 dr_rc dr_progress_summary(FILE *f, const char *h5path, char *err, size_t errlen) {
   dr_schema *s = malloc(sizeof *s);
-  void *rows = NULL;
+  dr_h5_trials_reader *rd = NULL;
   size_t n = 0;
   if (!s) {
     snprintf(err, errlen, "%s: out of memory", h5path);
     return DR_FAIL;
   }
-  dr_rc rc = dr_h5_read_trials(h5path, s, &rows, &n, err, errlen);
+  dr_rc rc = dr_h5_trials_open(h5path, s, &rd, &n, err, errlen);
   if (rc != DR_OK) {
     free(s);
     return rc;
@@ -52,16 +52,32 @@ dr_rc dr_progress_summary(FILE *f, const char *h5path, char *err, size_t errlen)
   int cst = dr_schema_find(s, "status"), cret = dr_schema_find(s, "retained");
   int cmode = dr_schema_find(s, "cfg_controller_mode"), by_mode = cmode >= 0;
   if (cmode < 0) cmode = dr_schema_find(s, "device");
-  enum { NM = 16 };
+  enum { NM = 16, BLOCK = 1 << 20 }; /* BLOCK: bytes of rows read at a time */
   long cn[NM] = {0}, ck[NM] = {0};
   int ok_cols = cst >= 0 && cret >= 0 && cmode >= 0 && s->cols[cst].type == DR_COL_I32 &&
                 s->cols[cret].type == DR_COL_I32 && s->cols[cmode].type == DR_COL_I32;
-  for (size_t i = 0; ok_cols && i < n; i++) {
-    if (*dr_row_i32(s, rows, i, cst) != 0) continue;
-    int m = *dr_row_i32(s, rows, i, cmode);
-    if (m < 0 || m >= NM) continue;
-    cn[m]++;
-    ck[m] += *dr_row_i32(s, rows, i, cret) != 0;
+  size_t blk = s->row_size && BLOCK / s->row_size > 0 ? BLOCK / s->row_size : 1;
+  void *rows = ok_cols && n ? malloc(blk * s->row_size) : NULL;
+  if (ok_cols && n && !rows) {
+    snprintf(err, errlen, "%s: out of memory", h5path);
+    rc = DR_FAIL;
+  }
+  for (size_t at = 0; rows && rc == DR_OK && at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if ((rc = dr_h5_trials_read(rd, at, m, rows, err, errlen)) != DR_OK) break;
+    for (size_t i = 0; i < m; i++) {
+      if (*dr_row_i32(s, rows, i, cst) != 0) continue;
+      int md = *dr_row_i32(s, rows, i, cmode);
+      if (md < 0 || md >= NM) continue;
+      cn[md]++;
+      ck[md] += *dr_row_i32(s, rows, i, cret) != 0;
+    }
+  }
+  dr_h5_trials_close(rd);
+  if (rc != DR_OK) {
+    free(rows);
+    free(s);
+    return rc;
   }
   fprintf(f, "droprig campaign: ");
   if (!ok_cols) {
