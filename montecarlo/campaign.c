@@ -28,7 +28,7 @@
 #define DR_MAX_MESSAGES 10     /* per-trial warnings printed before going quiet */
 
 #define DR_CHECKPOINT_S 30.0   /* s between HDF5 checkpoints of a running campaign (default) */
-#define DR_WRITE_BLOCK (1 << 20) /* bytes of rows read back from the journal per /trials append */
+#define DR_WRITE_BLOCK (1 << 18) /* bytes of rows read back from the journal per /trials append */
 
 static void iso_now(char *buf, size_t len) {
   time_t t = time(NULL);
@@ -1052,7 +1052,7 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   dr_h5 *h = NULL;
   if (dr_h5_create(rs->tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) return -1;
   size_t rsz = c->schema.row_size, n = (size_t)rs->n_distinct;
-  size_t blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1; /* ~1000 rows of ~1 kB */
+  size_t blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1; /* ~260 rows of ~1 kB */
   if (blk > n) blk = n;
   char *rows = blk ? malloc(blk * rsz) : NULL;
   double *data = NULL;
@@ -1784,6 +1784,14 @@ out:
 
 /* ------------------------------------------------------------------ merge */
 
+/* one merge input: its /trials read a block at a time, the block last read cached */
+typedef struct merge_in {
+  dr_h5_trials_reader *rd;
+  size_t nrows;
+  char *cache;            /* rows [first, first + nc) of the input, room for cap */
+  size_t first, nc, cap;
+} merge_in;
+
 dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int force, int allow_partial,
                         int *missing, char *err, size_t errlen) {
   if (missing) *missing = 0;
@@ -1801,14 +1809,17 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
   if (dr_h5_read_meta(inputs[0], &first, err, errlen) != 0) return DR_CAMPAIGN_USAGE;
   dr_campaign *c = NULL;
   int rc = DR_CAMPAIGN_USAGE;
-  void **rows = calloc((size_t)n, sizeof *rows);
-  size_t *nrows = calloc((size_t)n, sizeof *nrows);
+  merge_in *in = calloc((size_t)n, sizeof *in);
   dr_schema *sch = malloc(sizeof *sch);
   unsigned char *have = NULL;
+  uint64_t *src = NULL;
+  char *rows = NULL;
+  dr_summary_cols sc;
+  int have_sc = 0;
   dr_h5 *h = NULL;
   double run_time = 0;
   char tmp[4096];
-  if (!rows || !nrows || !sch) {
+  if (!in || !sch) {
     snprintf(err, errlen, "merge: out of memory");
     rc = DR_CAMPAIGN_FAIL;
     goto done;
@@ -1840,7 +1851,7 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
                  inputs[i], which);
       goto done;
     }
-    if (dr_h5_read_trials(inputs[i], sch, &rows[i], &nrows[i], err, errlen) != 0) goto done;
+    if (dr_h5_trials_open(inputs[i], sch, &in[i].rd, &in[i].nrows, err, errlen) != 0) goto done;
     if (!dr_schema_equal(sch, &c->schema)) {
       snprintf(err, errlen, "merge: %s: /trials columns differ from %s's campaign (another droprig version?)",
                inputs[i], inputs[0]);
@@ -1851,36 +1862,84 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
     if (dr_h5_read_attr_f64(inputs[i], "/", "run_time_s", &t, e2, sizeof e2) == 0) run_time += t;
   }
   rc = DR_CAMPAIGN_FAIL;
-  /* which trials the inputs hold, before anything is written */
-  if (!(have = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+  /* which trials the inputs hold, before anything is written: src[ix] = the first row of ix
+     (input order, then file order: dr_rows_sort_dedupe's choice), read a block at a time */
+  size_t rsz = c->schema.row_size, blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1;
+  size_t iblk = blk / (size_t)n > 16 ? blk / (size_t)n : 16; /* rows cached per input */
+  int distinct = 0;
+  if (!(have = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1)) ||
+      !(src = calloc((size_t)(c->n_trials ? c->n_trials : 1), sizeof *src)) || !(rows = malloc(blk * rsz))) {
     snprintf(err, errlen, "merge: out of memory");
     goto done;
   }
-  {
-    int distinct = 0;
-    for (int i = 0; i < n; i++)
-      for (size_t r = 0; r < nrows[i]; r++) {
-        int ix = *dr_row_i32(&c->schema, rows[i], r, 0);
-        if (ix >= 0 && ix < c->n_trials && !have[ix]) have[ix] = 1, distinct++;
+  for (int i = 0; i < n; i++) {
+    if (!(in[i].cache = malloc(iblk * rsz))) {
+      snprintf(err, errlen, "merge: out of memory");
+      goto done;
+    }
+    in[i].cap = iblk;
+    if (in[i].nrows >= UINT32_MAX) {
+      snprintf(err, errlen, "merge: %s: too many rows (%zu)", inputs[i], in[i].nrows);
+      goto done;
+    }
+    for (size_t at = 0; at < in[i].nrows; at += blk) {
+      size_t m = in[i].nrows - at < blk ? in[i].nrows - at : blk;
+      if (dr_h5_trials_read(in[i].rd, at, m, rows, err, errlen) != 0) goto done;
+      for (size_t r = 0; r < m; r++) {
+        int ix = *dr_row_i32(&c->schema, rows, r, 0);
+        if (ix >= 0 && ix < c->n_trials && !src[ix]) {
+          src[ix] = ((uint64_t)i << 32 | (uint64_t)(at + r)) + 1;
+          distinct++;
+        }
       }
+    }
+  }
+  {
     if (missing) *missing = c->n_trials - distinct;
     if (distinct < c->n_trials && !allow_partial) {
       int first = 0;
-      while (first < c->n_trials && have[first]) first++;
+      while (first < c->n_trials && src[first]) first++;
       snprintf(err, errlen, "merge: %d of %d trials are in none of the inputs (first missing: trial %d; a shard "
                "missing or unfinished?); nothing written. --allow-partial merges them anyway",
                c->n_trials - distinct, c->n_trials, first);
       goto done;
     }
-    memset(have, 0, (size_t)(c->n_trials ? c->n_trials : 1));
   }
   /* built under a temporary name, renamed into place when complete */
   snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
   dr_h5_meta meta = {dr_version(), c->config_yaml, c->seed, c->n_trials, "0/1", NULL};
   if (dr_h5_create(tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) goto done;
   if (write_root_attrs(h, c, err, errlen) != 0) goto bad;
-  for (int i = 0; i < n; i++)
-    if (nrows[i] && dr_h5_append(h, rows[i], nrows[i], err, errlen) != 0) goto bad;
+  /* the rows by index, appended a block at a time (in order: dr_h5_finish rewrites nothing),
+     and the /summary columns from the same blocks */
+  if (dr_summary_cols_init(&sc, &c->schema, (size_t)distinct) != 0) {
+    snprintf(err, errlen, "merge: out of memory for the /summary columns");
+    goto bad;
+  }
+  have_sc = 1;
+  {
+    size_t put = 0, nb = 0;
+    for (int ix = 0; ix < c->n_trials; ix++) {
+      if (src[ix]) {
+        merge_in *mi = &in[(src[ix] - 1) >> 32];
+        size_t r = (size_t)((src[ix] - 1) & 0xffffffffu);
+        if (r < mi->first || r >= mi->first + mi->nc) { /* shards are sorted: each block read once */
+          mi->first = r;
+          mi->nc = mi->nrows - r < mi->cap ? mi->nrows - r : mi->cap;
+          if (dr_h5_trials_read(mi->rd, mi->first, mi->nc, mi->cache, err, errlen) != 0) goto bad;
+        }
+        memcpy(rows + nb * rsz, mi->cache + (r - mi->first) * rsz, rsz);
+        nb++;
+      }
+      if (nb && (nb == blk || ix == c->n_trials - 1)) {
+        if (dr_h5_append(h, rows, nb, err, errlen) != 0) goto bad;
+        dr_summary_cols_put(&sc, &c->schema, rows, put, nb);
+        put += nb;
+        nb = 0;
+      }
+    }
+    DR_ASSERT(put == (size_t)distinct);
+  }
   for (int i = 0; i < n; i++) {
     int *idx = NULL, nts = 0;
     if (dr_h5_list_timeseries(inputs[i], &idx, &nts, err, errlen) != 0) goto bad;
@@ -1900,13 +1959,8 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
     free(idx);
   }
   {
-    void *all = NULL;
-    size_t na = 0;
-    if (dr_h5_read_all(h, &all, &na, err, errlen) != 0) goto bad;
-    int r2 = dr_summary_write(h, &c->schema, all, na, c->paired, err, errlen);
-    free(all);
-    if (r2 != 0) goto bad;
-    int complete = (int)na == c->n_trials;
+    if (dr_summary_write_input(h, &c->schema, &sc.in, c->paired, err, errlen) != 0) goto bad;
+    int complete = distinct == c->n_trials;
     char mf[4096];
     size_t len = 0;
     mf[0] = '\0';
@@ -1933,10 +1987,15 @@ bad:
   h = NULL;
   unlink(tmp); /* no half-merged file */
 done:
-  if (rows)
-    for (int i = 0; i < n; i++) free(rows[i]);
+  if (in)
+    for (int i = 0; i < n; i++) {
+      dr_h5_trials_close(in[i].rd);
+      free(in[i].cache);
+    }
+  free(in);
+  if (have_sc) dr_summary_cols_free(&sc);
   free(rows);
-  free(nrows);
+  free(src);
   free(sch);
   free(have);
   dr_campaign_free(c);

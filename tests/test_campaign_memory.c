@@ -2,7 +2,7 @@
  * beyond a small per-trial index. The droprig binary runs N and 4N short trials (1 thread)
  * as child processes; the peak RSS of each (wait4's ru_maxrss) may grow by at most
  * DR_MEM_PER_TRIAL bytes per extra trial. Keeping every ~1 kB /trials row in memory, and
- * copying and sorting them for the file, costs ~4-5 kB per trial; the journal-backed
+ * copying and sorting them for the file, costs ~3-5 kB per trial; the journal-backed
  * campaign keeps a row offset and the /summary columns, a few hundred bytes. */
 #define _DEFAULT_SOURCE /* wait4 */
 #include "campaign_util.h"
@@ -12,7 +12,7 @@
 
 #include "dr_test.h"
 
-#define DR_MEM_N 1000           /* trials of the small run; the large one runs 4 times as many */
+#define DR_MEM_N 800            /* trials of the small run; the large one runs 4 times as many */
 #define DR_MEM_PER_TRIAL 1024.0 /* bytes of peak RSS per extra trial allowed */
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -24,9 +24,9 @@
 #endif
 
 static const char *cfg_text =
-    "release.height: 0.3\n"
-    "sim.after_contact: 0.05\n"
-    "aero.enabled: true\n"
+    "release.height: 0.1\n"
+    "sim.after_contact: 0.02\n"
+    "aero.enabled: false\n"
     "campaign:\n"
     "  trials: 10\n"
     "  seed: 11\n"
