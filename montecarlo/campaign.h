@@ -23,7 +23,13 @@
  * own spec and model. Finished rows are queued; the master thread journals queued rows
  * between its own trials and after the loop, and builds the HDF5 file: every journal and
  * HDF5 call comes from that one thread. The file's rows are sorted by index, so the table
- * does not depend on the thread count or completion order. */
+ * does not depend on the thread count or completion order.
+ *
+ * Memory does not grow with the row size: a run keeps per trial index the journal offset of
+ * its row (8 bytes) plus ~40 bytes of to-do bookkeeping, and builds /trials by reading the
+ * rows back from the journal in 256 KiB blocks; only the final write adds 8 bytes per trial
+ * for each /summary input column present (summary.h, at most DR_SUMMARY_NCOLS: the loads
+ * quantiles need every value). Resume from a file and merge read /trials in blocks too. */
 #ifndef DR_CAMPAIGN_H
 #define DR_CAMPAIGN_H
 #include <stddef.h>
@@ -235,7 +241,9 @@ dr_rc dr_campaign_feed_put(dr_campaign_feed *f, int p, const void *row, const do
  * out: /trials as one run would have written it, /timeseries copied, /summary recomputed.
  * *missing (may be NULL) receives the number of trial indices no input had; unless
  * allow_partial that fails (DR_CAMPAIGN_FAIL, nothing written). Written as out.tmp.PID
- * and renamed into place; root attribute complete = 1 when no trial is missing. */
+ * and renamed into place; root attribute complete = 1 when no trial is missing. Memory: 8
+ * bytes per trial index (where its first row is), a block of rows per input, and the
+ * /summary columns. */
 dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int force, int allow_partial,
                         int *missing, char *err, size_t errlen);
 
