@@ -1068,7 +1068,7 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   for (size_t i = 0; i < rs->nts; i++) {
     const ts_ref *t = &rs->ts[i];
     if (i + 1 < rs->nts && rs->ts[i + 1].index == t->index) continue; /* a rerun's later copy wins */
-    if (!rs->row_off[t->index]) continue;                                 /* its row was torn off */
+    if (!rs->row_off[t->index]) continue;                              /* its row was torn off */
     size_t need = (size_t)t->nsamples * (size_t)t->nchan;
     if (need > datacap) {
       double *d = realloc(data, need * sizeof *d);
