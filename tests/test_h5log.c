@@ -1,5 +1,6 @@
 /* test_h5log.c: campaign HDF5 file: round trip, overwrite refusal, sort/dedupe on finish,
- * resume after a real SIGKILL, timeseries, summary, bad-file errors, h5dump, and the
+ * resume after a real SIGKILL, timeseries, summary, bad-file errors, in-order appends and
+ * the block reader of /trials (with /summary columns put a block at a time), h5dump, and the
  * column reader (h5read.h): values, blocks, enums, units, attributes, its error messages. Files are
  * written in the current directory (ctest: the build's tests/ folder). */
 #define _POSIX_C_SOURCE 200809L
@@ -19,6 +20,7 @@
 #include "dr_test.h"
 #include "h5log.h"
 #include "h5read.h"
+#include "summary.h"
 
 enum { C_INDEX, C_STATUS, C_X, C_M, C_FLAGS };
 
@@ -595,6 +597,64 @@ static void test_h5read(void) {
   ENSURE(dr_h5r_open_campaign(".", &r, err, sizeof err) != 0 && contains(err, "is a directory"));
 }
 
+/* appends of strictly increasing indices are left as written by dr_h5_finish (nothing read
+ * back); a batch that goes back (across appends) is still sorted. The block reader gives
+ * dr_h5_read_trials's rows, and /summary columns put block by block equal the whole-table
+ * input. */
+static void test_in_order_and_blocks(void) {
+  const char *path = "test_h5log_blocks.h5";
+  char err[512] = "";
+  dr_schema s;
+  make_schema(&s);
+  dr_h5_meta meta = make_meta(20);
+  static const int batches[2][2][3] = {{{0, 2, 4}, {5, 9, 11}}, {{0, 2, 4}, {3, 9, 11}}};
+  for (int b = 0; b < 2; b++) {
+    dr_h5 *h = NULL;
+    ENSURE(dr_h5_create(path, 1, &meta, &s, &h, err, sizeof err) == 0);
+    if (!h) return;
+    void *rows = calloc(6, s.row_size);
+    for (int a = 0; a < 2; a++)
+      for (int i = 0; i < 3; i++) fill_row(&s, rows, (size_t)(3 * a + i), batches[b][a][i], 0);
+    ENSURE(dr_h5_append(h, rows, 3, err, sizeof err) == 0);
+    ENSURE(dr_h5_append(h, (char *)rows + 3 * s.row_size, 3, err, sizeof err) == 0);
+    ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+    dr_schema got;
+    void *all = NULL;
+    size_t n = 0;
+    ENSURE(dr_h5_read_trials(path, &got, &all, &n, err, sizeof err) == 0 && n == 6);
+    for (size_t i = 1; all && i < n; i++) /* sorted either way */
+      ENSURE(*dr_row_i32(&got, all, i - 1, C_INDEX) < *dr_row_i32(&got, all, i, C_INDEX));
+    if (b == 0 && all) ENSURE(memcmp(all, rows, 6 * s.row_size) == 0); /* as appended */
+    /* the block reader: blocks of 4, then 2 */
+    dr_schema bs;
+    dr_h5_trials_reader *rd = NULL;
+    size_t bn = 0;
+    ENSURE(dr_h5_trials_open(path, &bs, &rd, &bn, err, sizeof err) == 0 && bn == 6);
+    char *blk = calloc(6, s.row_size);
+    ENSURE(dr_h5_trials_read(rd, 0, 4, blk, err, sizeof err) == 0);
+    ENSURE(dr_h5_trials_read(rd, 4, 2, blk + 4 * s.row_size, err, sizeof err) == 0);
+    ENSURE(all && memcmp(blk, all, 6 * s.row_size) == 0);
+    ENSURE(dr_h5_trials_read(rd, 5, 2, blk, err, sizeof err) != 0 && contains(err, "past"));
+    dr_h5_trials_close(rd);
+    /* /summary input: one put of all rows, or puts of 4 then 2 */
+    dr_summary_input whole;
+    double *cols = NULL;
+    dr_summary_cols sc;
+    ENSURE(dr_summary_input_from_rows(&got, all, n, &whole, &cols) == 0);
+    ENSURE(dr_summary_cols_init(&sc, &got, n) == 0);
+    dr_summary_cols_put(&sc, &got, blk, 0, 4);
+    dr_summary_cols_put(&sc, &got, blk + 4 * s.row_size, 4, 2);
+    ENSURE(whole.status && sc.in.status && memcmp(whole.status, sc.in.status, n * sizeof(double)) == 0);
+    ENSURE(!sc.in.height && !whole.height); /* no such column */
+    dr_summary_cols_free(&sc);
+    free(cols);
+    free(blk);
+    free(all);
+    free(rows);
+  }
+  remove(path);
+}
+
 static void test_h5dump(void) {
   if (access("/usr/bin/h5dump", X_OK) != 0) {
     fprintf(stderr, "   /usr/bin/h5dump not installed, skipped\n");
@@ -620,6 +680,7 @@ int main(void) {
   RUN_TEST(test_summary_and_attrs);
   RUN_TEST(test_bad_files);
   RUN_TEST(test_h5read);
+  RUN_TEST(test_in_order_and_blocks);
   RUN_TEST(test_h5dump);
   return TEST_SUMMARY();
 }
