@@ -28,6 +28,7 @@
 #define DR_MAX_MESSAGES 10     /* per-trial warnings printed before going quiet */
 
 #define DR_CHECKPOINT_S 30.0   /* s between HDF5 checkpoints of a running campaign (default) */
+#define DR_WRITE_BLOCK (1 << 18) /* bytes of rows read back from the journal per /trials append */
 
 static void iso_now(char *buf, size_t len) {
   time_t t = time(NULL);
@@ -724,7 +725,9 @@ typedef struct ts_ref {
   uint64_t offset;  /* payload offset of the DR_JREC_SERIES record */
 } ts_ref;
 
-/* everything the journal holds, in memory except the series samples */
+/* where the journal holds everything: in memory only the offset of each trial's row and
+ * the list of stored series; the rows themselves are read back from the journal when the
+ * HDF5 file is built (write_output), so memory does not grow with the row size */
 typedef struct run_state {
   const dr_campaign *c;
   dr_journal *j;
@@ -732,9 +735,8 @@ typedef struct run_state {
   char tmp[4096];       /* OUT.tmp: where the HDF5 file is built */
   char shard[32];
   char created[40];     /* creation time of the campaign (first run), ISO-8601 */
-  char *rows;           /* every journalled row, journal order */
-  size_t nrows, cap;
-  unsigned char *done;  /* [n_trials]: a row for this index is journalled */
+  uint64_t *row_off;    /* [n_trials]: journal payload offset of the index's first journalled
+                           row (the one the file keeps, as dr_rows_sort_dedupe), 0: none yet */
   int n_distinct, n_failed; /* distinct rows, rows with status != ok */
   ts_ref *ts;
   size_t nts, tscap;
@@ -799,27 +801,17 @@ static void progress(writer *w, int final) {
 
 /* ---- journal contents */
 
-static int rs_add_row(run_state *rs, const void *row, char *err, size_t errlen) {
+/* notes a journalled row (payload at off, never 0: the file magic comes first); the
+ * first row of an index is the one kept */
+static void rs_add_row(run_state *rs, const void *row, uint64_t off) {
   const dr_schema *s = &rs->c->schema;
-  if (rs->nrows == rs->cap) {
-    size_t cap = rs->cap ? 2 * rs->cap : 256;
-    char *r = realloc(rs->rows, cap * s->row_size);
-    if (!r) {
-      snprintf(err, errlen, "%s: out of memory for %zu rows", rs->out, cap);
-      return -1;
-    }
-    rs->rows = r;
-    rs->cap = cap;
-  }
-  memcpy(rs->rows + rs->nrows * s->row_size, row, s->row_size);
-  rs->nrows++;
   int index = *dr_row_i32(s, (void *)row, 0, 0);
-  if (!rs->done[index]) {
-    rs->done[index] = 1;
+  DR_ASSERT(off > 0 && index >= 0 && index < rs->c->n_trials);
+  if (!rs->row_off[index]) {
+    rs->row_off[index] = off;
     rs->n_distinct++;
     if (*dr_row_i32(s, (void *)row, 0, 1) != DR_STATUS_OK) rs->n_failed++;
   }
-  return 0;
 }
 
 static int rs_add_ts(run_state *rs, int index, int nsamples, int nchan, uint64_t off, char *err, size_t errlen) {
@@ -993,7 +985,8 @@ static int scan_record(void *user, const dr_jrec *r) {
                r->index);
       return 2;
     }
-    return rs_add_row(rs, r->data, sc->err, sc->errlen) ? 1 : 0;
+    rs_add_row(rs, r->data, r->offset);
+    return 0;
   }
   int32_t ns = 0, nc = 0;
   if (r->len >= 8) {
@@ -1030,8 +1023,10 @@ static int journal_series(run_state *rs, int index, int nsamples, const double *
 static int journal_row(run_state *rs, const void *row, char *err, size_t errlen) {
   const dr_schema *s = &rs->c->schema;
   int index = *dr_row_i32(s, (void *)row, 0, 0);
-  if (dr_journal_append(rs->j, DR_JREC_ROW, index, row, s->row_size, NULL, err, errlen) != 0) return -1;
-  return rs_add_row(rs, row, err, errlen);
+  uint64_t off;
+  if (dr_journal_append(rs->j, DR_JREC_ROW, index, row, s->row_size, &off, err, errlen) != 0) return -1;
+  rs_add_row(rs, row, off);
+  return 0;
 }
 
 static int cmp_ts(const void *a, const void *b) {
@@ -1056,12 +1051,15 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   dr_h5_meta meta = {dr_version(), c->config_yaml, c->seed, c->n_trials, rs->shard, rs->created};
   dr_h5 *h = NULL;
   if (dr_h5_create(rs->tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) return -1;
-  size_t rsz = c->schema.row_size, n = rs->nrows;
-  char *rows = n ? malloc(n * rsz) : NULL;
+  size_t rsz = c->schema.row_size, n = (size_t)rs->n_distinct;
+  size_t blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1; /* ~260 rows of ~1 kB */
+  if (blk > n) blk = n;
+  char *rows = blk ? malloc(blk * rsz) : NULL;
   double *data = NULL;
   size_t datacap = 0;
-  int rc = -1;
-  if (n && !rows) {
+  dr_summary_cols sc;
+  int rc = -1, have_sc = 0;
+  if (blk && !rows) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     goto bad;
   }
@@ -1070,7 +1068,7 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
   for (size_t i = 0; i < rs->nts; i++) {
     const ts_ref *t = &rs->ts[i];
     if (i + 1 < rs->nts && rs->ts[i + 1].index == t->index) continue; /* a rerun's later copy wins */
-    if (!rs->done[t->index]) continue;                                 /* its row was torn off */
+    if (!rs->row_off[t->index]) continue;                              /* its row was torn off */
     size_t need = (size_t)t->nsamples * (size_t)t->nchan;
     if (need > datacap) {
       double *d = realloc(data, need * sizeof *d);
@@ -1086,18 +1084,42 @@ static int write_output(run_state *rs, int final, double run_time, char *err, si
                                errlen) != 0)
       goto bad;
   }
-  if (n) memcpy(rows, rs->rows, n * rsz);
-  if (dr_rows_sort_dedupe(&c->schema, rows, &n) != 0) {
-    snprintf(err, errlen, "%s: out of memory sorting the rows", rs->out);
-    goto bad;
+  if (final) {
+    if (dr_summary_cols_init(&sc, &c->schema, n) != 0) {
+      snprintf(err, errlen, "%s: out of memory for the /summary columns", rs->out);
+      goto bad;
+    }
+    have_sc = 1;
   }
-  if (n && dr_h5_append(h, rows, n, err, errlen) != 0) goto bad;
-  if (final && (dr_summary_write(h, &c->schema, rows, n, c->paired, err, errlen) != 0 ||
+  /* the rows by index, the first journalled one of each (dr_rows_sort_dedupe's choice),
+     read back from the journal and appended a block at a time */
+  size_t put = 0, nb = 0;
+  for (int i = 0; i < c->n_trials; i++) {
+    if (rs->row_off[i]) {
+      char *row = rows + nb * rsz;
+      if (dr_journal_read_at(rs->j, rs->row_off[i], row, rsz, err, errlen) != 0) goto bad;
+      if (*dr_row_i32(&c->schema, row, 0, 0) != i) {
+        snprintf(err, errlen, "%s: damaged campaign journal (the row of trial %d reads back as trial %d)",
+                 dr_journal_path(rs->j), i, *dr_row_i32(&c->schema, row, 0, 0));
+        goto bad;
+      }
+      nb++;
+    }
+    if (nb && (nb == blk || i == c->n_trials - 1)) {
+      if (dr_h5_append(h, rows, nb, err, errlen) != 0) goto bad;
+      if (have_sc) dr_summary_cols_put(&sc, &c->schema, rows, put, nb);
+      put += nb;
+      nb = 0;
+    }
+  }
+  DR_ASSERT(put == n);
+  if (final && (dr_summary_write_input(h, &c->schema, &sc.in, c->paired, err, errlen) != 0 ||
                 dr_h5_write_attr_f64(h, "/", "run_time_s", run_time, err, errlen) != 0))
     goto bad;
   if (dr_h5_write_attr_int(h, "/", "complete", final ? 1 : 0, err, errlen) != 0) goto bad;
   rc = 0;
 bad:
+  if (have_sc) dr_summary_cols_free(&sc);
   free(rows);
   free(data);
   if (rc != 0) {
@@ -1251,32 +1273,82 @@ static int file_complete(const char *path) {
   return dr_h5_read_attr_f64(path, "/", "run_time_s", &v, e, sizeof e) == 0;
 }
 
+/* distinct trial indices in /trials of path (a finished file: its rows), read a block at a
+ * time; 0 when unreadable */
+static int file_distinct_rows(const dr_campaign *c, const char *path) {
+  dr_schema *fs = malloc(sizeof *fs);
+  dr_h5_trials_reader *rd = NULL;
+  unsigned char *has = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1);
+  char *rows = NULL, e[1024];
+  size_t n = 0;
+  int count = 0;
+  if (fs && has && dr_h5_trials_open(path, fs, &rd, &n, e, sizeof e) == 0 && fs->ncols > 0 &&
+      !strcmp(fs->cols[0].name, "index") && fs->cols[0].type == DR_COL_I32 && fs->row_size > 0) {
+    size_t blk = DR_WRITE_BLOCK / fs->row_size > 0 ? DR_WRITE_BLOCK / fs->row_size : 1;
+    if ((rows = malloc(blk * fs->row_size)))
+      for (size_t at = 0; at < n; at += blk) {
+        size_t m = n - at < blk ? n - at : blk;
+        if (dr_h5_trials_read(rd, at, m, rows, e, sizeof e) != 0) break;
+        for (size_t i = 0; i < m; i++) {
+          int ix = *dr_row_i32(fs, rows, i, 0);
+          if (ix >= 0 && ix < c->n_trials && !has[ix]) {
+            has[ix] = 1;
+            count++;
+          }
+        }
+      }
+  }
+  dr_h5_trials_close(rd);
+  free(rows);
+  free(has);
+  free(fs);
+  return count;
+}
+
 /* --resume of an unfinished file without a journal (written by droprig before the
- * journal, or its journal deleted): the journal is seeded from the file's rows + series */
+ * journal, or its journal deleted): the journal is seeded from the file's rows + series.
+ * The file is read a block of rows at a time: first which indices have a row, then the
+ * series of those (journalled and synced first: a journalled row implies its series), then
+ * the first row of each index in file order (dr_rows_sort_dedupe's choice), synced per
+ * block, so the journal's queue holds one block, not the file. */
 static int seed_from_file(run_state *rs, char *err, size_t errlen) {
   const dr_campaign *c = rs->c;
   dr_schema *fs = malloc(sizeof *fs);
-  void *rows = NULL;
-  size_t n = 0;
+  dr_h5_trials_reader *rd = NULL;
+  char *rows = NULL;
+  unsigned char *has = NULL;
+  size_t n = 0, rsz = c->schema.row_size, blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1;
   int *idx = NULL, nts = 0, rc = DR_CAMPAIGN_USAGE;
   if (!fs) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     return DR_CAMPAIGN_FAIL;
   }
-  if (dr_h5_read_trials(rs->out, fs, &rows, &n, err, errlen) != 0) goto done;
+  if (dr_h5_trials_open(rs->out, fs, &rd, &n, err, errlen) != 0) goto done;
   if (!dr_schema_equal(fs, &c->schema)) {
     snprintf(err, errlen, "%s: --resume: /trials columns differ from this campaign's (another droprig version?)",
              rs->out);
     goto done;
   }
-  if (dr_rows_sort_dedupe(&c->schema, rows, &n) != 0 ||
-      dr_h5_list_timeseries(rs->out, &idx, &nts, err, errlen) != 0)
-    goto done;
+  if (dr_h5_list_timeseries(rs->out, &idx, &nts, err, errlen) != 0) goto done;
   rc = DR_CAMPAIGN_FAIL;
+  if (blk > n) blk = n ? n : 1;
+  if (!(rows = malloc(blk * rsz)) || !(has = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+    snprintf(err, errlen, "%s: out of memory", rs->out);
+    goto done;
+  }
+  for (size_t at = 0; at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) {
+      rc = DR_CAMPAIGN_USAGE;
+      goto done;
+    }
+    for (size_t i = 0; i < m; i++) {
+      int ix = *dr_row_i32(&c->schema, rows, i, 0);
+      if (ix >= 0 && ix < c->n_trials) has[ix] = 1;
+    }
+  }
   for (int k = 0; k < nts; k++) {
-    int present = 0;
-    for (size_t i = 0; i < n && !present; i++) present = *dr_row_i32(&c->schema, rows, i, 0) == idx[k];
-    if (!present || idx[k] < 0 || idx[k] >= c->n_trials) continue;
+    if (idx[k] < 0 || idx[k] >= c->n_trials || !has[idx[k]]) continue;
     dr_h5_timeseries ts;
     if (dr_h5_read_timeseries(rs->out, idx[k], &ts, err, errlen) != 0) {
       rc = DR_CAMPAIGN_USAGE;
@@ -1286,20 +1358,30 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
     dr_h5_timeseries_free(&ts);
     if (bad) goto done;
   }
-  for (size_t i = 0; i < n; i++) {
-    int ix = *dr_row_i32(&c->schema, rows, i, 0);
-    if (ix < 0 || ix >= c->n_trials) continue;
-    if (journal_row(rs, (char *)rows + i * c->schema.row_size, err, errlen) != 0) goto done;
+  if (dr_journal_sync(rs->j, err, errlen) != 0) goto done;
+  for (size_t at = 0; at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) {
+      rc = DR_CAMPAIGN_USAGE;
+      goto done;
+    }
+    for (size_t i = 0; i < m; i++) {
+      int ix = *dr_row_i32(&c->schema, rows, i, 0);
+      if (ix < 0 || ix >= c->n_trials || rs->row_off[ix]) continue; /* fill row, or a later copy */
+      if (journal_row(rs, rows + i * rsz, err, errlen) != 0) goto done;
+    }
+    if (dr_journal_sync(rs->j, err, errlen) != 0) goto done;
   }
   rc = dr_journal_sync(rs->j, err, errlen) == 0 ? DR_CAMPAIGN_OK : DR_CAMPAIGN_FAIL;
 done:
-  free(idx);
+  dr_h5_trials_close(rd);
+  free(has);
   free(rows);
+  free(idx);
   free(fs);
   return rc;
 }
 
-/* the only global: the signal that asked the campaign to stop (SIGINT, SIGTERM), 0 if none */
 static volatile sig_atomic_t dr_campaign_sig = 0;
 static int dr_campaign_handlers = 0;
 
@@ -1326,11 +1408,9 @@ void dr_campaign_signal_raise(int sig) {
 static const char *sig_name(int sig) { return sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : "a signal"; }
 
 static void rs_free(run_state *rs) {
-  free(rs->rows);
-  free(rs->done);
+  free(rs->row_off);
   free(rs->ts);
-  rs->rows = NULL;
-  rs->done = NULL;
+  rs->row_off = NULL;
   rs->ts = NULL;
 }
 
@@ -1444,7 +1524,7 @@ static int open_run(run_state *rs, const dr_campaign_run_opts *o, int *noop, cha
     snprintf(err, errlen, "%s is a directory, not a campaign file", path);
     return DR_CAMPAIGN_USAGE;
   }
-  if (!(rs->done = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+  if (!(rs->row_off = calloc((size_t)(c->n_trials ? c->n_trials : 1), sizeof *rs->row_off))) {
     snprintf(err, errlen, "%s: out of memory for %d trials", path, c->n_trials);
     return DR_CAMPAIGN_FAIL;
   }
@@ -1580,13 +1660,7 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   rc = open_run(&rs, o, &noop, err, errlen);
   if (rc != DR_CAMPAIGN_OK) goto out;
   if (noop) {
-    void *rows = NULL;
-    size_t n = 0;
-    dr_schema *fs = malloc(sizeof *fs);
-    if (fs && dr_h5_read_trials(path, fs, &rows, &n, err, errlen) == 0 && dr_rows_sort_dedupe(fs, rows, &n) == 0)
-      st.n_rows = (int)n;
-    free(rows);
-    free(fs);
+    st.n_rows = file_distinct_rows(c, path);
     if (!o->quiet) fprintf(stderr, "droprig campaign: %s is already complete; nothing to resume\n", path);
     goto out;
   }
@@ -1597,7 +1671,7 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   if (todo)
     for (int i = sk; i < c->n_trials; i += sn) {
       total++;
-      if (rs.done[i]) present++;
+      if (rs.row_off[i]) present++;
       else todo[ntodo++] = i;
     }
   w.c = c;
@@ -1710,6 +1784,14 @@ out:
 
 /* ------------------------------------------------------------------ merge */
 
+/* one merge input: its /trials read a block at a time, the block last read cached */
+typedef struct merge_in {
+  dr_h5_trials_reader *rd;
+  size_t nrows;
+  char *cache;            /* rows [first, first + nc) of the input, room for cap */
+  size_t first, nc, cap;
+} merge_in;
+
 dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int force, int allow_partial,
                         int *missing, char *err, size_t errlen) {
   if (missing) *missing = 0;
@@ -1727,14 +1809,17 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
   if (dr_h5_read_meta(inputs[0], &first, err, errlen) != 0) return DR_CAMPAIGN_USAGE;
   dr_campaign *c = NULL;
   int rc = DR_CAMPAIGN_USAGE;
-  void **rows = calloc((size_t)n, sizeof *rows);
-  size_t *nrows = calloc((size_t)n, sizeof *nrows);
+  merge_in *in = calloc((size_t)n, sizeof *in);
   dr_schema *sch = malloc(sizeof *sch);
   unsigned char *have = NULL;
+  uint64_t *src = NULL;
+  char *rows = NULL;
+  dr_summary_cols sc;
+  int have_sc = 0;
   dr_h5 *h = NULL;
   double run_time = 0;
   char tmp[4096];
-  if (!rows || !nrows || !sch) {
+  if (!in || !sch) {
     snprintf(err, errlen, "merge: out of memory");
     rc = DR_CAMPAIGN_FAIL;
     goto done;
@@ -1766,7 +1851,7 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
                  inputs[i], which);
       goto done;
     }
-    if (dr_h5_read_trials(inputs[i], sch, &rows[i], &nrows[i], err, errlen) != 0) goto done;
+    if (dr_h5_trials_open(inputs[i], sch, &in[i].rd, &in[i].nrows, err, errlen) != 0) goto done;
     if (!dr_schema_equal(sch, &c->schema)) {
       snprintf(err, errlen, "merge: %s: /trials columns differ from %s's campaign (another droprig version?)",
                inputs[i], inputs[0]);
@@ -1777,36 +1862,84 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
     if (dr_h5_read_attr_f64(inputs[i], "/", "run_time_s", &t, e2, sizeof e2) == 0) run_time += t;
   }
   rc = DR_CAMPAIGN_FAIL;
-  /* which trials the inputs hold, before anything is written */
-  if (!(have = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1))) {
+  /* which trials the inputs hold, before anything is written: src[ix] = the first row of ix
+     (input order, then file order: dr_rows_sort_dedupe's choice), read a block at a time */
+  size_t rsz = c->schema.row_size, blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1;
+  size_t iblk = blk / (size_t)n > 16 ? blk / (size_t)n : 16; /* rows cached per input */
+  int distinct = 0;
+  if (!(have = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1)) ||
+      !(src = calloc((size_t)(c->n_trials ? c->n_trials : 1), sizeof *src)) || !(rows = malloc(blk * rsz))) {
     snprintf(err, errlen, "merge: out of memory");
     goto done;
   }
-  {
-    int distinct = 0;
-    for (int i = 0; i < n; i++)
-      for (size_t r = 0; r < nrows[i]; r++) {
-        int ix = *dr_row_i32(&c->schema, rows[i], r, 0);
-        if (ix >= 0 && ix < c->n_trials && !have[ix]) have[ix] = 1, distinct++;
+  for (int i = 0; i < n; i++) {
+    if (!(in[i].cache = malloc(iblk * rsz))) {
+      snprintf(err, errlen, "merge: out of memory");
+      goto done;
+    }
+    in[i].cap = iblk;
+    if (in[i].nrows >= UINT32_MAX) {
+      snprintf(err, errlen, "merge: %s: too many rows (%zu)", inputs[i], in[i].nrows);
+      goto done;
+    }
+    for (size_t at = 0; at < in[i].nrows; at += blk) {
+      size_t m = in[i].nrows - at < blk ? in[i].nrows - at : blk;
+      if (dr_h5_trials_read(in[i].rd, at, m, rows, err, errlen) != 0) goto done;
+      for (size_t r = 0; r < m; r++) {
+        int ix = *dr_row_i32(&c->schema, rows, r, 0);
+        if (ix >= 0 && ix < c->n_trials && !src[ix]) {
+          src[ix] = ((uint64_t)i << 32 | (uint64_t)(at + r)) + 1;
+          distinct++;
+        }
       }
+    }
+  }
+  {
     if (missing) *missing = c->n_trials - distinct;
     if (distinct < c->n_trials && !allow_partial) {
       int first = 0;
-      while (first < c->n_trials && have[first]) first++;
+      while (first < c->n_trials && src[first]) first++;
       snprintf(err, errlen, "merge: %d of %d trials are in none of the inputs (first missing: trial %d; a shard "
                "missing or unfinished?); nothing written. --allow-partial merges them anyway",
                c->n_trials - distinct, c->n_trials, first);
       goto done;
     }
-    memset(have, 0, (size_t)(c->n_trials ? c->n_trials : 1));
   }
   /* built under a temporary name, renamed into place when complete */
   snprintf(tmp, sizeof tmp, "%s.tmp.%ld", out, (long)getpid());
   dr_h5_meta meta = {dr_version(), c->config_yaml, c->seed, c->n_trials, "0/1", NULL};
   if (dr_h5_create(tmp, 1, &meta, &c->schema, &h, err, errlen) != 0) goto done;
   if (write_root_attrs(h, c, err, errlen) != 0) goto bad;
-  for (int i = 0; i < n; i++)
-    if (nrows[i] && dr_h5_append(h, rows[i], nrows[i], err, errlen) != 0) goto bad;
+  /* the rows by index, appended a block at a time (in order: dr_h5_finish rewrites nothing),
+     and the /summary columns from the same blocks */
+  if (dr_summary_cols_init(&sc, &c->schema, (size_t)distinct) != 0) {
+    snprintf(err, errlen, "merge: out of memory for the /summary columns");
+    goto bad;
+  }
+  have_sc = 1;
+  {
+    size_t put = 0, nb = 0;
+    for (int ix = 0; ix < c->n_trials; ix++) {
+      if (src[ix]) {
+        merge_in *mi = &in[(src[ix] - 1) >> 32];
+        size_t r = (size_t)((src[ix] - 1) & 0xffffffffu);
+        if (r < mi->first || r >= mi->first + mi->nc) { /* shards are sorted: each block read once */
+          mi->first = r;
+          mi->nc = mi->nrows - r < mi->cap ? mi->nrows - r : mi->cap;
+          if (dr_h5_trials_read(mi->rd, mi->first, mi->nc, mi->cache, err, errlen) != 0) goto bad;
+        }
+        memcpy(rows + nb * rsz, mi->cache + (r - mi->first) * rsz, rsz);
+        nb++;
+      }
+      if (nb && (nb == blk || ix == c->n_trials - 1)) {
+        if (dr_h5_append(h, rows, nb, err, errlen) != 0) goto bad;
+        dr_summary_cols_put(&sc, &c->schema, rows, put, nb);
+        put += nb;
+        nb = 0;
+      }
+    }
+    DR_ASSERT(put == (size_t)distinct);
+  }
   for (int i = 0; i < n; i++) {
     int *idx = NULL, nts = 0;
     if (dr_h5_list_timeseries(inputs[i], &idx, &nts, err, errlen) != 0) goto bad;
@@ -1826,13 +1959,8 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
     free(idx);
   }
   {
-    void *all = NULL;
-    size_t na = 0;
-    if (dr_h5_read_all(h, &all, &na, err, errlen) != 0) goto bad;
-    int r2 = dr_summary_write(h, &c->schema, all, na, c->paired, err, errlen);
-    free(all);
-    if (r2 != 0) goto bad;
-    int complete = (int)na == c->n_trials;
+    if (dr_summary_write_input(h, &c->schema, &sc.in, c->paired, err, errlen) != 0) goto bad;
+    int complete = distinct == c->n_trials;
     char mf[4096];
     size_t len = 0;
     mf[0] = '\0';
@@ -1859,10 +1987,15 @@ bad:
   h = NULL;
   unlink(tmp); /* no half-merged file */
 done:
-  if (rows)
-    for (int i = 0; i < n; i++) free(rows[i]);
+  if (in)
+    for (int i = 0; i < n; i++) {
+      dr_h5_trials_close(in[i].rd);
+      free(in[i].cache);
+    }
+  free(in);
+  if (have_sc) dr_summary_cols_free(&sc);
   free(rows);
-  free(nrows);
+  free(src);
   free(sch);
   free(have);
   dr_campaign_free(c);

@@ -181,7 +181,9 @@ dr_rc dr_h5_write_attr_int(dr_h5 *h, const char *obj_path, const char *attr, int
 
 /* rewrites /trials sorted by index without duplicate indices (first row of a repeated
  * index kept), then closes and frees h, also on error. Sorted/deduplicated output is what
- * makes resume and shard merge give the identical table. */
+ * makes resume and shard merge give the identical table. A handle from dr_h5_create whose
+ * rows all came with strictly increasing indices is left as it is (nothing read back:
+ * finishing a streamed table takes no memory per row). */
 dr_rc dr_h5_finish(dr_h5 *h, char *err, size_t errlen);
 
 /* closes without finishing (error, Ctrl-C after a flush); rows since the last flush are
@@ -225,6 +227,16 @@ dr_rc dr_h5_read_table(const char *path, const char *dset, dr_schema *schema_out
  * campaign file (no /trials dataset)" */
 dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, size_t *nrows,
                         char *err, size_t errlen);
+
+/* /trials of a file read a block of rows at a time, in file order, packed per the stored
+ * type as dr_h5_read_trials (the whole table never in memory): open rebuilds *schema_out
+ * and gives the row count; read fills rows [start, start + n) into rows (n * row_size
+ * bytes, padding zeroed). DR_OK, or the errors of dr_h5_read_trials / rows past the end. */
+typedef struct dr_h5_trials_reader dr_h5_trials_reader;
+dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
+                        char *err, size_t errlen);
+dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen);
+void dr_h5_trials_close(dr_h5_trials_reader *r); /* NULL-safe */
 
 typedef struct dr_h5_timeseries {
   int index;      /* trial index */
