@@ -8,8 +8,11 @@
  * the ground moves instead. Impacts: while a contact loads or unloads fast (sim.c, want_substeps,
  * thresholds from the contact law), one step is split into sim.contact_substeps sub-steps so
  * that the compliant contact is resolved over many steps and the peak force converges; free
- * flight runs sim.flight_iterations solver iterations. sim.fine_always: the reference, fine
- * sub-steps and full iterations on every step. */
+ * flight (no part within three steps of the ground, no carriage near a stop) is integrated in
+ * reduced coordinates without Bullet (sim.coast, src/coast.h), or by Bullet with
+ * sim.flight_iterations solver iterations; base steps with contact give the slider rows
+ * sim.joint_iterations. sim.fine_always: the reference, Bullet with fine sub-steps and full
+ * iterations on every step. */
 #ifndef DR_SIM_H
 #define DR_SIM_H
 #include <stdint.h>
