@@ -473,9 +473,10 @@ static void audit_energy(const dr_model *m, dr_state *s, double E_before) {
  * Fine sub-steps run while (a) a part that can reach the ground within two base steps
  * approaches it faster than v_fine (loading), (b) a part below the ground surface moves along
  * the normal faster than v_fine (loading or unloading), or (c) the ground force changed by
- * more than W since the last step was scheduled (around the peak of a hit, where the speed
- * passes through zero: there a base step changes the force by (w dt)^2 / 2 F, W for a hit
- * of 40 W). A vehicle that rocks or slides at low speed, or tips over about a resting part,
+ * more than W since the last step was scheduled while it is above F_c = 2 W M / (k dt^2)
+ * (around the peak of a hit, where the speed passes through zero: there a base step is off by
+ * (w dt)^2 / 2 F with w^2 = k / M, which exceeds W only above F_c, 43 W = 460 N for the
+ * default rig; the lighter secondary hits of a rocking vehicle stay on the base step). A vehicle that rocks or slides at low speed, or tips over about a resting part,
  * takes base steps; the part that then lands at speed is resolved again. */
 static double fine_speed(const dr_model *m) {
   const dr_spec *sp = &m->spec;
@@ -520,7 +521,10 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
   if (sp->sim_fine_always) return nmax;
   if (gap > travel3 + 0.005) return 1; /* nothing can touch within three steps */
   double W = m->total_mass * sp->sim_gravity;
-  if (fabs(s->ground_force - s->force_decided) > W) return nmax; /* (c) */
+  /* (c) around a force peak a base step is off by (w dt)^2 / 2 F (w^2 = k / M): more than W
+     only above F_c = 2 W M / (k dt^2) (43 W for the default rig) */
+  double Fc = 2.0 * W * m->total_mass / (sp->ground_stiffness * m->dt * m->dt);
+  if (fabs(s->ground_force - s->force_decided) > W && fmax(s->ground_force, s->force_decided) > Fc) return nmax;
   double vf = fine_speed(m), reach = 2.0 * m->dt, margin = 0.002, vmax = 0;
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
