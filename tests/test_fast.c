@@ -52,6 +52,8 @@ static void guard(const char *what, const char *const *sets, int n, double tilt_
     int major = Jb[c] >= 0.05 * Jt;
     ENSURE(fabs(Ja[c] - Jb[c]) <= 0.02 * (major ? Jb[c] : Jt));
     ENSURE(fabs(Pa[c] - Pb[c]) <= 0.02 * (major ? Pb[c] : Pt));
+    /* a light secondary hit: the sub-step criteria bound the peak-force error by the weight */
+    if (!major) ENSURE(fabs(Pa[c] - Pb[c]) <= b.total_mass * 9.81);
   }
 }
 
