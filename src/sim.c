@@ -526,12 +526,23 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
   double Fc = 2.0 * W * m->total_mass / (sp->ground_stiffness * m->dt * m->dt);
   if (fabs(s->ground_force - s->force_decided) > W && fmax(s->ground_force, s->force_decided) > Fc) return nmax;
   double vf = fine_speed(m), reach = 2.0 * m->dt, margin = 0.002, vmax = 0;
+  /* a part whose centre is higher above the ground than its size (bound, an L1 radius) plus
+     reach times a bound on any of its points' speed (L1 norms: |v| + |w| (|r| + bound)) plus
+     margin meets neither (a) nor (b): skip it without its lowest point (same decisions) */
+  double w1[DR_NBODY], v1[DR_NBODY];
+  for (int b = 0; b < DR_NBODY; b++) {
+    w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
+    v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
+  }
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
     int b = p->body;
     double c[3], r[3], low[3], v[3];
     m3_apply(r, s->R, m->part_rel[k]); /* the carriages keep the frame's attitude */
     v3_add(c, s->pos[b], r);
+    double bound = p->shape == DR_SHAPE_BOX ? p->half[0] + p->half[1] + p->half[2] : p->half[0] + p->half[2];
+    double vbound = v1[b] + w1[b] * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + bound);
+    if (c[2] - s->ground_z - bound > reach * vbound + margin) continue;
     part_lowest_point(p, s->R, c, low);
     double z = low[2] - s->ground_z;
     /* normal speed of the material point there */
