@@ -111,6 +111,14 @@ static void body_rel_velocity(const geom *g, int b, const double w[3], const dou
   v3_axpy(out, sd[1], g->D[b][1]);
 }
 
+double dr_slider_coordinate(const double pa[3], const double Ra[9], const double pb[3], const double centred[3],
+                            int axis) {
+  double d[3], db[3];
+  v3_sub(d, pb, pa);
+  m3_apply_t(db, Ra, d);
+  return db[axis] - centred[axis];
+}
+
 void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3], const double quat[DR_NBODY][4],
                     const double vel[DR_NBODY][3], const double omega[DR_NBODY][3]) {
   memset(c, 0, sizeof *c);
@@ -123,15 +131,11 @@ void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3
   v3_sub(c->ay, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
   double n = sqrt(quat[0][0] * quat[0][0] + quat[0][1] * quat[0][1] + quat[0][2] * quat[0][2] + quat[0][3] * quat[0][3]);
   for (int i = 0; i < 4; i++) c->q[i] = quat[0][i] / n;
-  double R[9], d[3], db[3];
+  double R[9];
   quat_to_m3(R, c->q);
-  /* slider coordinates: along each axis, from the joint frame (at the centred offset) */
-  v3_sub(d, pos[DR_BODY_CARRIAGE_X], pos[DR_BODY_FRAME]);
-  m3_apply_t(db, R, d);
-  c->s[0] = db[0] - c->ax[0];
-  v3_sub(d, pos[DR_BODY_CARRIAGE_Y], pos[DR_BODY_CARRIAGE_X]);
-  m3_apply_t(db, R, d);
-  c->s[1] = db[1] - c->ay[1];
+  /* slider coordinates, both along the frame's axes (the carriages take its attitude) */
+  c->s[0] = dr_slider_coordinate(pos[DR_BODY_FRAME], R, pos[DR_BODY_CARRIAGE_X], c->ax, 0);
+  c->s[1] = dr_slider_coordinate(pos[DR_BODY_CARRIAGE_X], R, pos[DR_BODY_CARRIAGE_Y], c->ay, 1);
   /* the CoM and its velocity: the bodies' own (their total momentum is kept) */
   for (int b = 0; b < DR_NBODY; b++) {
     v3_axpy(c->X, c->mass[b] / c->mtot, pos[b]);

@@ -69,6 +69,12 @@ void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3
 void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_NBODY][3],
                    const double T[DR_NBODY][3], const double target[2], const double flim[2]);
 
+/* slider coordinate (m) of body B on body A along A's axis `axis` (0: x, 1: y): the offset of B's
+ * CoM pb from A's CoM pa in A's axes (R_a: A's body-to-world), minus the centred offset (A's
+ * axes, m); Bullet's slider depth from the same poses */
+double dr_slider_coordinate(const double pa[3], const double Ra[9], const double pb[3], const double centred[3],
+                            int axis);
+
 /* body b's CoM (world, m), attitude, velocity (m/s) and angular velocity (rad/s) now */
 void dr_coast_body(const dr_coast *c, int b, double pos[3], double quat[4], double vel[3], double omega[3]);
 

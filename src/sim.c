@@ -74,16 +74,12 @@ static void read_kinematics(const dr_model *m, dr_state *s) {
   } else {
     /* each slider's depth along its axis, in the frame of its first body (as Bullet's
        getLinDepth, from the fresh poses): x on the frame, y on carriage x (axis = its y) */
-    double Rx[9], d[3], db[3], a[3];
-    v3_sub(d, s->pos[DR_BODY_CARRIAGE_X], s->pos[DR_BODY_FRAME]);
-    m3_apply_t(db, s->R, d);
-    v3_sub(a, m->body[DR_BODY_CARRIAGE_X].com, m->body[DR_BODY_FRAME].com);
-    s->stage_pos[0] = db[0] - a[0];
+    double Rx[9], ax[3], ay[3];
+    v3_sub(ax, m->body[DR_BODY_CARRIAGE_X].com, m->body[DR_BODY_FRAME].com);
+    v3_sub(ay, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
     quat_to_m3(Rx, s->quat[DR_BODY_CARRIAGE_X]);
-    v3_sub(d, s->pos[DR_BODY_CARRIAGE_Y], s->pos[DR_BODY_CARRIAGE_X]);
-    m3_apply_t(db, Rx, d);
-    v3_sub(a, m->body[DR_BODY_CARRIAGE_Y].com, m->body[DR_BODY_CARRIAGE_X].com);
-    s->stage_pos[1] = db[1] - a[1];
+    s->stage_pos[0] = dr_slider_coordinate(s->pos[DR_BODY_FRAME], s->R, s->pos[DR_BODY_CARRIAGE_X], ax, 0);
+    s->stage_pos[1] = dr_slider_coordinate(s->pos[DR_BODY_CARRIAGE_X], Rx, s->pos[DR_BODY_CARRIAGE_Y], ay, 1);
   }
   s->ground_z = m->spec.ground_enabled ? dr_phys_ground_z(s->phys) + s->origin[2] : -INFINITY;
 }
