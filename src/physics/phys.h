@@ -111,7 +111,6 @@ double dr_phys_hinge_torque(dr_phys *p, int joint, const double pivot_world[3], 
 /* velocity motor on a slider: the solver drives the joint rate to `velocity` (m/s) with at
  * most `max_force` (N), i.e. impulse max_force * h per step */
 void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_force);
-double dr_phys_slider_position(dr_phys *p, int joint); /* m, from current transforms */
 /* N, force the slider's drive applied to its body B along the slider axis in the last step
  * (the motor only; the end stops: dr_phys_slider_stop_force), from joint feedback */
 double dr_phys_slider_force(dr_phys *p, int joint);

@@ -421,14 +421,6 @@ void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_for
   s->setMaxLinMotorForce(btScalar(max_force));
 }
 
-double dr_phys_slider_position(dr_phys *p, int joint) {
-  btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
-  // getLinearPos() is m_linPos, set only inside the solver (0 before the first step, one step
-  // late after it); the depth along the axis from fresh transforms is the current position
-  s->calculateTransforms(s->getRigidBodyA().getCenterOfMassTransform(), s->getRigidBodyB().getCenterOfMassTransform());
-  return s->getLinDepth();
-}
-
 double dr_phys_slider_force(dr_phys *p, int joint) {
   btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
   btVector3 axis = s->getRigidBodyA().getCenterOfMassTransform().getBasis() * s->getFrameOffsetA().getBasis().getColumn(0);
