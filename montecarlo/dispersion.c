@@ -241,17 +241,22 @@ static int out_of_range(const dr_dispersion *d, const dist_call *a, double lo, d
   return -1;
 }
 
+/* the support [lo, hi] given as arguments: lo < hi inside the key's range, then kept in d */
+static int check_support(dr_dispersion *d, const dist_call *a, double lo, double hi, char *err, size_t errlen) {
+  if (!(lo < hi)) {
+    snprintf(err, errlen, "%s: %s: lower bound a = %g is not below upper bound b = %g", a->src, d->text, lo, hi);
+    return -1;
+  }
+  if (lo < a->lo || hi > a->hi) return out_of_range(d, a, lo, hi, err, errlen);
+  d->lo = lo;
+  d->hi = hi;
+  return 0;
+}
+
 static int check_uniform(dr_dispersion *d, const dist_call *a, char *err, size_t errlen) {
   double *p = d->p;
   if (numeric_args(d, a->args, 2, a->src, p, err, errlen)) return -1;
-  if (!(p[0] < p[1])) {
-    snprintf(err, errlen, "%s: %s: lower bound a = %g is not below upper bound b = %g", a->src, d->text, p[0], p[1]);
-    return -1;
-  }
-  if (p[0] < a->lo || p[1] > a->hi) return out_of_range(d, a, p[0], p[1], err, errlen);
-  d->lo = p[0];
-  d->hi = p[1];
-  return 0;
+  return check_support(d, a, p[0], p[1], err, errlen);
 }
 static double ppf_uniform(const dr_dispersion *d, double u) { return d->p[0] + (d->p[1] - d->p[0]) * u; }
 static double draw_uniform(const dr_dispersion *d, dr_rng *r) { return ppf_uniform(d, dr_rng_uniform(r)); }
@@ -288,14 +293,7 @@ static int check_truncnormal(dr_dispersion *d, const dist_call *a, char *err, si
     snprintf(err, errlen, "%s: %s: sigma = %g must be > 0", a->src, d->text, p[1]);
     return -1;
   }
-  if (!(p[2] < p[3])) {
-    snprintf(err, errlen, "%s: %s: lower bound a = %g is not below upper bound b = %g", a->src, d->text, p[2], p[3]);
-    return -1;
-  }
-  if (p[2] < a->lo || p[3] > a->hi) return out_of_range(d, a, p[2], p[3], err, errlen);
-  d->lo = p[2];
-  d->hi = p[3];
-  return 0;
+  return check_support(d, a, p[2], p[3], err, errlen);
 }
 static double ppf_truncnormal(const dr_dispersion *d, double u) { return ppf_normal(d, u); }
 static double draw_truncnormal(const dr_dispersion *d, dr_rng *r) { return draw_normal(d, r); }
