@@ -10,8 +10,12 @@
 static char dir[256], cfg[512], log_path[512], ref[512];
 static double ref_time;
 
+/* long enough trials (the whole run ~1 s on 2 cores) that a kill can land after the first
+ * 0.3 s checkpoint and before the end: with 0.2 s after contact the faster stepping of issue
+ * 13 finished the run in 0.31 s, right at the first checkpoint */
 static const char *cfg_text =
-    "sim.after_contact: 0.2\n"
+    "sim.after_contact: 1.2\n"
+    "sim.rest_time: 2.0\n"
     "release.height: 1.5\n"
     "campaign:\n"
     "  trials: 120\n"
