@@ -1273,6 +1273,25 @@ static int file_complete(const char *path) {
   return dr_h5_read_attr_f64(path, "/", "run_time_s", &v, e, sizeof e) == 0;
 }
 
+/* marks in has[n_trials] the trial indices of the n rows behind rd (schema fs), reading blk
+ * rows at a time into rows, and counts the newly marked ones in *count (also those before a
+ * read error); 0, or -1 on a read error (err) */
+static int mark_file_indices(dr_h5_trials_reader *rd, const dr_schema *fs, size_t n, size_t blk, char *rows,
+                             unsigned char *has, int n_trials, int *count, char *err, size_t errlen) {
+  for (size_t at = 0; at < n; at += blk) {
+    size_t m = n - at < blk ? n - at : blk;
+    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) return -1;
+    for (size_t i = 0; i < m; i++) {
+      int ix = *dr_row_i32(fs, rows, i, 0);
+      if (ix >= 0 && ix < n_trials && !has[ix]) {
+        has[ix] = 1;
+        (*count)++;
+      }
+    }
+  }
+  return 0;
+}
+
 /* distinct trial indices in /trials of path (a finished file: its rows), read a block at a
  * time; 0 when unreadable */
 static int file_distinct_rows(const dr_campaign *c, const char *path) {
@@ -1285,18 +1304,7 @@ static int file_distinct_rows(const dr_campaign *c, const char *path) {
   if (fs && has && dr_h5_trials_open(path, fs, &rd, &n, e, sizeof e) == 0 && fs->ncols > 0 &&
       !strcmp(fs->cols[0].name, "index") && fs->cols[0].type == DR_COL_I32 && fs->row_size > 0) {
     size_t blk = DR_WRITE_BLOCK / fs->row_size > 0 ? DR_WRITE_BLOCK / fs->row_size : 1;
-    if ((rows = malloc(blk * fs->row_size)))
-      for (size_t at = 0; at < n; at += blk) {
-        size_t m = n - at < blk ? n - at : blk;
-        if (dr_h5_trials_read(rd, at, m, rows, e, sizeof e) != 0) break;
-        for (size_t i = 0; i < m; i++) {
-          int ix = *dr_row_i32(fs, rows, i, 0);
-          if (ix >= 0 && ix < c->n_trials && !has[ix]) {
-            has[ix] = 1;
-            count++;
-          }
-        }
-      }
+    if ((rows = malloc(blk * fs->row_size))) mark_file_indices(rd, fs, n, blk, rows, has, c->n_trials, &count, e, sizeof e);
   }
   dr_h5_trials_close(rd);
   free(rows);
@@ -1336,16 +1344,10 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     goto done;
   }
-  for (size_t at = 0; at < n; at += blk) {
-    size_t m = n - at < blk ? n - at : blk;
-    if (dr_h5_trials_read(rd, at, m, rows, err, errlen) != 0) {
-      rc = DR_CAMPAIGN_USAGE;
-      goto done;
-    }
-    for (size_t i = 0; i < m; i++) {
-      int ix = *dr_row_i32(&c->schema, rows, i, 0);
-      if (ix >= 0 && ix < c->n_trials) has[ix] = 1;
-    }
+  int present = 0;
+  if (mark_file_indices(rd, &c->schema, n, blk, rows, has, c->n_trials, &present, err, errlen) != 0) {
+    rc = DR_CAMPAIGN_USAGE;
+    goto done;
   }
   for (int k = 0; k < nts; k++) {
     if (idx[k] < 0 || idx[k] >= c->n_trials || !has[idx[k]]) continue;
