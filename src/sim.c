@@ -568,6 +568,39 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
   return 1;
 }
 
+/* Stage lock (sim.stage_lock). A slider motor below its force limit holds its carriage's rate
+ * at the commanded one; where both carriages are still (rates under DR_LOCK_RATE) with their
+ * commands within DR_LOCK_OFFSET of where they are (command rate / stage.hold_gain), away from
+ * the stops, and both motors carried less than DR_LOCK_FORCE of their limits over the last
+ * step, the frame and the carriages move as one rigid body: Bullet solves one body against
+ * the ground instead of three on two sliders (their 12 rows are half the solver's rows at
+ * rest, and two bodies fewer). A locked step stands only if each slider's load over it (from
+ * the momentum balance of its side) is within its motor's limit; otherwise the shim takes the
+ * step again unlocked from the same state (phys.h), so a carriage that would slip does.
+ * The lock is let go before any step with fine sub-steps (a hit) or without contact (flight is
+ * coasted). Locked, the offset between a carriage and its command is kept, not closed: the CoM
+ * may sit up to (m_x + m_y) / M DR_LOCK_OFFSET = 20 um off (default rig), 1e-4 of the gear's
+ * footprint. Unlocked, the solver leaves a similar offset: at rest on a 50 deg tilt the slider
+ * rows' 10 iterations (sim.joint_iterations) hold the battery 9 um short of its command
+ * against 2.6 N (20 iterations: 1.5 um, 100: 4 nm; the converged answer is the held carriage,
+ * which the lock gives exactly). */
+#define DR_LOCK_FORCE 0.9
+#define DR_LOCK_RATE 1e-4   /* m/s */
+#define DR_LOCK_OFFSET 1e-4 /* m */
+static int want_lock(const dr_model *m, const dr_state *s, int n, int flying) {
+  const dr_spec *sp = &m->spec;
+  if (!sp->sim_stage_lock || sp->sim_fine_always || s->joint_pivot >= 0) return 0;
+  if (flying || n > 1 || !s->contact_seen || s->n_contacts == 0) return 0;
+  for (int a = 0; a < 2; a++) {
+    double fmax = s->drive_fmax[a];
+    if (fmax <= 0 || fabs(s->stage_rate[a]) > DR_LOCK_RATE) return 0;
+    if (fabs(s->drive_target[a]) > sp->stage_hold_gain * DR_LOCK_OFFSET) return 0;
+    if (fabs(s->stage_pos[a]) > sp->stage_travel - 0.002) return 0;
+    if (fabs(slider_force(s, a)) > DR_LOCK_FORCE * fmax) return 0;
+  }
+  return 1;
+}
+
 /* gives the step to the reduced integrator (on) or back to Bullet (off) */
 static void set_coasting(const dr_model *m, dr_state *s, int on) {
   if (on == s->coasting) return;
@@ -598,6 +631,11 @@ int dr_step(const dr_model *m, dr_state *s) {
   int n = want_substeps(m, s, gap, travel3);
   s->force_decided = s->ground_force;
   int flying = free_flight(m, s, gap, travel3, n > 1);
+  int lock = want_lock(m, s, n, flying);
+  if (lock != s->locked) {
+    dr_phys_lock_bodies(s->phys, lock);
+    s->locked = lock;
+  }
   set_coasting(m, s, flying && sp->sim_coast);
   int iters = flying && sp->sim_flight_iterations < sp->sim_solver_iterations ? sp->sim_flight_iterations
                                                                                : sp->sim_solver_iterations;
@@ -648,6 +686,7 @@ int dr_step(const dr_model *m, dr_state *s) {
       s->ncoast++;
     } else {
       dr_phys_step(s->phys, h);
+      s->locked = dr_phys_locked(s->phys); /* a locked step the motors could not hold was redone unlocked */
     }
     s->nsub++;
     if (s->joint_pivot >= 0) {
@@ -663,6 +702,7 @@ int dr_step(const dr_model *m, dr_state *s) {
     if (s->coasting) coast_sync(s);
     for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
     stage_power(m, s, pos_before);
+    for (int a = 0; a < 2; a++) s->stage_rate[a] = (s->stage_pos[a] - pos_before[a]) / h;
     if (s->device) check_stops(m, s);
     s->n_contacts = s->coasting ? 0 : dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
     if (s->n_contacts > DR_MAX_CONTACTS) { /* the shim returns the full count: the rest are dropped */

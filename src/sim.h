@@ -76,6 +76,7 @@ typedef struct dr_state {
   double roll, pitch, yaw, tilt;   /* rad, frame attitude */
   double stage_pos[2];             /* m, carriage positions x, y (slider coordinates) */
   double stage_target[2];          /* m, commanded positions */
+  double stage_rate[2];            /* m/s, carriage rates along their sliders over the last step */
   double ground_z;                 /* m, world height of the ground (0) */
   /* the device: sensing, estimation, control, stage drive (controller.mode != off) */
   int device;                      /* 1 when the controller drives the stage */
@@ -152,6 +153,7 @@ typedef struct dr_state {
   dr_phys_body_def *bare_defs;     /* during dr_state_init only: receives the body definitions (bench) */
   /* flight in reduced coordinates (sim.coast, src/coast.h): Bullet is not stepped meanwhile */
   int coasting;                    /* the last step coasted */
+  int locked;                      /* the last step had the bodies locked into one (sim.stage_lock) */
   long ncoast;                     /* steps coasted */
   dr_coast coast;
   double coast_F[DR_NBODY][3];     /* N, external forces gathered for the coasting step (gravity excluded) */

@@ -2,6 +2,7 @@
 dr_add_test(test_drop ${CMAKE_CURRENT_SOURCE_DIR}/test_drop.c droprig_core)
 dr_add_test(test_vacuum ${CMAKE_CURRENT_SOURCE_DIR}/test_vacuum.c droprig_core)
 dr_add_test(test_coast ${CMAKE_CURRENT_SOURCE_DIR}/test_coast.c droprig_core)
+dr_add_test(test_lock ${CMAKE_CURRENT_SOURCE_DIR}/test_lock.c droprig_core)
 dr_add_test(test_aero ${CMAKE_CURRENT_SOURCE_DIR}/test_aero.c droprig_core)
 dr_add_test(test_pivot ${CMAKE_CURRENT_SOURCE_DIR}/test_pivot.c droprig_core)
 dr_add_test(test_rig ${CMAKE_CURRENT_SOURCE_DIR}/test_rig.c droprig_core)

@@ -139,6 +139,22 @@ void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], doubl
  * velocity), as the reduced flight integrator hands it over (src/coast.h) */
 void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double quat[4], const double vel[3],
                       const double omega[3]);
+/* Stage lock. on: the vehicle's bodies become one rigid body for the following steps: their
+ * joints and bodies leave the world, one body with all their shapes, the total mass and the
+ * inertia about the common CoM (in its principal axes) joins it with the same momentum and
+ * angular momentum (the bodies' relative motion is projected out). off: the bodies and joints
+ * come back, moving with the locked body's rigid motion. While locked, dr_phys_get_body,
+ * _apply_force_torque, _contacts and _min_z work per body as before, dr_phys_slider_force
+ * gives the axial force the slider carried over the last step (from the momentum balance of
+ * its side), dr_phys_slider_stop_force 0, and dr_phys_set_body must not be called (the caller
+ * locks only where the slider motors hold their carriages within their force limits, away
+ * from the stops, sim.c). Returns 0, -1 when there is nothing to lock (one body). */
+int dr_phys_lock_bodies(dr_phys *p, int on);
+/* A locked step stands only if no slider carried more than its motor's force limit; otherwise
+ * dr_phys_step takes it again from the same state unlocked (and the bodies stay unlocked).
+ * dr_phys_locked: 1 while locked; dr_phys_lock_counts: locked steps taken, and of them redone. */
+int dr_phys_locked(const dr_phys *p);
+void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);

@@ -7,6 +7,7 @@
 #include "../dr_assert.h"
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <vector>
 
@@ -129,8 +130,18 @@ struct ContactLaw {
   const double *step_h = nullptr;
   std::vector<std::vector<dr_phys_part_law>> parts;  // per body (user index), per child; empty: rigid
   std::vector<std::pair<btManifoldPoint *, btScalar>> moved;  // distances changed for the solve
+  // the locked body (dr_phys_lock_bodies): its child i is child map[i].second of body map[i].first
+  const btCollisionObject *locked = nullptr;
+  const std::vector<std::pair<int, int>> *locked_map = nullptr;
   const dr_phys_part_law *law_of(const btCollisionObject *veh, int child) const {
-    int b = veh->getUserIndex();
+    if (veh == locked) {
+      if (child < 0 || size_t(child) >= locked_map->size()) return nullptr;
+      const std::pair<int, int> &bc = (*locked_map)[size_t(child)];
+      return law_at(bc.first, bc.second);
+    }
+    return law_at(veh->getUserIndex(), child);
+  }
+  const dr_phys_part_law *law_at(int b, int child) const {
     if (b < 0 || size_t(b) >= parts.size() || child < 0 || size_t(child) >= parts[size_t(b)].size()) return nullptr;
     const dr_phys_part_law *l = &parts[size_t(b)][size_t(child)];
     return l->stiffness > 0 || l->broken ? l : nullptr;
@@ -226,6 +237,21 @@ static btDefaultCollisionConstructionInfo small_pools() {
   return ci;
 }
 
+// The vehicle's bodies as one rigid body (dr_phys_lock_bodies): one compound of every body's
+// shapes in its principal axes, the total mass and inertia about the common CoM.
+struct Locked {
+  btCompoundShape *shape = nullptr;                 // children shared with the bodies' compounds
+  btRigidBody *body = nullptr;
+  std::vector<std::pair<int, int>> map;             // child -> (body, child of that body)
+  btTransform off[kMaxBodies];                      // each body's CoM frame in the locked body's frame
+  btVector3 F[kMaxBodies], T[kMaxBodies];           // N, N m applied per body this step
+  btVector3 v_before[kMaxBodies];                   // m/s, each body's CoM velocity before the step
+  btTransform t_before;                             // the locked body's pose before the step
+  double joint_force[kMaxBodies];                   // N, per joint: axial force it carried in the last step
+  bool on = false;
+  long steps = 0, redone = 0;                       // locked steps taken; of them redone unlocked
+};
+
 struct dr_phys {
   btDefaultCollisionConfiguration config{small_pools()};
   btCollisionDispatcher dispatcher{&config};
@@ -238,12 +264,16 @@ struct dr_phys {
   std::vector<EndStop *> stops;           // compliant end stops, owned here
   std::vector<EndStop *> stop_of;         // per joint: its stops (nullptr: none)
   std::vector<btJointFeedback *> feedback;
+  std::vector<btTypedConstraint *> constraints;  // joints and stops, in the order they joined the world
+  std::vector<std::pair<int, int>> joint_bodies;  // per joint: body A, body B (-1: the world)
+  Locked lock;
   btRigidBody *ground = nullptr;
   bool ground_in_world = false;
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
   ~dr_phys() {
+    if (lock.body) { if (lock.on) world.removeRigidBody(lock.body); delete lock.body; delete lock.shape; }
     for (EndStop *e : stops) { world.removeConstraint(e); delete e; }
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
     for (btJointFeedback *f : feedback) delete f;
@@ -276,6 +306,112 @@ class GroundPlaneShape : public btStaticPlaneShape {
     if (axis_aligned) aabbMax.setZ(t.getOrigin().z() + btMax(kGroundSlab, gContactBreakingThreshold));
   }
 };
+
+namespace {
+// body b's CoM frame and the velocity of a world point while the bodies are locked
+btTransform locked_pose(const dr_phys *p, int b) { return p->lock.body->getCenterOfMassTransform() * p->lock.off[b]; }
+btVector3 locked_velocity(const dr_phys *p, const btVector3 &at) {
+  const btRigidBody *w = p->lock.body;
+  return w->getLinearVelocity() + w->getAngularVelocity().cross(at - w->getCenterOfMassPosition());
+}
+
+// symmetric A = Q diag(d) Q^T by cyclic Jacobi rotations (A is overwritten); Q is a rotation
+void sym3_eigen(double A[3][3], double Q[3][3], double d[3]) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) Q[i][j] = i == j;
+  for (int sweep = 0; sweep < 50; sweep++) {
+    double off = A[0][1] * A[0][1] + A[0][2] * A[0][2] + A[1][2] * A[1][2];
+    double on = A[0][0] * A[0][0] + A[1][1] * A[1][1] + A[2][2] * A[2][2];
+    if (off <= 1e-32 * on) break;
+    for (int p = 0; p < 2; p++)
+      for (int q = p + 1; q < 3; q++) {
+        if (A[p][q] == 0) continue;
+        double theta = (A[q][q] - A[p][p]) / (2 * A[p][q]);
+        double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        double c = 1 / std::sqrt(t * t + 1), sn = t * c;
+        double apq = A[p][q];
+        A[p][p] -= t * apq;
+        A[q][q] += t * apq;
+        A[p][q] = A[q][p] = 0;
+        for (int r = 0; r < 3; r++) {
+          if (r != p && r != q) {
+            double arp = A[r][p], arq = A[r][q];
+            A[r][p] = A[p][r] = c * arp - sn * arq;
+            A[r][q] = A[q][r] = sn * arp + c * arq;
+          }
+          double qrp = Q[r][p], qrq = Q[r][q];
+          Q[r][p] = c * qrp - sn * qrq;
+          Q[r][q] = sn * qrp + c * qrq;
+        }
+      }
+  }
+  for (int i = 0; i < 3; i++) d[i] = A[i][i];
+  double det = Q[0][0] * (Q[1][1] * Q[2][2] - Q[1][2] * Q[2][1]) - Q[0][1] * (Q[1][0] * Q[2][2] - Q[1][2] * Q[2][0]) +
+               Q[0][2] * (Q[1][0] * Q[2][1] - Q[1][1] * Q[2][0]);
+  if (det < 0)
+    for (int r = 0; r < 3; r++) Q[r][2] = -Q[r][2];
+}
+
+void vehicle_body_props(btRigidBody *b) {
+  b->setFlags(0);  // no Bullet gyroscopic term: dr_phys_step carries L over the rotation
+  b->setActivationState(DISABLE_DEACTIVATION);
+  b->setContactStiffnessAndDamping(btScalar(BT_LARGE_FLOAT), 0);
+  b->setContactProcessingThreshold(0);
+}
+
+// while locked: the axial force each slider carried over the step h, from the momentum balance
+// of what rides on its body B (B and the bodies on B's own joints): m dv = (m g + F) h + contact
+// impulses + joint impulses, summed over that side and projected on the slider axis
+void locked_joint_forces(dr_phys *p, double h);
+}  // namespace
+static void step_once(dr_phys *p, double h);
+namespace {
+void locked_joint_forces(dr_phys *p, double h) {
+  Locked &L = p->lock;
+  size_t nb = p->bodies.size();
+  btVector3 J[kMaxBodies], g = p->world.getGravity();
+  for (size_t b = 0; b < nb; b++) {
+    btScalar m = 1 / p->bodies[b]->getInvMass();
+    btVector3 v = locked_velocity(p, locked_pose(p, int(b)).getOrigin());
+    J[b] = m * (v - L.v_before[b]) - (m * g + L.F[b]) * btScalar(h);
+    L.F[b].setZero();
+    L.T[b].setZero();
+  }
+  int nm = p->dispatcher.getNumManifolds();
+  for (int k = 0; k < nm; k++) {
+    btPersistentManifold *pm = p->dispatcher.getManifoldByIndexInternal(k);
+    bool veh0 = pm->getBody0() == L.body;
+    if (!veh0 && pm->getBody1() != L.body) continue;
+    for (int c = 0; c < pm->getNumContacts(); c++) {
+      const btManifoldPoint &pt = pm->getContactPoint(c);
+      btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                    pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+      if (!veh0) j = -j;
+      J[size_t(L.map[size_t(veh0 ? pt.m_index0 : pt.m_index1)].first)] -= j;
+    }
+  }
+  for (size_t j = 0; j < p->joints.size(); j++) {
+    L.joint_force[j] = 0;
+    if (p->joints[j]->getConstraintType() != SLIDER_CONSTRAINT_TYPE) continue;
+    const btSliderConstraint *sl = static_cast<const btSliderConstraint *>(p->joints[j]);
+    // the bodies on B's side: B, then whatever hangs on a body already in the set
+    bool side[kMaxBodies] = {false};
+    side[p->joint_bodies[j].second] = true;
+    for (size_t pass = 0; pass < p->joints.size(); pass++)
+      for (const auto &ab : p->joint_bodies)
+        if (ab.first >= 0 && ab.second >= 0 && side[ab.first]) side[ab.second] = true;
+    btVector3 sum(0, 0, 0);
+    for (size_t b = 0; b < nb; b++)
+      if (side[b]) sum += J[b];
+    // the impulse is the step's average: project it on the axis at mid-step (the mean of the
+    // axes before and after; at the end alone a turning vehicle's radial load leaks in at w h / 2)
+    int a = p->joint_bodies[j].first;
+    btVector3 ax = sl->getFrameOffsetA().getBasis().getColumn(0);
+    btVector3 axis = (locked_pose(p, a).getBasis() * ax + (L.t_before * L.off[a]).getBasis() * ax).normalized();
+    L.joint_force[j] = sum.dot(axis) / h;
+  }
+}
+}  // namespace
 
 extern "C" {
 
@@ -381,13 +517,16 @@ int dr_phys_add_slider(dr_phys *p, int a, int b, const double pos_a[3], const do
   s->setJointFeedback(feedback);
   s->enableFeedback(true);
   p->world.addConstraint(s, true);
+  p->constraints.push_back(s);
   p->joints.push_back(s);
+  p->joint_bodies.emplace_back(a, b);
   EndStop *e = new EndStop(*p->bodies[a], *p->bodies[b], s, *stop, &p->step_h);
   btJointFeedback *efb = new btJointFeedback();
   p->feedback.push_back(efb);
   e->setJointFeedback(efb);
   e->enableFeedback(true);
   p->world.addConstraint(e, true);
+  p->constraints.push_back(e);
   p->stops.push_back(e);
   p->stop_of.resize(p->joints.size(), nullptr);
   p->stop_of.back() = e;
@@ -395,6 +534,7 @@ int dr_phys_add_slider(dr_phys *p, int a, int b, const double pos_a[3], const do
 }
 
 double dr_phys_slider_stop_force(dr_phys *p, int joint) {
+  if (p->lock.on) return 0;  // locked only away from the stops
   const EndStop *e = p->stop_of[size_t(joint)];
   if (!e) return 0;
   const btSliderConstraint *s = e->slider;
@@ -410,7 +550,9 @@ int dr_phys_add_world_hinge(dr_phys *p, int body, const double pivot[3], const d
   h->setJointFeedback(fb);
   h->enableFeedback(true);
   p->world.addConstraint(h, true);
+  p->constraints.push_back(h);
   p->joints.push_back(h);
+  p->joint_bodies.emplace_back(body, -1);
   p->stop_of.resize(p->joints.size(), nullptr);
   return int(p->joints.size()) - 1;
 }
@@ -422,6 +564,7 @@ void dr_phys_slider_drive(dr_phys *p, int joint, double velocity, double max_for
 }
 
 double dr_phys_slider_force(dr_phys *p, int joint) {
+  if (p->lock.on) return p->lock.joint_force[joint];
   btSliderConstraint *s = static_cast<btSliderConstraint *>(p->joints[size_t(joint)]);
   btVector3 axis = s->getRigidBodyA().getCenterOfMassTransform().getBasis() * s->getFrameOffsetA().getBasis().getColumn(0);
   return s->getJointFeedback()->m_appliedForceBodyB.dot(axis);
@@ -516,17 +659,75 @@ void dr_phys_set_timing(dr_phys *p, int on) { p->timing = on != 0; }
 double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
 
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]) {
+  if (p->lock.on) {
+    Locked &L = p->lock;
+    btVector3 F = V(f), T = V(torque);
+    L.F[body] += F;
+    L.T[body] += T;
+    btVector3 r = locked_pose(p, body).getOrigin() - L.body->getCenterOfMassPosition();
+    L.body->applyCentralForce(F);
+    L.body->applyTorque(T + r.cross(F));
+    return;
+  }
   btRigidBody *b = p->bodies[size_t(body)];
   b->applyCentralForce(V(f));
   b->applyTorque(V(torque));
 }
 
 void dr_phys_step(dr_phys *p, double h) {
+  Locked &L = p->lock;
+  if (L.on) {
+    // a locked step stands only if every slider motor could hold what it carried; else the
+    // step is taken again from the same state with the bodies and joints back (the unlock
+    // makes the ground contacts anew either way)
+    btRigidBody *w = L.body;
+    btTransform t0 = w->getCenterOfMassTransform();
+    btVector3 v0 = w->getLinearVelocity(), w0 = w->getAngularVelocity();
+    btVector3 F[kMaxBodies], T[kMaxBodies];
+    for (size_t b = 0; b < p->bodies.size(); b++) F[b] = L.F[b], T[b] = L.T[b];
+    step_once(p, h);
+    L.steps++;
+    bool held = true;
+    for (size_t j = 0; j < p->joints.size(); j++)
+      if (p->joints[j]->getConstraintType() == SLIDER_CONSTRAINT_TYPE &&
+          std::fabs(L.joint_force[j]) > static_cast<btSliderConstraint *>(p->joints[j])->getMaxLinMotorForce())
+        held = false;
+    if (held) return;
+    L.redone++;
+    w->setCenterOfMassTransform(t0);
+    w->setLinearVelocity(v0);
+    w->setAngularVelocity(w0);
+    w->setInterpolationLinearVelocity(v0);
+    w->setInterpolationAngularVelocity(w0);
+    dr_phys_lock_bodies(p, 0);
+    for (size_t b = 0; b < p->bodies.size(); b++) {
+      p->bodies[b]->applyCentralForce(F[b]);
+      p->bodies[b]->applyTorque(T[b]);
+    }
+  }
+  step_once(p, h);
+}
+
+int dr_phys_locked(const dr_phys *p) { return p->lock.on; }
+void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone) {
+  *steps = p->lock.steps;
+  *redone = p->lock.redone;
+}
+}  // extern "C"
+
+static void step_once(dr_phys *p, double h) {
   p->step_h = h;
+  Locked &L = p->lock;
+  btRigidBody *const *active = L.on ? &L.body : p->bodies.data();
+  size_t n_active = L.on ? 1 : p->bodies.size();
+  if (L.on) {
+    L.t_before = L.body->getCenterOfMassTransform();
+    for (size_t b = 0; b < p->bodies.size(); b++) L.v_before[b] = locked_velocity(p, locked_pose(p, int(b)).getOrigin());
+  }
   // world inertia of each body before the step (Bullet solves with it)
   btMatrix3x3 I_old[kMaxBodies];
-  for (size_t i = 0; i < p->bodies.size(); i++) {
-    const btRigidBody *b = p->bodies[i];
+  for (size_t i = 0; i < n_active; i++) {
+    const btRigidBody *b = active[i];
     const btMatrix3x3 &R = b->getCenterOfMassTransform().getBasis();
     btVector3 inv = b->getInvInertiaDiagLocal();
     btMatrix3x3 D(1 / inv.x(), 0, 0, 0, 1 / inv.y(), 0, 0, 0, 1 / inv.z());
@@ -542,14 +743,28 @@ void dr_phys_step(dr_phys *p, double h) {
   }
   // torque-free rotation keeps L = I_world w: re-express it with the rotated inertia
   // (the gyroscopic effect, exact for the spin part whatever the step)
-  for (size_t i = 0; i < p->bodies.size(); i++) {
-    btRigidBody *b = p->bodies[i];
-    btVector3 L = I_old[i] * b->getAngularVelocity();
-    b->setAngularVelocity(b->getInvInertiaTensorWorld() * L);
+  for (size_t i = 0; i < n_active; i++) {
+    btRigidBody *b = active[i];
+    btVector3 Lw = I_old[i] * b->getAngularVelocity();
+    b->setAngularVelocity(b->getInvInertiaTensorWorld() * Lw);
   }
+  if (L.on) locked_joint_forces(p, h);
 }
 
+extern "C" {
+
 void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], double vel[3], double omega[3]) {
+  if (p->lock.on) {
+    btTransform t = locked_pose(p, body);
+    if (pos) out3(pos, t.getOrigin());
+    if (quat) {
+      btQuaternion q = t.getRotation();
+      quat[0] = q.x(); quat[1] = q.y(); quat[2] = q.z(); quat[3] = q.w();
+    }
+    if (vel) out3(vel, locked_velocity(p, t.getOrigin()));
+    if (omega) out3(omega, p->lock.body->getAngularVelocity());
+    return;
+  }
   const btRigidBody *b = p->bodies[size_t(body)];
   const btTransform &t = b->getCenterOfMassTransform();
   if (pos) out3(pos, t.getOrigin());
@@ -563,6 +778,7 @@ void dr_phys_get_body(dr_phys *p, int body, double pos[3], double quat[4], doubl
 
 void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double quat[4], const double vel[3],
                       const double omega[3]) {
+  DR_ASSERT(!p->lock.on);
   btRigidBody *b = p->bodies[size_t(body)];
   btQuaternion qr{static_cast<btScalar>(quat[0]), static_cast<btScalar>(quat[1]), static_cast<btScalar>(quat[2]), static_cast<btScalar>(quat[3])};
   btTransform t(qr, V(pos));
@@ -573,12 +789,131 @@ void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double qu
   b->setInterpolationAngularVelocity(V(omega));
 }
 
+int dr_phys_lock_bodies(dr_phys *p, int on) {
+  Locked &L = p->lock;
+  if (bool(on) == L.on) return 0;
+  size_t nb = p->bodies.size();
+  if (on) {
+    if (nb < 2) return -1;
+    // totals in double: mass, CoM, momentum, inertia and angular momentum about the CoM
+    double mass = 0, c[3] = {0, 0, 0}, P[3] = {0, 0, 0}, I[3][3] = {{0}}, Lc[3] = {0, 0, 0};
+    for (btRigidBody *b : p->bodies) {
+      double m = 1.0 / b->getInvMass();
+      const btVector3 &x = b->getCenterOfMassPosition(), &v = b->getLinearVelocity();
+      for (int i = 0; i < 3; i++) c[i] += m * x[i], P[i] += m * v[i];
+      mass += m;
+    }
+    for (int i = 0; i < 3; i++) c[i] /= mass;
+    for (btRigidBody *b : p->bodies) {
+      double m = 1.0 / b->getInvMass();
+      const btMatrix3x3 &R = b->getCenterOfMassTransform().getBasis();
+      btVector3 inv = b->getInvInertiaDiagLocal();
+      double Id[3] = {1.0 / inv.x(), 1.0 / inv.y(), 1.0 / inv.z()};
+      const btVector3 &x = b->getCenterOfMassPosition(), &v = b->getLinearVelocity(), &w = b->getAngularVelocity();
+      double r[3] = {x.x() - c[0], x.y() - c[1], x.z() - c[2]}, rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      double Iw[3][3];
+      for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+          double s = 0;
+          for (int k = 0; k < 3; k++) s += double(R[i][k]) * Id[k] * double(R[j][k]);
+          Iw[i][j] = s;
+          I[i][j] += s + m * ((i == j) * rr - r[i] * r[j]);
+        }
+      double mv[3] = {m * v.x(), m * v.y(), m * v.z()};
+      for (int i = 0; i < 3; i++) Lc[i] += Iw[i][0] * w.x() + Iw[i][1] * w.y() + Iw[i][2] * w.z();
+      Lc[0] += r[1] * mv[2] - r[2] * mv[1];
+      Lc[1] += r[2] * mv[0] - r[0] * mv[2];
+      Lc[2] += r[0] * mv[1] - r[1] * mv[0];
+    }
+    double A[3][3], Q[3][3], d[3];
+    memcpy(A, I, sizeof A);
+    sym3_eigen(A, Q, d);
+    double w[3] = {0, 0, 0};  // I^-1 L = Q diag(1/d) Q^T L
+    for (int k = 0; k < 3; k++) {
+      double qL = Q[0][k] * Lc[0] + Q[1][k] * Lc[1] + Q[2][k] * Lc[2];
+      for (int i = 0; i < 3; i++) w[i] += Q[i][k] * qL / d[k];
+    }
+    double Qr[9] = {Q[0][0], Q[0][1], Q[0][2], Q[1][0], Q[1][1], Q[1][2], Q[2][0], Q[2][1], Q[2][2]};
+    btTransform tw(M(Qr), V(c));
+    btTransform inv_tw = tw.inverse();
+    if (!L.shape) {
+      L.shape = new btCompoundShape(false);
+      for (size_t b = 0; b < nb; b++) {
+        const btCompoundShape *cs = static_cast<const btCompoundShape *>(p->bodies[b]->getCollisionShape());
+        for (int i = 0; i < cs->getNumChildShapes(); i++) {
+          L.shape->addChildShape(cs->getChildTransform(i), const_cast<btCollisionShape *>(cs->getChildShape(i)));
+          L.map.emplace_back(int(b), i);
+        }
+      }
+      L.shape->setMargin(kMargin);
+    }
+    for (size_t b = 0; b < nb; b++) L.off[b] = inv_tw * p->bodies[b]->getCenterOfMassTransform();
+    for (size_t i = 0; i < L.map.size(); i++) {
+      int b = L.map[i].first;
+      const btCompoundShape *cs = static_cast<const btCompoundShape *>(p->bodies[size_t(b)]->getCollisionShape());
+      L.shape->updateChildTransform(int(i), L.off[b] * cs->getChildTransform(L.map[i].second), false);
+    }
+    L.shape->recalculateLocalAabb();
+    btVector3 Id = V(d);
+    if (!L.body) {
+      btRigidBody::btRigidBodyConstructionInfo ci(btScalar(mass), nullptr, L.shape, Id);
+      ci.m_friction = 1;
+      ci.m_restitution = 1;
+      ci.m_linearDamping = 0;
+      ci.m_angularDamping = 0;
+      L.body = new btRigidBody(ci);
+      vehicle_body_props(L.body);
+      L.body->setUserIndex(-1);
+    } else {
+      L.body->setMassProps(btScalar(mass), Id);
+    }
+    L.body->setCenterOfMassTransform(tw);
+    double v0[3] = {P[0] / mass, P[1] / mass, P[2] / mass};
+    btVector3 V0 = V(v0), W0 = V(w);
+    L.body->setLinearVelocity(V0);
+    L.body->setAngularVelocity(W0);
+    L.body->setInterpolationLinearVelocity(V0);
+    L.body->setInterpolationAngularVelocity(W0);
+    L.body->updateInertiaTensor();
+    for (size_t i = p->constraints.size(); i-- > 0;) p->world.removeConstraint(p->constraints[i]);
+    for (btRigidBody *b : p->bodies) p->world.removeRigidBody(b);
+    p->world.addRigidBody(L.body, kGroupVehicle, kGroupGround);
+    for (size_t b = 0; b < nb; b++) L.F[b].setZero(), L.T[b].setZero();
+    for (size_t j = 0; j < p->joints.size(); j++) L.joint_force[j] = 0;
+    p->world.law.locked = L.body;
+    p->world.law.locked_map = &L.map;
+  } else {
+    for (size_t b = 0; b < nb; b++) {
+      btRigidBody *rb = p->bodies[b];
+      btTransform t = locked_pose(p, int(b));
+      btVector3 v = locked_velocity(p, t.getOrigin()), w = L.body->getAngularVelocity();
+      rb->setCenterOfMassTransform(t);
+      rb->setLinearVelocity(v);
+      rb->setAngularVelocity(w);
+      rb->setInterpolationLinearVelocity(v);
+      rb->setInterpolationAngularVelocity(w);
+    }
+    p->world.removeRigidBody(L.body);
+    for (btRigidBody *b : p->bodies) p->world.addRigidBody(b, kGroupVehicle, kGroupGround);
+    for (btTypedConstraint *c : p->constraints) p->world.addConstraint(c, true);
+    p->world.law.locked = nullptr;
+    p->world.law.locked_map = nullptr;
+  }
+  L.on = bool(on);
+  return 0;
+}
+
 void dr_phys_shift(dr_phys *p, const double d[3]) {
   btVector3 s = V(d);
   for (btRigidBody *b : p->bodies) {
     btTransform t = b->getCenterOfMassTransform();
     t.setOrigin(t.getOrigin() - s);
     b->setCenterOfMassTransform(t);
+  }
+  if (p->lock.on) {
+    btTransform t = p->lock.body->getCenterOfMassTransform();
+    t.setOrigin(t.getOrigin() - s);
+    p->lock.body->setCenterOfMassTransform(t);
   }
   if (p->ground) {
     btTransform t = p->ground->getWorldTransform();
@@ -603,7 +938,8 @@ void dr_phys_ground_active(dr_phys *p, int on) {
 
 double dr_phys_min_z(dr_phys *p) {
   double z = 1e30;
-  for (btRigidBody *b : p->bodies) {
+  std::vector<btRigidBody *> locked(1, p->lock.body);
+  for (btRigidBody *b : p->lock.on ? locked : p->bodies) {
     btVector3 lo, hi;
     b->getCollisionShape()->getAabb(b->getCenterOfMassTransform(), lo, hi);
     if (lo.z() < z) z = lo.z();
@@ -647,14 +983,20 @@ int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {
     int body = -1;
     for (size_t i = 0; i < p->bodies.size(); i++)
       if (p->bodies[i] == veh) body = int(i);
-    if (body < 0) continue;
+    bool locked = p->lock.on && veh == p->lock.body;
+    if (body < 0 && !locked) continue;
     for (int c = 0; c < pm->getNumContacts(); c++) {
       const btManifoldPoint &pt = pm->getContactPoint(c);
       if (n < max) {
         dr_phys_contact &o = out[n];
-        o.body = body;
         // the child index sits on the side of the compound: check which body is body0
-        o.child = veh0 ? pt.m_index0 : pt.m_index1;
+        int child = veh0 ? pt.m_index0 : pt.m_index1;
+        o.body = body;
+        o.child = child;
+        if (locked) {
+          o.body = p->lock.map[size_t(child)].first;
+          o.child = p->lock.map[size_t(child)].second;
+        }
         // the normal points from body1 to body0; impulses push body0 along it
         btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
                       pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
