@@ -197,6 +197,7 @@ static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uin
   s->compression_time = NAN;
   s->rest_since = -1;
   s->iterations = sp->sim_solver_iterations;
+  dr_phys_set_lock_tolerance(s->phys, sp->sim_lock_tolerance);
   s->status = DR_STATUS_OK;
   read_kinematics(m, s);
   /* the device: the still period before release calibrates the estimator */
@@ -583,7 +584,10 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
  * footprint. Unlocked, the solver leaves a similar offset: at rest on a 50 deg tilt the slider
  * rows' 10 iterations (sim.joint_iterations) hold the battery 9 um short of its command
  * against 2.6 N (20 iterations: 1.5 um, 100: 4 nm; the converged answer is the held carriage,
- * which the lock gives exactly). */
+ * which the lock gives exactly). Locked, the contact solver stops once an iteration changes no
+ * row's velocity by more than sim.lock_tolerance (1e-5 m/s: a resting contact's impulse then
+ * moves by at most m_eff 1e-5 N s per step, 0.1 % of the weight's; at rest about 8 of the 20
+ * iterations). */
 #define DR_LOCK_FORCE 0.9
 #define DR_LOCK_RATE 1e-4   /* m/s */
 #define DR_LOCK_OFFSET 1e-4 /* m */
@@ -676,7 +680,9 @@ int dr_step(const dr_model *m, dr_state *s) {
     double v_before[3];
     v3_copy(v_before, s->com_vel);
     double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
-    double E_before = s->contact_seen ? 0.0 : dr_state_energy(m, s);
+    /* the energy before the step is kept only for the step of first contact, which a
+       coasting step cannot be (no contact without Bullet) */
+    double E_before = s->contact_seen || s->coasting ? 0.0 : dr_state_energy(m, s);
     if (s->coasting) {
       const double g[3] = {0, 0, -sp->sim_gravity};
       dr_coast_step(&s->coast, h, g, (const double(*)[3])s->coast_F, (const double(*)[3])s->coast_T,

@@ -100,6 +100,8 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
     "flight without contact in reduced coordinates (frame + carriages on sliders, src/coast.h); false: Bullet steps it") \
   B(sim_stage_lock, "sim.stage_lock", 1,                                                           \
     "base steps in contact with both carriages held still by their motors (force under half the limit, away from the stops): frame and carriages as one rigid body (src/sim.c); false: always three bodies on sliders") \
+  F(sim_lock_tolerance, "sim.lock_tolerance", 1e-5, 0.0, 1.0, "m/s",                               \
+    "while locked (sim.stage_lock) the contact solver stops once an iteration changes no row's velocity by more than this (0: always sim.solver_iterations)") \
   B(sim_fine_always, "sim.fine_always", 0,                                                         \
     "reference stepping: sim.contact_substeps sub-steps and sim.solver_iterations on every step") \
   B(sim_recenter, "sim.recenter", 1,                                                               \

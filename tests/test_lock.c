@@ -218,11 +218,12 @@ static void count_locks(void *user, const dr_model *m, const dr_state *s) {
  * 1e-4 (unlocked the slider rows' unconverged iterations keep the battery jittering through
  * the rest window: -0.3 %), and the rest criterion is met a few steps earlier */
 static void drop_ends_the_same(void) {
-  dr_result r[2];
-  lock_obs o[2] = {{0, 0}, {0, 0}};
+  dr_result r[3];
+  lock_obs o[3] = {{0, 0}, {0, 0}, {0, 0}};
   dr_model *m = NULL;
-  for (int pass = 0; pass < 2; pass++) {
-    const char *sets[] = {"release.roll=2.5", "release.pitch=-2.5", pass ? "sim.stage_lock=false" : "sim.stage_lock=true"};
+  const char *mode[3] = {"sim.stage_lock=true", "sim.stage_lock=false", "sim.lock_tolerance=0"};
+  for (int pass = 0; pass < 3; pass++) {
+    const char *sets[] = {"release.roll=2.5", "release.pitch=-2.5", mode[pass]};
     dr_observer obs;
     memset(&obs, 0, sizeof obs);
     obs.user = &o[pass];
@@ -241,6 +242,12 @@ static void drop_ends_the_same(void) {
   ENSURE_NEAR(r[1].rest_force, W, 5e-3 * W);
   ENSURE_NEAR(r[0].sim_time, r[1].sim_time, 0.05);
   ENSURE(r[0].energy_gain_max <= r[1].energy_gain_max + 1e-3);
+  /* the locked solver's stopping tolerance (1e-5 m/s) against all 20 iterations */
+  fprintf(stderr, "   lock_tolerance 1e-5 / 0: rest force %.6f / %.6f N, final tilt %.6f / %.6f deg\n", r[0].rest_force,
+          r[2].rest_force, r[0].final_tilt, r[2].final_tilt);
+  ENSURE(o[2].steps >= 100);
+  ENSURE_NEAR(r[0].rest_force, r[2].rest_force, 1e-4 * W);
+  ENSURE_NEAR(r[0].final_tilt, r[2].final_tilt, 1e-3);
   free(m);
 }
 

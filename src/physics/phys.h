@@ -154,6 +154,10 @@ int dr_phys_lock_bodies(dr_phys *p, int on);
  * dr_phys_step takes it again from the same state unlocked (and the bodies stay unlocked).
  * dr_phys_locked: 1 while locked; dr_phys_lock_counts: locked steps taken, and of them redone. */
 int dr_phys_locked(const dr_phys *p);
+/* m/s: while locked, the solver stops iterating once no row's velocity changes by more than
+ * this in an iteration (Bullet's least-squares residual threshold, squared); 0: always the set
+ * iterations */
+void dr_phys_set_lock_tolerance(dr_phys *p, double tolerance);
 void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);

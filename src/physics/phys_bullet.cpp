@@ -250,6 +250,7 @@ struct Locked {
   double joint_force[kMaxBodies];                   // N, per joint: axial force it carried in the last step
   bool on = false;
   long steps = 0, redone = 0;                       // locked steps taken; of them redone unlocked
+  double tolerance = 0;                             // m/s, the solver's stopping tolerance while locked
 };
 
 struct dr_phys {
@@ -709,6 +710,7 @@ void dr_phys_step(dr_phys *p, double h) {
 }
 
 int dr_phys_locked(const dr_phys *p) { return p->lock.on; }
+void dr_phys_set_lock_tolerance(dr_phys *p, double tolerance) { p->lock.tolerance = tolerance; }
 void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone) {
   *steps = p->lock.steps;
   *redone = p->lock.redone;
@@ -718,6 +720,8 @@ void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone) {
 static void step_once(dr_phys *p, double h) {
   p->step_h = h;
   Locked &L = p->lock;
+  // Bullet's residual is the largest squared velocity correction of any row in an iteration
+  p->world.getSolverInfo().m_leastSquaresResidualThreshold = btScalar(L.on ? L.tolerance * L.tolerance : 0.0);
   btRigidBody *const *active = L.on ? &L.body : p->bodies.data();
   size_t n_active = L.on ? 1 : p->bodies.size();
   if (L.on) {
