@@ -198,6 +198,7 @@ static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uin
   s->rest_since = -1;
   s->iterations = sp->sim_solver_iterations;
   dr_phys_set_lock_tolerance(s->phys, sp->sim_lock_tolerance);
+  for (int b = 0; b < DR_NBODY; b++) dr_phys_body_box(s->phys, b, s->box_c[b], s->box_h[b]);
   s->status = DR_STATUS_OK;
   read_kinematics(m, s);
   /* the device: the still period before release calibrates the estimator */
@@ -605,21 +606,36 @@ static int want_lock(const dr_model *m, const dr_state *s, int n, int flying) {
   return 1;
 }
 
-/* gives the step to the reduced integrator (on) or back to Bullet (off) */
-static void set_coasting(const dr_model *m, dr_state *s, int on) {
-  if (on == s->coasting) return;
-  if (on) dr_coast_enter(&s->coast, m, (const double(*)[3])s->pos, (const double(*)[4])s->quat,
-                         (const double(*)[3])s->vel, (const double(*)[3])s->omega);
-  s->coasting = on;
-}
-
-/* Bullet's bodies follow the coasting state (its collision queries and the hand-back read them) */
+/* Bullet's bodies take the coasting state (at the hand-back; while coasting they are not read) */
 static void coast_sync(dr_state *s) {
   for (int b = 0; b < DR_NBODY; b++) {
     double p[3];
     v3_sub(p, s->pos[b], s->origin);
     dr_phys_set_body(s->phys, b, p, s->quat[b], s->vel[b], s->omega[b]);
   }
+}
+
+/* gives the step to the reduced integrator (on) or back to Bullet (off) */
+static void set_coasting(const dr_model *m, dr_state *s, int on) {
+  if (on == s->coasting) return;
+  if (on) dr_coast_enter(&s->coast, m, (const double(*)[3])s->pos, (const double(*)[4])s->quat,
+                         (const double(*)[3])s->vel, (const double(*)[3])s->omega);
+  else coast_sync(s);
+  s->coasting = on;
+}
+
+/* m, the lowest point of the bodies' bounding boxes above the ground while coasting: Bullet's
+ * dr_phys_min_z computed from the coasting state (the same boxes, in double) */
+static double coast_gap(const dr_state *s) {
+  double z = INFINITY;
+  for (int b = 0; b < DR_NBODY; b++) {
+    double R[9];
+    quat_to_m3(R, s->quat[b]);
+    double cz = s->pos[b][2] + R[6] * s->box_c[b][0] + R[7] * s->box_c[b][1] + R[8] * s->box_c[b][2];
+    double ez = fabs(R[6]) * s->box_h[b][0] + fabs(R[7]) * s->box_h[b][1] + fabs(R[8]) * s->box_h[b][2];
+    z = fmin(z, cz - ez);
+  }
+  return z - s->ground_z;
 }
 
 int dr_step(const dr_model *m, dr_state *s) {
@@ -629,7 +645,7 @@ int dr_step(const dr_model *m, dr_state *s) {
   /* m, the farthest any point of the vehicle moves in three base steps */
   double travel3 = 3.0 * (v3_norm(s->vel[0]) + v3_norm(s->omega[0]) * m->reach) * m->dt;
   if (sp->ground_enabled) {
-    gap = dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
+    gap = s->coasting ? coast_gap(s) : dr_phys_min_z(s->phys) - dr_phys_ground_z(s->phys);
     dr_phys_ground_active(s->phys, gap < DR_GROUND_ACTIVE_GAP + travel3);
   }
   int n = want_substeps(m, s, gap, travel3);
@@ -705,7 +721,6 @@ int dr_step(const dr_model *m, dr_state *s) {
     }
     if (n > 1) s->nfine++;
     read_kinematics(m, s);
-    if (s->coasting) coast_sync(s);
     for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
     stage_power(m, s, pos_before);
     for (int a = 0; a < 2; a++) s->stage_rate[a] = (s->stage_pos[a] - pos_before[a]) / h;
@@ -761,7 +776,8 @@ int dr_step(const dr_model *m, dr_state *s) {
   s->nstep++;
   if (sp->sim_recenter) {
     double p[3];
-    dr_phys_get_body(s->phys, DR_BODY_FRAME, p, NULL, NULL, NULL);
+    if (s->coasting) v3_sub(p, s->pos[DR_BODY_FRAME], s->origin); /* Bullet's bodies are synced at the hand-back */
+    else dr_phys_get_body(s->phys, DR_BODY_FRAME, p, NULL, NULL, NULL);
     if (v3_norm(p) > DR_RECENTER_DIST) {
       dr_phys_shift(s->phys, p);
       v3_add(s->origin, s->origin, p);

@@ -154,6 +154,7 @@ typedef struct dr_state {
   /* flight in reduced coordinates (sim.coast, src/coast.h): Bullet is not stepped meanwhile */
   int coasting;                    /* the last step coasted */
   int locked;                      /* the last step had the bodies locked into one (sim.stage_lock) */
+  double box_c[DR_NBODY][3], box_h[DR_NBODY][3]; /* m, each body's bounding box in its frame (centre, half extents) */
   long ncoast;                     /* steps coasted */
   dr_coast coast;
   double coast_F[DR_NBODY][3];     /* N, external forces gathered for the coasting step (gravity excluded) */

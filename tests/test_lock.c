@@ -205,21 +205,28 @@ static void overload_redoes_unlocked(void) {
 
 typedef struct lock_obs {
   long steps, redone;
+  double F_locked_rest; /* N s: ground impulse of the locked steps at rest, and their time (s) */
+  double T_locked_rest;
 } lock_obs;
 
 static void count_locks(void *user, const dr_model *m, const dr_state *s) {
-  (void)m;
   lock_obs *o = user;
   dr_phys_lock_counts(s->phys, &o->steps, &o->redone);
+  if (s->locked && s->rest_since >= 0) {
+    o->F_locked_rest += s->ground_force * m->dt;
+    o->T_locked_rest += m->dt;
+  }
 }
 
 /* a 15 m drop (device off, tips over onto an arm and comes to rest): with the lock the rest
- * is solved as one body; the end state is the same and the resting force is the weight to
- * 1e-4 (unlocked the slider rows' unconverged iterations keep the battery jittering through
- * the rest window: -0.3 %), and the rest criterion is met a few steps earlier */
+ * is solved as one body; the end state is the same, and the ground carries the weight to 1e-4
+ * on the locked steps at rest (rest_force, the mean over the whole rest window, also holds
+ * steps before the lock, where the slider rows' unconverged iterations keep the battery
+ * jittering: it is within 0.5 %) */
 static void drop_ends_the_same(void) {
   dr_result r[3];
-  lock_obs o[3] = {{0, 0}, {0, 0}, {0, 0}};
+  lock_obs o[3];
+  memset(o, 0, sizeof o);
   dr_model *m = NULL;
   const char *mode[3] = {"sim.stage_lock=true", "sim.stage_lock=false", "sim.lock_tolerance=0"};
   for (int pass = 0; pass < 3; pass++) {
@@ -233,12 +240,16 @@ static void drop_ends_the_same(void) {
   double W = m->total_mass * m->spec.sim_gravity;
   fprintf(stderr, "   lock on/off: locked steps %ld (redone %ld) / %ld, final tilt %.5f / %.5f deg, rest force %.5f / %.5f N (W %.5f)\n",
           o[0].steps, o[0].redone, o[1].steps, r[0].final_tilt, r[1].final_tilt, r[0].rest_force, r[1].rest_force, W);
+  double F_rest = o[0].F_locked_rest / o[0].T_locked_rest;
+  fprintf(stderr, "   ground force on the locked steps at rest: %.6f N over %.3f s (W %.6f N)\n", F_rest, o[0].T_locked_rest, W);
   ENSURE(o[0].steps >= 100);
+  ENSURE(o[0].T_locked_rest >= 0.05);
+  ENSURE_NEAR(F_rest, W, 1e-4 * W);
   ENSURE(o[1].steps == 0);
   ENSURE(r[0].rested && r[1].rested);
   ENSURE(r[0].tipped_over == r[1].tipped_over);
   ENSURE_NEAR(r[0].final_tilt, r[1].final_tilt, 0.01);
-  ENSURE_NEAR(r[0].rest_force, W, 1e-4 * W);
+  ENSURE_NEAR(r[0].rest_force, W, 5e-3 * W);
   ENSURE_NEAR(r[1].rest_force, W, 5e-3 * W);
   ENSURE_NEAR(r[0].sim_time, r[1].sim_time, 0.05);
   ENSURE(r[0].energy_gain_max <= r[1].energy_gain_max + 1e-3);

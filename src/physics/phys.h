@@ -164,6 +164,9 @@ void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
 /* put the ground plane into the world (on) or take it out; it starts out */
 void dr_phys_ground_active(dr_phys *p, int on);
+/* body b's compound bounding box in its own frame (what dr_phys_min_z transforms): centre and
+ * half extents, margin included (m) */
+void dr_phys_body_box(const dr_phys *p, int body, double center[3], double half[3]);
 /* lowest z of all dynamic bodies' bounding boxes (conservative) */
 double dr_phys_min_z(dr_phys *p);
 /* contacts between vehicle bodies and the ground after the last step; returns the count

@@ -940,6 +940,16 @@ void dr_phys_ground_active(dr_phys *p, int on) {
   p->ground_in_world = bool(on);
 }
 
+void dr_phys_body_box(const dr_phys *p, int body, double center[3], double half[3]) {
+  const btCollisionShape *cs = p->bodies[size_t(body)]->getCollisionShape();
+  btTransform id;
+  id.setIdentity();
+  btVector3 lo, hi;
+  cs->getAabb(id, lo, hi);  // btCompoundShape: its local box plus the margin
+  out3(center, btScalar(0.5) * (hi + lo));
+  out3(half, btScalar(0.5) * (hi - lo));
+}
+
 double dr_phys_min_z(dr_phys *p) {
   double z = 1e30;
   std::vector<btRigidBody *> locked(1, p->lock.body);
