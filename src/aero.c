@@ -49,6 +49,29 @@ void dr_aero_gust_step(const dr_model *m, dr_state *s, double h) {
   for (int i = 0; i < 3; i++) s->gust[i] = a * s->gust[i] + q * dr_rng_normal(&s->gust_rng);
 }
 
+void dr_aero_table(dr_model *m) {
+  const dr_spec *sp = &m->spec;
+  m->n_drag = 0;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    if (dr_part_classes[p->cls].drag == DR_DRAG_NONE) continue;
+    dr_drag_part *d = &m->drag[m->n_drag++];
+    d->body = p->body;
+    d->shape = p->shape;
+    v3_copy(d->rel, m->part_rel[k]);
+    memcpy(d->rot, p->rot, sizeof d->rot);
+    d->rotated = 0;
+    for (int i = 0; i < 9; i++) d->rotated |= p->rot[i] != (i % 4 == 0 ? 1.0 : 0.0);
+    d->k = 0.5 * sp->aero_rho * part_cd(sp, p);
+    if (p->shape == DR_SHAPE_BOX) {
+      v3_set(d->area, 4.0 * p->half[1] * p->half[2], 4.0 * p->half[0] * p->half[2], 4.0 * p->half[0] * p->half[1]);
+    } else {
+      double r = p->half[0];
+      v3_set(d->area, 2.0 * r * 2.0 * p->half[2], DR_PI * r * r, 0.0);
+    }
+  }
+}
+
 static void drag(double rho, double cda, const double vrel[3], double F[3]) {
   double sp = v3_norm(vrel);
   v3_scale(F, vrel, -0.5 * rho * cda * sp);
@@ -81,22 +104,27 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     v3_set(Fb[b], 0, 0, 0);
     v3_set(Tb[b], 0, 0, 0);
   }
-  const double half_rho = 0.5 * sp->aero_rho;
-  for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
-    if (dr_part_classes[p->cls].drag == DR_DRAG_NONE) continue;
-    int b = p->body;
+  for (int k = 0; k < m->n_drag; k++) {
+    const dr_drag_part *d = &m->drag[k];
+    int b = d->body;
     /* the part centre's velocity through the air (body axes) */
-    const double *r = m->part_rel[k];
+    const double *r = d->rel;
     double vrel[3];
     v3_cross(vrel, wb[b], r);
     v3_add(vrel, vrel, vb[b]);
     double speed2 = v3_dot(vrel, vrel);
     if (speed2 < 1e-18) continue;
-    double vp[3], F[3], tq[3];
-    m3_apply_t(vp, p->rot, vrel);
-    double speed = p->shape == DR_SHAPE_BOX ? 0.0 : sqrt(speed2); /* a box's area needs no norm */
-    v3_scale(F, vrel, -half_rho * part_cd(sp, p) * part_area_speed(p, vp, speed));
+    double vp[3], F[3], tq[3], as; /* as: projected area times speed (m^3/s) */
+    if (d->rotated) m3_apply_t(vp, d->rot, vrel);
+    else v3_copy(vp, vrel);
+    if (d->shape == DR_SHAPE_BOX) {
+      as = fabs(vp[0]) * d->area[0] + fabs(vp[1]) * d->area[1] + fabs(vp[2]) * d->area[2];
+    } else {
+      double speed = sqrt(speed2);
+      as = sqrt(fmax(0.0, speed2 - vp[2] * vp[2])) * d->area[0] +
+           (d->shape == DR_SHAPE_CAPSULE ? speed : fabs(vp[2])) * d->area[1];
+    }
+    v3_scale(F, vrel, -d->k * as);
     v3_add(Fb[b], Fb[b], F);
     v3_cross(tq, r, F);
     v3_add(Tb[b], Tb[b], tq);

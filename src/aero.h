@@ -13,6 +13,9 @@
 #define DR_AERO_H
 #include "sim.h"
 
+/* the drag table of a model being built (dr_model.drag): its parts with drag, their
+ * coefficient rho Cd / 2 and projected areas (called by dr_model_build) */
+void dr_aero_table(dr_model *m);
 /* wind at the vehicle now (steady + gust), m/s world */
 void dr_aero_wind(const dr_model *m, const dr_state *s, double wind[3]);
 /* advance the gust state by h (first-order Dryden-like filter driven by the trial's stream) */

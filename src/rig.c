@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "aero.h"
 #include "mathx.h"
 
 #define DR_CLASS_INFO_(pass, ID, nm, drag, r, g, b, label) {#nm, drag, {r, g, b}, label},
@@ -251,6 +252,7 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
   m->roll0 = m->si.release_roll;
   m->pitch0 = m->si.release_pitch;
   m->yaw0 = m->si.release_yaw;
+  dr_aero_table(m);
   return DR_OK;
 }
 

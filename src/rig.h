@@ -62,6 +62,18 @@ typedef struct dr_body_model {
   double inertia[3];  /* kg m^2, principal moments about com along body axes */
 } dr_body_model;
 
+/* a part with drag, prepared for src/aero.c (dr_aero_table): force on it
+ * F = -k area(v_part) v_part with the part's velocity v_part through the air (body axes) */
+typedef struct dr_drag_part {
+  int body;          /* DR_BODY_* */
+  int shape;         /* dr_shape */
+  int rotated;       /* 1: part axes differ from body axes (rot applies) */
+  double rel[3];     /* m, part centre from its body's CoM, body axes */
+  double rot[9];     /* part axes in body axes */
+  double k;          /* kg/m^3, rho Cd / 2 */
+  double area[3];    /* box: areas across part x, y, z (m^2); cylinder/capsule: side 2 r L, end pi r^2 */
+} dr_drag_part;
+
 typedef struct dr_model {
   dr_spec spec;                       /* the validated spec the model was built from (user units) */
   dr_spec_si si;                      /* the same in SI (rad, rad/s, m/s^2): what the simulation reads */
@@ -80,6 +92,8 @@ typedef struct dr_model {
   int gear_part[DR_NARM];             /* part index of leg i (gear_i) */
   int gear_child[DR_NARM];            /* its child index in the frame compound */
   int battery_part;                   /* part index of the battery */
+  int n_drag;                         /* parts with drag (src/aero.c) */
+  dr_drag_part drag[DR_MAX_PARTS];
   /* derived simulation constants */
   double g;                           /* m/s^2 */
   double dt;                          /* s */
