@@ -578,9 +578,9 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
  * the ground instead of three on two sliders (their 12 rows are half the solver's rows at
  * rest, and two bodies fewer). A locked step stands only if each slider's load over it (from
  * the momentum balance of its side) is within its motor's limit; otherwise the shim takes the
- * step again unlocked from the same state (phys.h), so a carriage that would slip does.
- * The lock is let go before any step with fine sub-steps (a hit) or without contact (flight is
- * coasted). Locked, the offset between a carriage and its command is kept, not closed: the CoM
+ * step again unlocked from the same state (phys.h), so a carriage that would slip does: the
+ * lock holds through a hit's fine sub-steps while the motors can hold, and lets go at the
+ * sub-step where they cannot. It is let go before a step without contact (flight is coasted). Locked, the offset between a carriage and its command is kept, not closed: the CoM
  * may sit up to (m_x + m_y) / M DR_LOCK_OFFSET = 20 um off (default rig), 1e-4 of the gear's
  * footprint. Unlocked, the solver leaves a similar offset: at rest on a 50 deg tilt the slider
  * rows' 10 iterations (sim.joint_iterations) hold the battery 9 um short of its command
@@ -592,10 +592,10 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
 #define DR_LOCK_FORCE 0.9
 #define DR_LOCK_RATE 1e-4   /* m/s */
 #define DR_LOCK_OFFSET 1e-4 /* m */
-static int want_lock(const dr_model *m, const dr_state *s, int n, int flying) {
+static int want_lock(const dr_model *m, const dr_state *s, int flying) {
   const dr_spec *sp = &m->spec;
   if (!sp->sim_stage_lock || sp->sim_fine_always || s->joint_pivot >= 0) return 0;
-  if (flying || n > 1 || !s->contact_seen || s->n_contacts == 0) return 0;
+  if (flying || !s->contact_seen || s->n_contacts == 0) return 0;
   for (int a = 0; a < 2; a++) {
     double fmax = s->drive_fmax[a];
     if (fmax <= 0 || fabs(s->stage_rate[a]) > DR_LOCK_RATE) return 0;
@@ -651,7 +651,7 @@ int dr_step(const dr_model *m, dr_state *s) {
   int n = want_substeps(m, s, gap, travel3);
   s->force_decided = s->ground_force;
   int flying = free_flight(m, s, gap, travel3, n > 1);
-  int lock = want_lock(m, s, n, flying);
+  int lock = want_lock(m, s, flying);
   if (lock != s->locked) {
     dr_phys_lock_bodies(s->phys, lock);
     s->locked = lock;
