@@ -50,20 +50,24 @@ dr_rng dr_rng_make(uint64_t seed, uint64_t trial_index, uint64_t stream) {
   r.counter = 0;
   r.has_spare = 0;
   r.spare = 0.0;
+  r.block_valid = 0;
   return r;
 }
 
 uint64_t dr_rng_u64(dr_rng *r) {
   DR_ASSERT(r);
   uint64_t block = r->counter >> 1;
-  uint32_t ctr[4] = {(uint32_t)block, (uint32_t)(block >> 32), 0u, 0u};
-  uint32_t key[2] = {(uint32_t)r->key, (uint32_t)(r->key >> 32)};
-  uint32_t out[4];
-  dr_philox4x32_10(ctr, key, out);
-  /* recomputing the block for the odd half keeps the state to (key, counter) only */
+  if (!r->block_valid || r->block_index != block || r->block_key != r->key) {
+    uint32_t ctr[4] = {(uint32_t)block, (uint32_t)(block >> 32), 0u, 0u};
+    uint32_t key[2] = {(uint32_t)r->key, (uint32_t)(r->key >> 32)};
+    dr_philox4x32_10(ctr, key, r->block);
+    r->block_index = block;
+    r->block_key = r->key;
+    r->block_valid = 1;
+  }
   int half = (int)(r->counter & 1u) * 2;
   r->counter++;
-  return (uint64_t)out[half] | ((uint64_t)out[half + 1] << 32);
+  return (uint64_t)r->block[half] | ((uint64_t)r->block[half + 1] << 32);
 }
 
 double dr_rng_uniform(dr_rng *r) {

@@ -28,6 +28,11 @@ typedef struct dr_rng {
   uint64_t counter; /* index of the next 64-bit draw */
   int has_spare;    /* 1 when `spare` holds the second normal deviate of a polar pair */
   double spare;     /* cached standard normal deviate */
+  /* the last Philox block (a cache: draws 2b and 2b + 1 share block b; the values depend on
+     (key, counter) only, whoever sets the counter) */
+  uint64_t block_key, block_index;
+  uint32_t block[4];
+  int block_valid;
 } dr_rng;
 
 /* stream for (seed, trial_index, stream); trial_index < 2^48 and stream < 2^16 (asserted) */
