@@ -199,6 +199,7 @@ static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uin
   s->iterations = sp->sim_solver_iterations;
   dr_phys_set_lock_tolerance(s->phys, sp->sim_lock_tolerance);
   for (int b = 0; b < DR_NBODY; b++) dr_phys_body_box(s->phys, b, s->box_c[b], s->box_h[b]);
+  if (sp->sim_stage_lock && !sp->sim_fine_always) dr_phys_lock_prepare(s->phys);
   s->status = DR_STATUS_OK;
   read_kinematics(m, s);
   /* the device: the still period before release calibrates the estimator */

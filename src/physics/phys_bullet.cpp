@@ -793,6 +793,29 @@ void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double qu
   b->setInterpolationAngularVelocity(V(omega));
 }
 
+void dr_phys_lock_prepare(dr_phys *p) {
+  Locked &L = p->lock;
+  if (L.body) return;
+  L.shape = new btCompoundShape(false);
+  for (size_t b = 0; b < p->bodies.size(); b++) {
+    const btCompoundShape *cs = static_cast<const btCompoundShape *>(p->bodies[b]->getCollisionShape());
+    for (int i = 0; i < cs->getNumChildShapes(); i++) {
+      L.shape->addChildShape(cs->getChildTransform(i), const_cast<btCollisionShape *>(cs->getChildShape(i)));
+      L.map.emplace_back(int(b), i);
+    }
+  }
+  L.shape->setMargin(kMargin);
+  // mass and inertia are set at each lock
+  btRigidBody::btRigidBodyConstructionInfo ci(1, nullptr, L.shape, btVector3(1, 1, 1));
+  ci.m_friction = 1;
+  ci.m_restitution = 1;
+  ci.m_linearDamping = 0;
+  ci.m_angularDamping = 0;
+  L.body = new btRigidBody(ci);
+  vehicle_body_props(L.body);
+  L.body->setUserIndex(-1);
+}
+
 int dr_phys_lock_bodies(dr_phys *p, int on) {
   Locked &L = p->lock;
   if (bool(on) == L.on) return 0;
@@ -840,17 +863,7 @@ int dr_phys_lock_bodies(dr_phys *p, int on) {
     double Qr[9] = {Q[0][0], Q[0][1], Q[0][2], Q[1][0], Q[1][1], Q[1][2], Q[2][0], Q[2][1], Q[2][2]};
     btTransform tw(M(Qr), V(c));
     btTransform inv_tw = tw.inverse();
-    if (!L.shape) {
-      L.shape = new btCompoundShape(false);
-      for (size_t b = 0; b < nb; b++) {
-        const btCompoundShape *cs = static_cast<const btCompoundShape *>(p->bodies[b]->getCollisionShape());
-        for (int i = 0; i < cs->getNumChildShapes(); i++) {
-          L.shape->addChildShape(cs->getChildTransform(i), const_cast<btCollisionShape *>(cs->getChildShape(i)));
-          L.map.emplace_back(int(b), i);
-        }
-      }
-      L.shape->setMargin(kMargin);
-    }
+    dr_phys_lock_prepare(p);
     for (size_t b = 0; b < nb; b++) L.off[b] = inv_tw * p->bodies[b]->getCenterOfMassTransform();
     for (size_t i = 0; i < L.map.size(); i++) {
       int b = L.map[i].first;
@@ -858,19 +871,7 @@ int dr_phys_lock_bodies(dr_phys *p, int on) {
       L.shape->updateChildTransform(int(i), L.off[b] * cs->getChildTransform(L.map[i].second), false);
     }
     L.shape->recalculateLocalAabb();
-    btVector3 Id = V(d);
-    if (!L.body) {
-      btRigidBody::btRigidBodyConstructionInfo ci(btScalar(mass), nullptr, L.shape, Id);
-      ci.m_friction = 1;
-      ci.m_restitution = 1;
-      ci.m_linearDamping = 0;
-      ci.m_angularDamping = 0;
-      L.body = new btRigidBody(ci);
-      vehicle_body_props(L.body);
-      L.body->setUserIndex(-1);
-    } else {
-      L.body->setMassProps(btScalar(mass), Id);
-    }
+    L.body->setMassProps(btScalar(mass), V(d));
     L.body->setCenterOfMassTransform(tw);
     double v0[3] = {P[0] / mass, P[1] / mass, P[2] / mass};
     btVector3 V0 = V(v0), W0 = V(w);
