@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "body_totals.h"
 #include "coast.h"
 #include "dr_test.h"
 #include "mathx.h"
@@ -14,10 +15,6 @@
 
 /* the three bodies of a consistent reduced state: carriages at slider coordinates s, the
  * frame at x with attitude from roll/pitch/yaw, common w, slider rates sd, frame velocity v */
-typedef struct bodies {
-  double pos[DR_NBODY][3], quat[DR_NBODY][4], vel[DR_NBODY][3], omega[DR_NBODY][3];
-} bodies;
-
 static void make_bodies(const dr_model *m, const double x[3], const double v[3], const double w[3],
                         const double s[2], const double sd[2], bodies *B) {
   double q[4], R[9];
@@ -42,34 +39,6 @@ static void make_bodies(const dr_model *m, const double x[3], const double v[3],
 
 static void read_bodies(const dr_coast *c, bodies *B) {
   for (int b = 0; b < DR_NBODY; b++) dr_coast_body(c, b, B->pos[b], B->quat[b], B->vel[b], B->omega[b]);
-}
-
-/* total momentum, CoM, angular momentum about the CoM and kinetic energy of three bodies,
- * from the maximal coordinates (independent of coast.c's formulation) */
-static void totals(const dr_model *m, const bodies *B, double P[3], double X[3], double L[3], double *T) {
-  double M = 0;
-  v3_set(P, 0, 0, 0);
-  v3_set(X, 0, 0, 0);
-  v3_set(L, 0, 0, 0);
-  *T = 0;
-  for (int b = 0; b < DR_NBODY; b++) {
-    M += m->body[b].mass;
-    v3_axpy(P, m->body[b].mass, B->vel[b]);
-    v3_axpy(X, m->body[b].mass, B->pos[b]);
-  }
-  v3_scale(X, X, 1 / M);
-  for (int b = 0; b < DR_NBODY; b++) {
-    double R[9], wb[3], Iw[3], r[3], rxp[3];
-    quat_to_m3(R, B->quat[b]);
-    m3_apply_t(wb, R, B->omega[b]);
-    for (int i = 0; i < 3; i++) wb[i] *= m->body[b].inertia[i];
-    m3_apply(Iw, R, wb);
-    v3_add(L, L, Iw);
-    *T += 0.5 * v3_dot(B->omega[b], Iw) + 0.5 * m->body[b].mass * v3_dot(B->vel[b], B->vel[b]);
-    v3_sub(r, B->pos[b], X);
-    v3_cross(rxp, r, B->vel[b]);
-    v3_axpy(L, m->body[b].mass, rxp);
-  }
 }
 
 static const double zero3[DR_NBODY][3];
