@@ -106,8 +106,11 @@ with tempfile.TemporaryDirectory() as d:
     # kill and stop need a run that lasts: on two free cores a smoke trial takes ~30 ms, so 20 draws
     # (40 trials) on 3 ranks were over before the first signal; 80 draws last a few seconds
     draws = {"table": 12, "sbatch": 4}.get(mode, 80)
+    # and each of those trials runs its full 3 s after contact (no early end at rest): with the
+    # faster stepping of issue 13 a 160-trial run was 156 trials in before SIGTERM arrived
+    longer = "sim:\n  rest_time: 60\n" if mode in ("kill", "stop") else ""
     with open(cfg, "w") as f:  # smoke's paired draws, journal synced at every row
-        f.write("include: %s/config/smoke.yaml\ncampaign:\n  trials: %d\n  flush_every: 1\n" % (src, draws))
+        f.write("include: %s/config/smoke.yaml\ncampaign:\n  trials: %d\n  flush_every: 1\n%s" % (src, draws, longer))
     ref = os.path.join(d, "ref.h5")
     r = subprocess.run([exe, "campaign", "-c", cfg, "-o", ref, "--threads", "1", "--quiet"], capture_output=True,
                        text=True)
