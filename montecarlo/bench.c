@@ -321,10 +321,10 @@ dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
     if (td < best_drive) best_drive = td;
   }
   double best_in_total = 1e30, best_in_bullet = 1e30;
-  long in_steps = 0, in_coast = 0;
+  long in_steps = 0, in_coast = 0, in_locked = 0;
   for (int k = 0; k < DR_BENCH_REPEATS; k++) {
     double tt, tb;
-    if (dr_state_bench_in_trial(m, &tt, &tb, &in_steps, &in_coast, err, errlen) != 0) break;
+    if (dr_state_bench_in_trial(m, &tt, &tb, &in_steps, &in_coast, &in_locked, err, errlen) != 0) break;
     if (tt < best_in_total) {
       best_in_total = tt;
       best_in_bullet = tb;
@@ -340,7 +340,8 @@ dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
   double us_in_total = 1e6 * best_in_total / (double)in_steps;
   double us_in_bullet = in_bullet > 0 ? 1e6 * best_in_bullet / (double)in_bullet : 0.0;
   double us_outside = 1e6 * (best_in_total - best_in_bullet) / (double)in_steps;
-  fprintf(out, "  of these, %ld coasted (sim.coast: no Bullet step) and %ld stepped by Bullet\n", in_coast, in_bullet);
+  fprintf(out, "  of these, %ld coasted (sim.coast: no Bullet step) and %ld stepped by Bullet, %ld of them with the\n"
+               "  stage locked (sim.stage_lock: frame and carriages one body)\n", in_coast, in_bullet, in_locked);
   fprintf(out, "  Bullet step in the trial  %8.2f us   (time inside stepSimulation / Bullet steps, best of %d)\n",
           us_in_bullet, DR_BENCH_REPEATS);
   fprintf(out, "  droprig trial step        %8.2f us   (dr_step time / all physics steps, same run)\n", us_in_total);

@@ -191,9 +191,11 @@ double dr_state_bench_bare(const dr_model *m, double t_total, char *err, size_t 
  * drive: also hold both stage sliders with their motors, as every droprig step does); -1 on error */
 double dr_state_bench_replay(const dr_model *m, const double *h, int n, int drive, char *err, size_t errlen);
 /* one trial stepped with Bullet's own time measured inside it: *total and *bullet (s, wall),
- * *steps physics steps, *coasted of them by the reduced flight integrator (no Bullet step); 0, or -1 with err */
-int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, long *steps, long *coasted, char *err,
-                            size_t errlen);
+ * *steps physics steps, *coasted of them by the reduced flight integrator (no Bullet step),
+ * *locked of the Bullet steps with the stage locked (sim.stage_lock; redone steps not counted);
+ * 0, or -1 with err */
+int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, long *steps, long *coasted, long *locked,
+                            char *err, size_t errlen);
 /* time at which the run ends, given the state so far */
 double dr_state_end_time(const dr_model *m, const dr_state *s);
 

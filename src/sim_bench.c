@@ -39,8 +39,8 @@ double dr_state_bench_replay(const dr_model *m, const double *h, int n, int driv
   return t;
 }
 
-int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, long *steps, long *coasted, char *err,
-                            size_t errlen) {
+int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, long *steps, long *coasted, long *locked,
+                            char *err, size_t errlen) {
   dr_state s;
   if (dr_state_init(m, &s, 1, 0, err, errlen) != 0) {
     dr_state_free(&s);
@@ -54,6 +54,9 @@ int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, lo
   *bullet = dr_phys_bullet_seconds(s.phys);
   *steps = s.nsub;
   *coasted = s.ncoast;
+  long lk = 0, redone = 0;
+  dr_phys_lock_counts(s.phys, &lk, &redone);
+  *locked = lk - redone;
   dr_state_free(&s);
   return 0;
 }
