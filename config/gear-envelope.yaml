@@ -3,7 +3,7 @@
 # estimated in rig/quad7.yaml), device off. In vacuum (aero off) the release attitude is the
 # attitude at impact: with drag the vehicle turns upright in the fall and the tilt at impact
 # of a 60-deg release from 20 m is under 20 deg, which would leave the tilt axis empty.
-# 480 trials (about a minute on 2 cores):
+# 480 trials (a few seconds on 2 cores):
 #   droprig campaign -c config/gear-envelope.yaml -o gear-envelope.h5
 #   droprig report gear-envelope.h5 -o gear-envelope-report
 #     (section "Where the gear stops protecting the arms": gear share and largest arm load

@@ -2,7 +2,7 @@
 # on top of the hub (stage.mount: over), where the vehicle needs the device (tumbling
 # releases: off ~40 %, on ~85 % at the default gains kp 0.06 m/rad, kd 0.006 m s/rad).
 # Device on in every trial (not paired); 4 kp x 3 kd = 12 design points x 150 draws =
-# 1800 trials (about a minute on 2 cores):
+# 1800 trials (about 11 s on 2 cores):
 #   droprig sweep -c config/study-gains.yaml -o gains.h5
 #   droprig report gains.h5 -o gains-report
 include: freefall-15m.yaml

@@ -1,7 +1,7 @@
 # study-mount-mass.yaml: the device's gain as a function of where the battery sits (under
 # the hub or on top) and how heavy it is. Tumbling releases as in tumble.yaml (body rates
 # sigma 25 deg/s), paired: every draw is dropped with the device off, then on.
-# 2 mounts x 4 masses = 8 design points x 150 paired draws = 2400 trials (about a minute
+# 2 mounts x 4 masses = 8 design points x 150 paired draws = 2400 trials (about 8 s
 # on 2 cores):
 #   droprig sweep -c config/study-mount-mass.yaml -o mount-mass.h5
 #   droprig report mount-mass.h5 -o mount-mass-report      (section 9: maps, best point)
