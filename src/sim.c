@@ -506,6 +506,20 @@ static void part_lowest_point(const dr_part *p, const double R[9], const double 
   if (n > 1e-9) v3_axpy(out, r / n, d);
 }
 
+/* a part at depth x (m) below the ground whose lowest point moves out of it at vz > 0 (m/s)
+ * with a slack contact: the ground's law (Kelvin-Voigt k x - c vz, Hunt-Crossley x (k - l vz))
+ * gives no force at that point, nor at its shallower ones, and it stays so until the part is
+ * out (the depth only falls, the speed changes by g dt a step): a rebounding foot that leaves
+ * the ground faster than its spring recovers carries nothing, which a base step resolves as
+ * well as a sub-step. Parts with their own spring (a compliant leg) are not judged here. */
+static int slack_exit(const dr_model *m, const dr_state *s, const dr_part *p, double x, double vz) {
+  const dr_spec *sp = &m->spec;
+  if (vz <= 0 || (p->cls == DR_CLASS_GEAR && s->gear_law[p->arm].stiffness > 0)) return 0;
+  double k = sp->ground_stiffness;
+  if (sp->ground_model == DR_CONTACT_HUNT_CROSSLEY) return k - sp->ground_hc_damping * vz <= 0;
+  return k * x - sp->ground_damping * vz <= 0;
+}
+
 /* sub-steps for the next step: 1 (the base step) or, while a contact loads or unloads fast,
  * n = ceil(v / v_fine) up to sim.contact_substeps, v the fastest normal speed found: the
  * peak-force error (pi / 2) k (dt / n) v then stays below the vehicle's weight, the bound the
@@ -548,7 +562,7 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
     v3_sub(r, low, s->pos[b]);
     v3_cross(v, s->omega[b], r);
     double vz = v[2] + s->vel[b][2];
-    if (z < 0 && fabs(vz) > vf && fabs(vz) > vmax) vmax = fabs(vz);       /* (b) */
+    if (z < 0 && fabs(vz) > vf && fabs(vz) > vmax && !slack_exit(m, s, p, -z, vz)) vmax = fabs(vz); /* (b) */
     if (-vz > vf && z < -vz * reach + margin && -vz > vmax) vmax = -vz;    /* (a) */
   }
   if (vmax <= vf) return 1;

@@ -191,8 +191,8 @@ static void count_locks(void *user, const dr_model *m, const dr_state *s) {
 /* a 15 m drop (device off, tips over onto an arm and comes to rest): with the lock the rest
  * is solved as one body; the end state is the same, and the ground carries the weight to 1e-4
  * on the locked steps at rest (rest_force, the mean over the whole rest window, also holds
- * steps before the lock, where the slider rows' unconverged iterations keep the battery
- * jittering: it is within 0.5 %) */
+ * steps before the lock, where the vehicle still settles and the slider rows' unconverged
+ * iterations keep the battery jittering: it is within 1 %, the bound of test_drop) */
 static void drop_ends_the_same(void) {
   dr_result r[3];
   lock_obs o[3];
@@ -219,8 +219,10 @@ static void drop_ends_the_same(void) {
   ENSURE(r[0].rested && r[1].rested);
   ENSURE(r[0].tipped_over == r[1].tipped_over);
   ENSURE_NEAR(r[0].final_tilt, r[1].final_tilt, 0.01);
-  ENSURE_NEAR(r[0].rest_force, W, 5e-3 * W);
-  ENSURE_NEAR(r[1].rest_force, W, 5e-3 * W);
+  /* the window starts once the frame is below sim.rest_speed, so its mean may be off by up to
+     M rest_speed / rest_time = 0.5 % of W, more while a carriage still settles (physics.md: 1 %) */
+  ENSURE_NEAR(r[0].rest_force, W, 1e-2 * W);
+  ENSURE_NEAR(r[1].rest_force, W, 1e-2 * W);
   ENSURE_NEAR(r[0].sim_time, r[1].sim_time, 0.05);
   ENSURE(r[0].energy_gain_max <= r[1].energy_gain_max + 1e-3);
   /* the locked solver's stopping tolerance (1e-5 m/s) against all 20 iterations */
