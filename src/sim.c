@@ -471,7 +471,8 @@ static void audit_energy(const dr_model *m, dr_state *s, double E_before) {
  *     v_fine = 2 W / (pi k sim.dt)            (0.135 m/s for the default rig, k = 5e4 N/m)
  * Fine sub-steps run while (a) a part that can reach the ground within two base steps
  * approaches it faster than v_fine (loading), (b) a part below the ground surface moves along
- * the normal faster than v_fine (loading or unloading), or (c) the ground force changed by
+ * the normal faster than v_fine (loading or unloading; not a part whose contact is slack as it
+ * leaves, slack_exit), or (c) the ground force changed by
  * more than W since the last step was scheduled while it is above F_c = 2 W M / (k dt^2)
  * (around the peak of a hit, where the speed passes through zero: there a base step is off by
  * (w dt)^2 / 2 F with w^2 = k / M, which exceeds W only above F_c, 43 W = 460 N for the
