@@ -469,8 +469,8 @@ static void audit_energy(const dr_model *m, dr_state *s, double E_before) {
  * rests on; the impact's peaks are kN): a part may close on, or open from, the ground at the
  * base step while its normal speed is below
  *     v_fine = 2 W / (pi k sim.dt)            (0.135 m/s for the default rig, k = 5e4 N/m)
- * Fine sub-steps run while (a) a part that can reach the ground within two base steps
- * approaches it faster than v_fine (loading), (b) a part below the ground surface moves along
+ * Fine sub-steps run while (a) a part that can reach the ground within the coming base step
+ * (plus 1 mm) approaches it faster than v_fine (loading), (b) a part below the ground surface moves along
  * the normal faster than v_fine (loading or unloading; not a part whose contact is slack as it
  * leaves, slack_exit), or (c) the ground force changed by
  * more than W since the last step was scheduled while it is above F_c = 2 W M / (k dt^2)
@@ -539,7 +539,12 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
      only above F_c = 2 W M / (k dt^2) (43 W for the default rig) */
   double Fc = 2.0 * W * m->total_mass / (sp->ground_stiffness * m->dt * m->dt);
   if (fabs(s->ground_force - s->force_decided) > W && fmax(s->ground_force, s->force_decided) > Fc) return nmax;
-  double vf = fine_speed(m), reach = 2.0 * m->dt, margin = 0.002, vmax = 0;
+  /* look-ahead of (a): the decision holds for the coming base step, so a part within one step
+     of the ground (plus 1 mm: the shapes' 0.5 mm collision margin, and the micrometres a
+     turning vehicle's point gains in a step) can touch in it; a longer look-ahead only
+     sub-stepped slow approaches before their contact (2 steps + 2 mm: a foot at 0.4 m/s was
+     sub-stepped 7 ms before it touched) */
+  double vf = fine_speed(m), reach = m->dt, margin = 0.001, vmax = 0;
   /* a part whose centre is higher above the ground than its size (bound, an L1 radius) plus
      reach times a bound on any of its points' speed (L1 norms: |v| + |w| (|r| + bound)) plus
      margin meets neither (a) nor (b): skip it without its lowest point (same decisions) */

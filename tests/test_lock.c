@@ -225,11 +225,14 @@ static void drop_ends_the_same(void) {
   ENSURE_NEAR(r[1].rest_force, W, 1e-2 * W);
   ENSURE_NEAR(r[0].sim_time, r[1].sim_time, 0.05);
   ENSURE(r[0].energy_gain_max <= r[1].energy_gain_max + 1e-3);
-  /* the locked solver's stopping tolerance (1e-5 m/s) against all 20 iterations */
-  fprintf(stderr, "   lock_tolerance 1e-5 / 0: rest force %.6f / %.6f N, final tilt %.6f / %.6f deg\n", r[0].rest_force,
-          r[2].rest_force, r[0].final_tilt, r[2].final_tilt);
-  ENSURE(o[2].steps >= 100);
-  ENSURE_NEAR(r[0].rest_force, r[2].rest_force, 1e-4 * W);
+  /* the locked solver's stopping tolerance (1e-5 m/s) against all 20 iterations: the ground
+     force on the locked steps at rest (rest_force also averages the settling before the lock,
+     where the two runs differ a little) */
+  double F_rest0 = o[2].F_locked_rest / o[2].T_locked_rest;
+  fprintf(stderr, "   lock_tolerance 1e-5 / 0: ground force locked at rest %.6f / %.6f N, final tilt %.6f / %.6f deg\n",
+          F_rest, F_rest0, r[0].final_tilt, r[2].final_tilt);
+  ENSURE(o[2].steps >= 100 && o[2].T_locked_rest >= 0.05);
+  ENSURE_NEAR(F_rest, F_rest0, 1e-4 * W);
   ENSURE_NEAR(r[0].final_tilt, r[2].final_tilt, 1e-3);
   free(m);
 }
