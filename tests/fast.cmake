@@ -1,5 +1,8 @@
 # fast trials (issue 13): the event-driven stepping against a fine-stepped reference
 dr_add_test(test_fast ${CMAKE_CURRENT_SOURCE_DIR}/test_fast.c droprig_core)
+if(NOT DROPRIG_SANITIZE)  # the sanitizers bring their own allocator
+  dr_add_test(test_noalloc ${CMAKE_CURRENT_SOURCE_DIR}/test_noalloc.c droprig_core)
+endif()
 # paired campaign against the fine-stepped reference: retention and tip-over trial by trial
 find_program(DR_FAST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME fast_paired COMMAND ${DR_FAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fast_paired.py

@@ -953,8 +953,10 @@ void dr_phys_body_box(const dr_phys *p, int body, double center[3], double half[
 
 double dr_phys_min_z(dr_phys *p) {
   double z = 1e30;
-  std::vector<btRigidBody *> locked(1, p->lock.body);
-  for (btRigidBody *b : p->lock.on ? locked : p->bodies) {
+  btRigidBody *const *active = p->lock.on ? &p->lock.body : p->bodies.data();
+  size_t n_active = p->lock.on ? 1 : p->bodies.size();
+  for (size_t i = 0; i < n_active; i++) {
+    const btRigidBody *b = active[i];
     btVector3 lo, hi;
     b->getCollisionShape()->getAabb(b->getCenterOfMassTransform(), lo, hi);
     if (lo.z() < z) z = lo.z();
