@@ -470,14 +470,15 @@ static void audit_energy(const dr_model *m, dr_state *s, double E_before) {
  * base step while its normal speed is below
  *     v_fine = 2 W / (pi k sim.dt)            (0.135 m/s for the default rig, k = 5e4 N/m)
  * Fine sub-steps run while (a) a part that can reach the ground within the coming base step
- * (plus 1 mm) approaches it faster than v_fine (loading), (b) a part below the ground surface moves along
- * the normal faster than v_fine (loading or unloading; not a part whose contact is slack as it
- * leaves, slack_exit), or (c) the ground force changed by
- * more than W since the last step was scheduled while it is above F_c = 2 W M / (k dt^2)
+ * (plus 1 mm) approaches it faster than v_fine (loading), (b) a part below the ground surface
+ * moves along the normal faster than v_fine (loading or unloading; not a part whose contact is
+ * slack as it leaves, slack_exit), or (c) the ground force changed by more than W since the
+ * last step was scheduled while it is above F_c = 2 W M / (k dt^2)
  * (around the peak of a hit, where the speed passes through zero: there a base step is off by
  * (w dt)^2 / 2 F with w^2 = k / M, which exceeds W only above F_c, 43 W = 460 N for the
- * default rig; the lighter secondary hits of a rocking vehicle stay on the base step). A vehicle that rocks or slides at low speed, or tips over about a resting part,
- * takes base steps; the part that then lands at speed is resolved again. */
+ * default rig; the lighter secondary hits of a rocking vehicle stay on the base step). A
+ * vehicle that rocks or slides at low speed, or tips over about a resting part, takes base
+ * steps; the part that then lands at speed is resolved again. */
 static double fine_speed(const dr_model *m) {
   const dr_spec *sp = &m->spec;
   return 2.0 * m->total_mass * sp->sim_gravity / (DR_PI * sp->ground_stiffness * m->dt);
@@ -601,7 +602,8 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
  * the momentum balance of its side) is within its motor's limit; otherwise the shim takes the
  * step again unlocked from the same state (phys.h), so a carriage that would slip does: the
  * lock holds through a hit's fine sub-steps while the motors can hold, and lets go at the
- * sub-step where they cannot. It is let go before a step without contact (flight is coasted). Locked, the offset between a carriage and its command is kept, not closed: the CoM
+ * sub-step where they cannot. It is let go before a step without contact (flight is coasted).
+ * Locked, the offset between a carriage and its command is kept, not closed: the CoM
  * may sit up to (m_x + m_y) / M DR_LOCK_OFFSET = 20 um off (default rig), 1e-4 of the gear's
  * footprint. Unlocked, the solver leaves a similar offset: at rest on a 50 deg tilt the slider
  * rows' 10 iterations (sim.joint_iterations) hold the battery 9 um short of its command
@@ -672,11 +674,7 @@ int dr_step(const dr_model *m, dr_state *s) {
   int n = want_substeps(m, s, gap, travel3);
   s->force_decided = s->ground_force;
   int flying = free_flight(m, s, gap, travel3, n > 1);
-  int lock = want_lock(m, s, flying);
-  if (lock != s->locked) {
-    dr_phys_lock_bodies(s->phys, lock);
-    s->locked = lock;
-  }
+  dr_phys_lock_bodies(s->phys, want_lock(m, s, flying)); /* a no-op when it already is */
   set_coasting(m, s, flying && sp->sim_coast);
   int iters = flying && sp->sim_flight_iterations < sp->sim_solver_iterations ? sp->sim_flight_iterations
                                                                                : sp->sim_solver_iterations;
@@ -728,8 +726,7 @@ int dr_step(const dr_model *m, dr_state *s) {
       memset(s->coast_T, 0, sizeof s->coast_T);
       s->ncoast++;
     } else {
-      dr_phys_step(s->phys, h);
-      s->locked = dr_phys_locked(s->phys); /* a locked step the motors could not hold was redone unlocked */
+      dr_phys_step(s->phys, h); /* a locked step the motors could not hold is redone unlocked */
     }
     s->nsub++;
     if (s->joint_pivot >= 0) {

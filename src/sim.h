@@ -153,7 +153,6 @@ typedef struct dr_state {
   dr_phys_body_def *bare_defs;     /* during dr_state_init only: receives the body definitions (bench) */
   /* flight in reduced coordinates (sim.coast, src/coast.h): Bullet is not stepped meanwhile */
   int coasting;                    /* the last step coasted */
-  int locked;                      /* the last step had the bodies locked into one (sim.stage_lock) */
   double box_c[DR_NBODY][3], box_h[DR_NBODY][3]; /* m, each body's bounding box in its frame (centre, half extents) */
   long ncoast;                     /* steps coasted */
   dr_coast coast;

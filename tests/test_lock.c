@@ -182,7 +182,7 @@ typedef struct lock_obs {
 static void count_locks(void *user, const dr_model *m, const dr_state *s) {
   lock_obs *o = user;
   dr_phys_lock_counts(s->phys, &o->steps, &o->redone);
-  if (s->locked && s->rest_since >= 0) {
+  if (dr_phys_locked(s->phys) && s->rest_since >= 0) {
     o->F_locked_rest += s->ground_force * m->dt;
     o->T_locked_rest += m->dt;
   }

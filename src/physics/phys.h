@@ -150,8 +150,9 @@ void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double qu
  * locks only where the slider motors hold their carriages within their force limits, away
  * from the stops, sim.c). Returns 0, -1 when there is nothing to lock (one body). */
 int dr_phys_lock_bodies(dr_phys *p, int on);
-/* builds the locked body (once, after the bodies are added; dr_phys_lock_bodies does it at its
- * first call otherwise) so that no step allocates it */
+/* builds the locked body and which bodies ride on each slider (once, after the bodies and
+ * joints are added; dr_phys_lock_bodies does it at its first call otherwise) so that no step
+ * allocates or derives them */
 void dr_phys_lock_prepare(dr_phys *p);
 /* A locked step stands only if no slider carried more than its motor's force limit; otherwise
  * dr_phys_step takes it again from the same state unlocked (and the bodies stay unlocked).

@@ -248,6 +248,7 @@ struct Locked {
   btVector3 v_before[kMaxBodies];                   // m/s, each body's CoM velocity before the step
   btTransform t_before;                             // the locked body's pose before the step
   double joint_force[kMaxBodies];                   // N, per joint: axial force it carried in the last step
+  bool side[kMaxBodies][kMaxBodies];                // per slider: the bodies on its B side (B and what rides on it)
   bool on = false;
   long steps = 0, redone = 0;                       // locked steps taken; of them redone unlocked
   double tolerance = 0;                             // m/s, the solver's stopping tolerance while locked
@@ -353,20 +354,53 @@ void sym3_eigen(double A[3][3], double Q[3][3], double d[3]) {
     for (int r = 0; r < 3; r++) Q[r][2] = -Q[r][2];
 }
 
-void vehicle_body_props(btRigidBody *b) {
-  b->setFlags(0);  // no Bullet gyroscopic term: dr_phys_step carries L over the rotation
+// a vehicle body (one of the rig's, or the locked one): mass, principal inertia, its compound
+btRigidBody *new_vehicle_body(double mass, const btVector3 &inertia, btCollisionShape *shape, const btTransform &start) {
+  btRigidBody::btRigidBodyConstructionInfo ci(btScalar(mass), nullptr, shape, inertia);
+  ci.m_startWorldTransform = start;
+  ci.m_friction = 1;     // pair friction = product: the ground's value applies
+  ci.m_restitution = 1;  // pair restitution = product: the ground's value applies
+  ci.m_linearDamping = 0;
+  ci.m_angularDamping = 0;
+  btRigidBody *b = new btRigidBody(ci);
+  // Bullet's gyroscopic term (flag 8, default) never reached the velocities in this build: a
+  // lone tumbling body kept its world rates and lost 12% of |L| in 2 s. dr_phys_step carries the
+  // spin angular momentum over the rotation itself, so Bullet's is off to avoid counting twice.
+  b->setFlags(0);
   b->setActivationState(DISABLE_DEACTIVATION);
+  // infinite own stiffness and zero own damping: the pair's spring-damper is the ground's
   b->setContactStiffnessAndDamping(btScalar(BT_LARGE_FLOAT), 0);
   b->setContactProcessingThreshold(0);
+  return b;
+}
+
+// a body's pose and velocities (the interpolation ones too, which Bullet integrates from)
+void set_motion(btRigidBody *b, const btTransform &t, const btVector3 &v, const btVector3 &w) {
+  b->setCenterOfMassTransform(t);  // also the interpolation transform
+  b->setLinearVelocity(v);
+  b->setAngularVelocity(w);
+  b->setInterpolationLinearVelocity(v);
+  b->setInterpolationAngularVelocity(w);
+}
+
+// the bodies in the world: the locked one, or the rig's
+btRigidBody *const *active_bodies(const dr_phys *p, size_t *n) {
+  *n = p->lock.on ? 1 : p->bodies.size();
+  return p->lock.on ? &p->lock.body : p->bodies.data();
+}
+
+// impulse of a ground contact point on the vehicle over the last step (normal and friction);
+// the normal points from body1 to body0 and the impulses push body0 along it
+btVector3 vehicle_impulse(const btManifoldPoint &pt, bool veh0) {
+  btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
+                pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
+  return veh0 ? j : -j;
 }
 
 // while locked: the axial force each slider carried over the step h, from the momentum balance
-// of what rides on its body B (B and the bodies on B's own joints): m dv = (m g + F) h + contact
-// impulses + joint impulses, summed over that side and projected on the slider axis
-void locked_joint_forces(dr_phys *p, double h);
-}  // namespace
-static void step_once(dr_phys *p, double h);
-namespace {
+// of what rides on its body B (B and the bodies on B's own joints, Locked::side): m dv =
+// (m g + F) h + contact impulses + joint impulses, summed over that side and projected on the
+// slider axis
 void locked_joint_forces(dr_phys *p, double h) {
   Locked &L = p->lock;
   size_t nb = p->bodies.size();
@@ -385,25 +419,16 @@ void locked_joint_forces(dr_phys *p, double h) {
     if (!veh0 && pm->getBody1() != L.body) continue;
     for (int c = 0; c < pm->getNumContacts(); c++) {
       const btManifoldPoint &pt = pm->getContactPoint(c);
-      btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
-                    pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
-      if (!veh0) j = -j;
-      J[size_t(L.map[size_t(veh0 ? pt.m_index0 : pt.m_index1)].first)] -= j;
+      J[size_t(L.map[size_t(veh0 ? pt.m_index0 : pt.m_index1)].first)] -= vehicle_impulse(pt, veh0);
     }
   }
   for (size_t j = 0; j < p->joints.size(); j++) {
     L.joint_force[j] = 0;
     if (p->joints[j]->getConstraintType() != SLIDER_CONSTRAINT_TYPE) continue;
     const btSliderConstraint *sl = static_cast<const btSliderConstraint *>(p->joints[j]);
-    // the bodies on B's side: B, then whatever hangs on a body already in the set
-    bool side[kMaxBodies] = {false};
-    side[p->joint_bodies[j].second] = true;
-    for (size_t pass = 0; pass < p->joints.size(); pass++)
-      for (const auto &ab : p->joint_bodies)
-        if (ab.first >= 0 && ab.second >= 0 && side[ab.first]) side[ab.second] = true;
     btVector3 sum(0, 0, 0);
     for (size_t b = 0; b < nb; b++)
-      if (side[b]) sum += J[b];
+      if (L.side[j][b]) sum += J[b];
     // the impulse is the step's average: project it on the axis at mid-step (the mean of the
     // axes before and after; at the end alone a turning vehicle's radial load leaks in at w h / 2)
     int a = p->joint_bodies[j].first;
@@ -413,6 +438,8 @@ void locked_joint_forces(dr_phys *p, double h) {
   }
 }
 }  // namespace
+
+static void step_once(dr_phys *p, double h);
 
 extern "C" {
 
@@ -474,23 +501,9 @@ int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def) {
   start.setRotation(btQuaternion(btScalar(def->quat[0]), btScalar(def->quat[1]), btScalar(def->quat[2]),
                                  btScalar(def->quat[3])));
   // the inertia comes from the parts, not from btCompoundShape::calculateLocalInertia (a bounding-box guess)
-  btRigidBody::btRigidBodyConstructionInfo ci(btScalar(def->mass), nullptr, cs, V(def->inertia));
-  ci.m_startWorldTransform = start;
-  ci.m_friction = 1;     // pair friction = product: the ground's value applies
-  ci.m_restitution = 1;  // pair restitution = product: the ground's value applies
-  ci.m_linearDamping = 0;
-  ci.m_angularDamping = 0;
-  btRigidBody *b = new btRigidBody(ci);
-  // Bullet's gyroscopic term (flag 8, default) never reached the velocities in this build: a
-  // lone tumbling body kept its world rates and lost 12% of |L| in 2 s. dr_phys_step carries the
-  // spin angular momentum over the rotation itself, so Bullet's is off to avoid counting twice.
-  b->setFlags(0);
-  b->setActivationState(DISABLE_DEACTIVATION);
+  btRigidBody *b = new_vehicle_body(def->mass, V(def->inertia), cs, start);
   b->setLinearVelocity(V(def->vel));
   b->setAngularVelocity(V(def->omega));
-  // infinite own stiffness and zero own damping: the pair's spring-damper is the ground's
-  b->setContactStiffnessAndDamping(btScalar(BT_LARGE_FLOAT), 0);
-  b->setContactProcessingThreshold(0);
   b->setUserIndex(int(p->bodies.size()));  // the contact law's per-part table is indexed by it
   p->world.addRigidBody(b, kGroupVehicle, kGroupGround);
   p->bodies.push_back(b);
@@ -695,11 +708,7 @@ void dr_phys_step(dr_phys *p, double h) {
         held = false;
     if (held) return;
     L.redone++;
-    w->setCenterOfMassTransform(t0);
-    w->setLinearVelocity(v0);
-    w->setAngularVelocity(w0);
-    w->setInterpolationLinearVelocity(v0);
-    w->setInterpolationAngularVelocity(w0);
+    set_motion(w, t0, v0, w0);
     dr_phys_lock_bodies(p, 0);
     for (size_t b = 0; b < p->bodies.size(); b++) {
       p->bodies[b]->applyCentralForce(F[b]);
@@ -722,8 +731,8 @@ static void step_once(dr_phys *p, double h) {
   Locked &L = p->lock;
   // Bullet's residual is the largest squared velocity correction of any row in an iteration
   p->world.getSolverInfo().m_leastSquaresResidualThreshold = btScalar(L.on ? L.tolerance * L.tolerance : 0.0);
-  btRigidBody *const *active = L.on ? &L.body : p->bodies.data();
-  size_t n_active = L.on ? 1 : p->bodies.size();
+  size_t n_active;
+  btRigidBody *const *active = active_bodies(p, &n_active);
   if (L.on) {
     L.t_before = L.body->getCenterOfMassTransform();
     for (size_t b = 0; b < p->bodies.size(); b++) L.v_before[b] = locked_velocity(p, locked_pose(p, int(b)).getOrigin());
@@ -785,17 +794,22 @@ void dr_phys_set_body(dr_phys *p, int body, const double pos[3], const double qu
   DR_ASSERT(!p->lock.on);
   btRigidBody *b = p->bodies[size_t(body)];
   btQuaternion qr{static_cast<btScalar>(quat[0]), static_cast<btScalar>(quat[1]), static_cast<btScalar>(quat[2]), static_cast<btScalar>(quat[3])};
-  btTransform t(qr, V(pos));
-  b->setCenterOfMassTransform(t);  // also the interpolation transform
-  b->setLinearVelocity(V(vel));
-  b->setAngularVelocity(V(omega));
-  b->setInterpolationLinearVelocity(V(vel));
-  b->setInterpolationAngularVelocity(V(omega));
+  set_motion(b, btTransform(qr, V(pos)), V(vel), V(omega));
 }
 
 void dr_phys_lock_prepare(dr_phys *p) {
   Locked &L = p->lock;
   if (L.body) return;
+  DR_ASSERT(p->joints.size() <= size_t(kMaxBodies));
+  for (size_t j = 0; j < p->joints.size(); j++) {
+    // B, then whatever hangs on a body already in the set
+    for (int b = 0; b < kMaxBodies; b++) L.side[j][b] = false;
+    if (p->joint_bodies[j].second < 0) continue;
+    L.side[j][p->joint_bodies[j].second] = true;
+    for (size_t pass = 0; pass < p->joints.size(); pass++)
+      for (const auto &ab : p->joint_bodies)
+        if (ab.first >= 0 && ab.second >= 0 && L.side[j][ab.first]) L.side[j][ab.second] = true;
+  }
   L.shape = new btCompoundShape(false);
   for (size_t b = 0; b < p->bodies.size(); b++) {
     const btCompoundShape *cs = static_cast<const btCompoundShape *>(p->bodies[b]->getCollisionShape());
@@ -805,14 +819,7 @@ void dr_phys_lock_prepare(dr_phys *p) {
     }
   }
   L.shape->setMargin(kMargin);
-  // mass and inertia are set at each lock
-  btRigidBody::btRigidBodyConstructionInfo ci(1, nullptr, L.shape, btVector3(1, 1, 1));
-  ci.m_friction = 1;
-  ci.m_restitution = 1;
-  ci.m_linearDamping = 0;
-  ci.m_angularDamping = 0;
-  L.body = new btRigidBody(ci);
-  vehicle_body_props(L.body);
+  L.body = new_vehicle_body(1, btVector3(1, 1, 1), L.shape, btTransform::getIdentity());  // mass, inertia: at each lock
   L.body->setUserIndex(-1);
 }
 
@@ -872,13 +879,8 @@ int dr_phys_lock_bodies(dr_phys *p, int on) {
     }
     L.shape->recalculateLocalAabb();
     L.body->setMassProps(btScalar(mass), V(d));
-    L.body->setCenterOfMassTransform(tw);
     double v0[3] = {P[0] / mass, P[1] / mass, P[2] / mass};
-    btVector3 V0 = V(v0), W0 = V(w);
-    L.body->setLinearVelocity(V0);
-    L.body->setAngularVelocity(W0);
-    L.body->setInterpolationLinearVelocity(V0);
-    L.body->setInterpolationAngularVelocity(W0);
+    set_motion(L.body, tw, V(v0), V(w));
     L.body->updateInertiaTensor();
     for (size_t i = p->constraints.size(); i-- > 0;) p->world.removeConstraint(p->constraints[i]);
     for (btRigidBody *b : p->bodies) p->world.removeRigidBody(b);
@@ -889,14 +891,8 @@ int dr_phys_lock_bodies(dr_phys *p, int on) {
     p->world.law.locked_map = &L.map;
   } else {
     for (size_t b = 0; b < nb; b++) {
-      btRigidBody *rb = p->bodies[b];
       btTransform t = locked_pose(p, int(b));
-      btVector3 v = locked_velocity(p, t.getOrigin()), w = L.body->getAngularVelocity();
-      rb->setCenterOfMassTransform(t);
-      rb->setLinearVelocity(v);
-      rb->setAngularVelocity(w);
-      rb->setInterpolationLinearVelocity(v);
-      rb->setInterpolationAngularVelocity(w);
+      set_motion(p->bodies[b], t, locked_velocity(p, t.getOrigin()), L.body->getAngularVelocity());
     }
     p->world.removeRigidBody(L.body);
     for (btRigidBody *b : p->bodies) p->world.addRigidBody(b, kGroupVehicle, kGroupGround);
@@ -953,8 +949,8 @@ void dr_phys_body_box(const dr_phys *p, int body, double center[3], double half[
 
 double dr_phys_min_z(dr_phys *p) {
   double z = 1e30;
-  btRigidBody *const *active = p->lock.on ? &p->lock.body : p->bodies.data();
-  size_t n_active = p->lock.on ? 1 : p->bodies.size();
+  size_t n_active;
+  btRigidBody *const *active = active_bodies(p, &n_active);
   for (size_t i = 0; i < n_active; i++) {
     const btRigidBody *b = active[i];
     btVector3 lo, hi;
@@ -1014,11 +1010,7 @@ int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {
           o.body = p->lock.map[size_t(child)].first;
           o.child = p->lock.map[size_t(child)].second;
         }
-        // the normal points from body1 to body0; impulses push body0 along it
-        btVector3 j = pt.m_normalWorldOnB * pt.m_appliedImpulse + pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
-                      pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
-        if (!veh0) j = -j;
-        out3(o.impulse, j);
+        out3(o.impulse, vehicle_impulse(pt, veh0));
         out3(o.point, veh0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
         o.normal_impulse = pt.m_appliedImpulse;
         o.distance = pt.getDistance();
