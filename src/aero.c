@@ -19,16 +19,12 @@ static double part_cd(const dr_spec *sp, const dr_part *p) {
   }
 }
 
-/* projected area of a part across the velocity v (part axes, speed |v|), times |v| (m^3/s):
- * with a unit vector (speed 1) it is the projected area along that direction */
-static double part_area_speed(const dr_part *p, const double v[3], double speed) {
-  if (p->shape == DR_SHAPE_BOX)
-    return 4.0 * (fabs(v[0]) * p->half[1] * p->half[2] + fabs(v[1]) * p->half[0] * p->half[2] +
-                  fabs(v[2]) * p->half[0] * p->half[1]);
-  double r = p->half[0], L = 2.0 * p->half[2];
-  double side = sqrt(fmax(0.0, speed * speed - v[2] * v[2])) * 2.0 * r * L;
-  if (p->shape == DR_SHAPE_CAPSULE) return side + speed * DR_PI * r * r;
-  return side + fabs(v[2]) * DR_PI * r * r;
+/* projected area of a drag part across the velocity v (part axes, |v|^2 = speed2), times |v|
+ * (m^3/s): with a unit vector it is the projected area along that direction */
+static double drag_area_speed(const dr_drag_part *d, const double v[3], double speed2) {
+  if (d->shape == DR_SHAPE_BOX) return fabs(v[0]) * d->area[0] + fabs(v[1]) * d->area[1] + fabs(v[2]) * d->area[2];
+  double side = sqrt(fmax(0.0, speed2 - v[2] * v[2])) * d->area[0];
+  return side + (d->shape == DR_SHAPE_CAPSULE ? sqrt(speed2) : fabs(v[2])) * d->area[1];
 }
 
 void dr_aero_wind(const dr_model *m, const dr_state *s, double wind[3]) {
@@ -62,7 +58,8 @@ void dr_aero_table(dr_model *m) {
     memcpy(d->rot, p->rot, sizeof d->rot);
     d->rotated = 0;
     for (int i = 0; i < 9; i++) d->rotated |= p->rot[i] != (i % 4 == 0 ? 1.0 : 0.0);
-    d->k = 0.5 * sp->aero_rho * part_cd(sp, p);
+    d->cd = part_cd(sp, p);
+    d->k = 0.5 * sp->aero_rho * d->cd;
     if (p->shape == DR_SHAPE_BOX) {
       v3_set(d->area, 4.0 * p->half[1] * p->half[2], 4.0 * p->half[0] * p->half[2], 4.0 * p->half[0] * p->half[1]);
     } else {
@@ -114,17 +111,10 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     v3_add(vrel, vrel, vb[b]);
     double speed2 = v3_dot(vrel, vrel);
     if (speed2 < 1e-18) continue;
-    double vp[3], F[3], tq[3], as; /* as: projected area times speed (m^3/s) */
+    double vp[3], F[3], tq[3];
     if (d->rotated) m3_apply_t(vp, d->rot, vrel);
     else v3_copy(vp, vrel);
-    if (d->shape == DR_SHAPE_BOX) {
-      as = fabs(vp[0]) * d->area[0] + fabs(vp[1]) * d->area[1] + fabs(vp[2]) * d->area[2];
-    } else {
-      double speed = sqrt(speed2);
-      as = sqrt(fmax(0.0, speed2 - vp[2] * vp[2])) * d->area[0] +
-           (d->shape == DR_SHAPE_CAPSULE ? speed : fabs(vp[2])) * d->area[1];
-    }
-    v3_scale(F, vrel, -d->k * as);
+    v3_scale(F, vrel, -d->k * drag_area_speed(d, vp, speed2));
     v3_add(Fb[b], Fb[b], F);
     v3_cross(tq, r, F);
     v3_add(Tb[b], Tb[b], tq);
@@ -155,13 +145,13 @@ double dr_aero_cda(const dr_model *m, const dr_state *s, const double u[3]) {
   const dr_spec *sp = &m->spec;
   if (sp->aero_model == DR_AERO_POINT) return sp->aero_point_cda;
   double total = 0;
-  for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
+  for (int k = 0; k < m->n_drag; k++) { /* parts without drag add nothing */
+    const dr_drag_part *d = &m->drag[k];
     double Rb[9], ub[3], up[3];
-    quat_to_m3(Rb, s->quat[p->body]);
+    quat_to_m3(Rb, s->quat[d->body]);
     m3_apply_t(ub, Rb, u);
-    m3_apply_t(up, p->rot, ub);
-    total += part_cd(sp, p) * part_area_speed(p, up, 1.0);
+    m3_apply_t(up, d->rot, ub);
+    total += d->cd * drag_area_speed(d, up, 1.0);
   }
   double uz = s->R[2] * u[0] + s->R[5] * u[1] + s->R[8] * u[2];
   total += DR_NPROP * sp->aero_cd_prop * sp->aero_prop_area * fabs(uz);

@@ -70,6 +70,7 @@ typedef struct dr_drag_part {
   int rotated;       /* 1: part axes differ from body axes (rot applies) */
   double rel[3];     /* m, part centre from its body's CoM, body axes */
   double rot[9];     /* part axes in body axes */
+  double cd;         /* -, drag coefficient of its area */
   double k;          /* kg/m^3, rho Cd / 2 */
   double area[3];    /* box: areas across part x, y, z (m^2); cylinder/capsule: side 2 r L, end pi r^2 */
 } dr_drag_part;
