@@ -607,8 +607,8 @@ static int free_flight(const dr_model *m, const dr_state *s, double gap, double 
  * may sit up to (m_x + m_y) / M DR_LOCK_OFFSET = 20 um off (default rig), 1e-4 of the gear's
  * footprint. Unlocked, the solver leaves a similar offset: at rest on a 50 deg tilt the slider
  * rows' 10 iterations (sim.joint_iterations) hold the battery 9 um short of its command
- * against 2.6 N (20 iterations: 1.5 um, 100: 4 nm; the converged answer is the held carriage,
- * which the lock gives exactly). Locked, the contact solver stops once an iteration changes no
+ * against 2.6 N (100 iterations on every row: 0.06 um, test_lock; the converged answer is the
+ * held carriage, which the lock gives exactly). Locked, the contact solver stops once an iteration changes no
  * row's velocity by more than sim.lock_tolerance (1e-5 m/s: a resting contact's impulse then
  * moves by at most m_eff 1e-5 N s per step, 0.1 % of the weight's; at rest about 8 of the 20
  * iterations). */

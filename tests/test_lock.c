@@ -191,8 +191,8 @@ static void count_locks(void *user, const dr_model *m, const dr_state *s) {
 /* a 15 m drop (device off, tips over onto an arm and comes to rest): with the lock the rest
  * is solved as one body; the end state is the same, and the ground carries the weight to 1e-4
  * on the locked steps at rest (rest_force, the mean over the whole rest window, also holds
- * steps before the lock, where the vehicle still settles and the slider rows' unconverged
- * iterations keep the battery jittering: it is within 1 %, the bound of test_drop) */
+ * steps before the lock, where the vehicle still settles: it is within 1 %, the bound of
+ * test_drop) */
 static void drop_ends_the_same(void) {
   dr_result r[3];
   lock_obs o[3];
@@ -237,7 +237,39 @@ static void drop_ends_the_same(void) {
   free(m);
 }
 
+static void last_stage_pos(void *user, const dr_model *m, const dr_state *s) {
+  (void)m;
+  double *pos = user;
+  pos[0] = s->stage_pos[0];
+  pos[1] = s->stage_pos[1];
+}
+
+/* the finding behind the lock (physics.md section 1): unlocked, the slider rows' iterations do
+ * not hold the battery at its command at rest; after the 15 m drop (device off, command 0,
+ * tipped over onto a 52 deg tilt) it rests 9 um off it, an error that shrinks with the solver's
+ * iterations, so it is the solver's: 10 slider iterations (sim.joint_iterations) against 100
+ * on every row */
+static void unlocked_rest_offset_is_solver_error(void) {
+  double pos10[2] = {0, 0}, pos100[2] = {0, 0};
+  const char *s10[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5", "sim.stage_lock=false"};
+  const char *s100[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5", "sim.stage_lock=false", "sim.solver_iterations=100",
+                        "sim.joint_iterations=0"};
+  dr_observer obs;
+  memset(&obs, 0, sizeof obs);
+  obs.on_step = last_stage_pos;
+  obs.user = pos10;
+  dr_result r10 = tu_run(s10, TU_N(s10), &obs);
+  obs.user = pos100;
+  dr_result r100 = tu_run(s100, TU_N(s100), &obs);
+  fprintf(stderr, "   battery carriage at rest, unlocked: %.3g m off its command at 10 slider iterations, %.3g m at 100\n",
+          fabs(pos10[1]), fabs(pos100[1]));
+  ENSURE(r10.rested && r100.rested && r10.tipped_over == 1 && r100.tipped_over == 1);
+  ENSURE(fabs(pos10[1]) > 2e-6);
+  ENSURE(fabs(pos100[1]) < 1e-2 * fabs(pos10[1]));
+}
+
 int main(void) {
+  RUN_TEST(unlocked_rest_offset_is_solver_error);
   RUN_TEST(handover_keeps_momentum);
   RUN_TEST(locked_carries_centripetal_load);
   RUN_TEST(overload_redoes_unlocked);
