@@ -680,6 +680,11 @@ static void pack_row(const dr_campaign *c, int index, const dr_spec *sp, const d
 
 dr_rc dr_campaign_run_trial(const dr_campaign *c, int index, void *row, dr_result *res,
                             dr_series *series, char *err, size_t errlen) {
+  return dr_campaign_run_trial_ws(c, index, row, res, series, NULL, err, errlen);
+}
+
+dr_rc dr_campaign_run_trial_ws(const dr_campaign *c, int index, void *row, dr_result *res, dr_series *series,
+                               dr_workspace *ws, char *err, size_t errlen) {
   double values[DR_DISP_MAX * 3];
   dr_spec sp;
   dr_result local;
@@ -697,7 +702,7 @@ dr_rc dr_campaign_run_trial(const dr_campaign *c, int index, void *row, dr_resul
     } else {
       dr_observer obs;
       if (series) obs = dr_series_observer(series);
-      if (dr_trial_run(m, c->seed, (uint64_t)index, r, series ? &obs : NULL, inner, sizeof inner) != 0) {
+      if (dr_trial_run_ws(m, c->seed, (uint64_t)index, r, series ? &obs : NULL, ws, inner, sizeof inner) != 0) {
         snprintf(err, errlen, "trial %d: %s", index, inner);
         rc = DR_FAIL;
       }
@@ -772,6 +777,8 @@ typedef struct writer {
   int ntodo, next;  /* to-do positions; next: the next one to hand out */
   int stop;         /* stop handing out (failure, --max-failed) */
   int remote_run;   /* trials handed in by dr_campaign_feed_put */
+  dr_workspace *ws; /* per OpenMP thread (omp_get_thread_num): its reused physics world */
+  int nws;
 } writer;
 
 static void progress(writer *w, int final) {
@@ -1209,7 +1216,9 @@ static void run_slot(writer *w, int index, int p) {
     int keep = dr_campaign_stores_series(c, index);
     dr_series_init(&ser);
     char terr[1024];
-    if (dr_campaign_run_trial(c, index, s->row, NULL, keep ? &ser : NULL, terr, sizeof terr) != 0) {
+    int t = omp_get_thread_num();
+    dr_workspace *ws = t < w->nws ? &w->ws[t] : NULL;
+    if (dr_campaign_run_trial_ws(c, index, s->row, NULL, keep ? &ser : NULL, ws, terr, sizeof terr) != 0) {
       size_t n = strlen(terr) + 1;
       if ((s->msg = malloc(n))) memcpy(s->msg, terr, n);
     }
@@ -1697,6 +1706,9 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   if (w.max_failed >= 0 && rs.n_failed > w.max_failed) w.too_many_failed = 1;
   int threads = o->threads > 0 ? o->threads : omp_get_num_procs();
   st.threads = threads;
+  w.nws = threads + 1; /* run_with_remote's team has a thread more */
+  w.ws = calloc((size_t)w.nws, sizeof *w.ws);
+  if (!w.ws) w.nws = 0; /* a new world per trial then */
   st.n_todo = ntodo;
   int abort_run = w.too_many_failed, nrun = 0;
   progress(&w, 0);
@@ -1772,6 +1784,8 @@ out:
   free(todo);
   free(w.slots);
   free(w.queue);
+  for (int i = 0; i < w.nws; i++) dr_workspace_free(&w.ws[i]);
+  free(w.ws);
   dr_journal_close(rs.j, 0);
   rs_free(&rs);
   if (own_handlers) {

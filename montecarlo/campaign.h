@@ -170,6 +170,9 @@ int dr_campaign_stores_series(const dr_campaign *c, int index);
  * up: the row then has status error, and err says why. */
 dr_rc dr_campaign_run_trial(const dr_campaign *c, int index, void *row, dr_result *res,
                             dr_series *series, char *err, size_t errlen);
+/* as dr_campaign_run_trial, in the calling thread's workspace ws (trial.h; NULL: a new world) */
+dr_rc dr_campaign_run_trial_ws(const dr_campaign *c, int index, void *row, dr_result *res, dr_series *series,
+                               dr_workspace *ws, char *err, size_t errlen);
 
 typedef struct dr_campaign_run_opts {
   const char *out_path;

@@ -233,6 +233,7 @@ typedef struct worker {
 static void worker_compute(worker *wk) {
   const dr_campaign *c = wk->c;
   void *row = malloc(c->schema.row_size);
+  dr_workspace ws = {NULL}; /* this thread's physics world, reused from trial to trial */
   for (;;) {
     pos it = {-1, -1};
     int stop;
@@ -254,7 +255,7 @@ static void worker_compute(worker *wk) {
     dr_series_init(&ser);
     char terr[1024] = "";
     int bad = !row;
-    if (row && dr_campaign_run_trial(c, it.index, row, NULL, keep ? &ser : NULL, terr, sizeof terr) == 0)
+    if (row && dr_campaign_run_trial_ws(c, it.index, row, NULL, keep ? &ser : NULL, &ws, terr, sizeof terr) == 0)
       terr[0] = '\0';
     int32_t hdr[3] = {it.p, keep ? ser.n : 0, (int32_t)strlen(terr)};
 #pragma omp critical(dr_mpi_worker)
@@ -269,6 +270,7 @@ static void worker_compute(worker *wk) {
     }
     dr_series_free(&ser);
   }
+  dr_workspace_free(&ws);
   free(row);
 }
 

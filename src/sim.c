@@ -85,7 +85,7 @@ static void read_kinematics(const dr_model *m, dr_state *s) {
 }
 
 static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
-                              dr_phys_body_def *bare_defs, char *err, size_t errlen);
+                              dr_phys_body_def *bare_defs, dr_phys *reuse, char *err, size_t errlen);
 
 int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, char *err, size_t errlen) {
   return dr_state_init_ex(m, s, seed, index, 0, err, errlen);
@@ -95,7 +95,7 @@ double dr_state_bench_bare(const dr_model *m, double t_total, char *err, size_t 
   dr_state *s = malloc(sizeof *s);
   dr_phys_body_def *defs = calloc(DR_NBODY, sizeof *defs);
   double secs = -1;
-  if (s && defs && dr_state_init_full(m, s, 1, 0, 0, defs, err, errlen) == 0) {
+  if (s && defs && dr_state_init_full(m, s, 1, 0, 0, defs, NULL, err, errlen) == 0) {
     const dr_spec *sp = &m->spec;
     dr_phys_world_def wd = {sp->sim_gravity, 1, 0.0 - s->origin[2], sp->ground_friction, sp->ground_restitution,
                             sp->ground_stiffness, sp->ground_damping, 0, 0, sp->sim_solver_iterations};
@@ -112,11 +112,16 @@ double dr_state_bench_bare(const dr_model *m, double t_total, char *err, size_t 
 
 int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
                      char *err, size_t errlen) {
-  return dr_state_init_full(m, s, seed, index, pivot_locked, NULL, err, errlen);
+  return dr_state_init_full(m, s, seed, index, pivot_locked, NULL, NULL, err, errlen);
+}
+
+int dr_state_init_reuse(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, dr_phys *world, char *err,
+                        size_t errlen) {
+  return dr_state_init_full(m, s, seed, index, 0, NULL, world, err, errlen);
 }
 
 static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
-                              dr_phys_body_def *bare_defs, char *err, size_t errlen) {
+                              dr_phys_body_def *bare_defs, dr_phys *reuse, char *err, size_t errlen) {
   memset(s, 0, sizeof *s);
   s->bare_defs = bare_defs;
   s->pivot_locked = pivot_locked;
@@ -135,7 +140,13 @@ static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uin
                           sp->ground_restitution, sp->ground_stiffness, sp->ground_damping,
                           sp->ground_model == DR_CONTACT_HUNT_CROSSLEY, sp->ground_hc_damping,
                           sp->sim_solver_iterations};
-  s->phys = dr_phys_create(&wd);
+  if (reuse) {
+    dr_phys_reset(reuse, &wd);
+    s->phys = reuse;
+    s->phys_borrowed = 1;
+  } else {
+    s->phys = dr_phys_create(&wd);
+  }
   if (!s->phys) {
     snprintf(err, errlen, "cannot create the physics world");
     return -1;
@@ -219,7 +230,7 @@ static int dr_state_init_full(const dr_model *m, dr_state *s, uint64_t seed, uin
 }
 
 void dr_state_free(dr_state *s) {
-  if (s->phys) dr_phys_destroy(s->phys);
+  if (s->phys && !s->phys_borrowed) dr_phys_destroy(s->phys); /* a borrowed world stays its owner's */
   s->phys = NULL;
 }
 

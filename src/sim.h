@@ -60,6 +60,7 @@ typedef struct dr_load_window {
 struct dr_state;
 typedef struct dr_state {
   dr_phys *phys;
+  int phys_borrowed;               /* phys belongs to the caller (dr_state_init_reuse) */
   int joint_x, joint_y;            /* stage sliders */
   double t;                        /* s since release */
   long nstep;                      /* coarse steps done */
@@ -169,6 +170,11 @@ int dr_state_init(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index,
 /* as dr_state_init; pivot_locked holds the pivot fixture's hinge still */
 int dr_state_init_ex(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, int pivot_locked,
                      char *err, size_t errlen);
+/* as dr_state_init, in the caller's world (dr_phys_create'd once, e.g. per thread), which
+ * dr_phys_reset empties and sets up for this trial: bit-identical to a new world, without
+ * building one per trial. dr_state_free leaves the world to its owner. */
+int dr_state_init_reuse(const dr_model *m, dr_state *s, uint64_t seed, uint64_t index, dr_phys *world, char *err,
+                        size_t errlen);
 void dr_state_free(dr_state *s);
 /* apply an external force (N, at body b's CoM) and torque (N m), world, for the next physics step */
 void dr_state_apply_force(dr_state *s, int b, const double F[3], const double T[3]);

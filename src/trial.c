@@ -135,13 +135,29 @@ static double pivot_static_torque(const dr_model *m, uint64_t seed, uint64_t ind
 
 dr_rc dr_trial_run(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r,
                    const dr_observer *obs, char *err, size_t errlen) {
+  return dr_trial_run_ws(m, seed, index, r, obs, NULL, err, errlen);
+}
+
+void dr_workspace_free(dr_workspace *ws) {
+  if (ws->phys) dr_phys_destroy(ws->phys);
+  ws->phys = NULL;
+}
+
+dr_rc dr_trial_run_ws(const dr_model *m, uint64_t seed, uint64_t index, dr_result *r, const dr_observer *obs,
+                      dr_workspace *ws, char *err, size_t errlen) {
   /* src/paper_reduced.h; dr_spec_validate refused its bad inputs, so a failure is run time */
   if (m->spec.model == DR_MODEL_PAPER_REDUCED)
     return dr_paper_reduced_run(m, seed, index, r, obs, err, errlen) ? DR_FAIL : DR_OK;
   double static_torque = NAN;
   if (m->spec.fixture_type == DR_FIXTURE_PIVOT_ROLL) static_torque = pivot_static_torque(m, seed, index, err, errlen);
   dr_state s;
-  if (dr_state_init(m, &s, seed, index, err, errlen) != 0) {
+  int init = ws && ws->phys ? dr_state_init_reuse(m, &s, seed, index, ws->phys, err, errlen)
+                            : dr_state_init(m, &s, seed, index, err, errlen);
+  if (ws && !ws->phys && s.phys) { /* the first trial's new world becomes the workspace's */
+    ws->phys = s.phys;
+    s.phys_borrowed = 1;
+  }
+  if (init != 0) {
     dr_state_free(&s);
     return DR_FAIL;
   }

@@ -5,7 +5,7 @@
  * total), tilt at impact within 0.05 deg (releases near upright; the inverted release turns
  * 84 deg in its flight, whose base-step integration is main's, within 0.1 deg), and the
  * default stepping takes at most a sixth of the reference's physics steps. Also: the same
- * trial twice is bit-identical (each trial builds a fresh world; none is reused). */
+ * trial twice is bit-identical (each in a new world; test_reuse: in a reused one too). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

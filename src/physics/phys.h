@@ -85,6 +85,10 @@ void dr_phys_part_law_eval(const dr_phys_part_law *law, double ground_k, double 
 
 dr_phys *dr_phys_create(const dr_phys_world_def *def);
 void dr_phys_destroy(dr_phys *p);
+/* empties p and sets it up as dr_phys_create(def) would: a per-thread world reused across
+ * trials, stepping bit-identically to a new one (the broadphase and solver are reset to their
+ * constructed state; only allocations are kept) */
+void dr_phys_reset(dr_phys *p, const dr_phys_world_def *def);
 int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def);
 /* give child `child` of body `body` its own law (the default is rigid: the ground's alone) */
 void dr_phys_set_part_law(dr_phys *p, int body, int child, const dr_phys_part_law *law);

@@ -252,6 +252,24 @@ struct Locked {
   bool on = false;
   long steps = 0, redone = 0;                       // locked steps taken; of them redone unlocked
   double tolerance = 0;                             // m/s, the solver's stopping tolerance while locked
+  // as constructed (the per-step arrays are written before they are read)
+  void reset() {
+    shape = nullptr;
+    body = nullptr;
+    map.clear();
+    on = false;
+    steps = redone = 0;
+    tolerance = 0;
+    for (int b = 0; b < kMaxBodies; b++) {
+      off[b].setIdentity();
+      F[b].setZero();
+      T[b].setZero();
+      v_before[b].setZero();
+      joint_force[b] = 0;
+      for (int c = 0; c < kMaxBodies; c++) side[b][c] = false;
+    }
+    t_before.setIdentity();
+  }
 };
 
 struct dr_phys {
@@ -274,7 +292,10 @@ struct dr_phys {
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
-  ~dr_phys() {
+  ~dr_phys() { clear(); }
+  // takes everything a trial added out of the world and frees it, leaving the world as a new
+  // one (dr_phys_reset: a per-thread world reused for the next trial)
+  void clear() {
     if (lock.body) { if (lock.on) world.removeRigidBody(lock.body); delete lock.body; delete lock.shape; }
     for (EndStop *e : stops) { world.removeConstraint(e); delete e; }
     for (btTypedConstraint *j : joints) { world.removeConstraint(j); delete j; }
@@ -282,6 +303,21 @@ struct dr_phys {
     for (btRigidBody *b : bodies) { world.removeRigidBody(b); delete b; }
     if (ground) { if (ground_in_world) world.removeRigidBody(ground); delete ground; }
     for (btCollisionShape *s : shapes) delete s;
+    shapes.clear();
+    bodies.clear();
+    joints.clear();
+    stops.clear();
+    stop_of.clear();
+    feedback.clear();
+    constraints.clear();
+    joint_bodies.clear();
+    lock.reset();
+    ground = nullptr;
+    ground_in_world = false;
+    timing = false;
+    step_h = 0.001;
+    bullet_seconds = 0;
+    world.law = ContactLaw();
   }
 };
 
@@ -443,8 +479,9 @@ static void step_once(dr_phys *p, double h);
 
 extern "C" {
 
-dr_phys *dr_phys_create(const dr_phys_world_def *def) {
-  dr_phys *p = new dr_phys();
+// the world as def says, on an empty dr_phys (new, or cleared by dr_phys_reset)
+static void setup_world(dr_phys *p, const dr_phys_world_def *def) {
+  p->world.getSolverInfo() = btContactSolverInfo();
   p->world.setGravity(btVector3(0, 0, btScalar(-def->gravity)));
   btContactSolverInfo &si = p->world.getSolverInfo();
   si.m_numIterations = def->solver_iterations;
@@ -474,10 +511,35 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
     p->world.law.hc_lambda = def->hc_lambda;
     p->world.law.step_h = &p->step_h;
   }
+}
+
+dr_phys *dr_phys_create(const dr_phys_world_def *def) {
+  dr_phys *p = new dr_phys();
+  setup_world(p, def);
   return p;
 }
 
 void dr_phys_destroy(dr_phys *p) { delete p; }
+
+// A reused world must step exactly as a new one. With every body and constraint gone the
+// dispatcher holds no manifold and the broadphase no proxy; resetPool then returns the
+// broadphase to its constructed state (tree, stage counters, proxy ids, which order the two
+// bodies of a pair) and reset() the solver (its random seed); everything of ours is cleared
+// (clear(): the part laws, the lock, the ground). What stays is memory: the pools, the pair
+// cache and the solver's arrays keep their capacity, and the pools hand out their blocks in
+// another order, which changes addresses only. test_reuse checks the result bit for bit over
+// nine kinds of trial in both orders; it fails (11 of 18 trials move) when the part laws are
+// left over, and still passes without resetPool (one static plane: the broadphase's history
+// does not reach the pairs' order here), which is kept so that no such history can.
+void dr_phys_reset(dr_phys *p, const dr_phys_world_def *def) {
+  p->clear();
+  DR_ASSERT(p->world.getNumCollisionObjects() == 0 && p->world.getNumConstraints() == 0);
+  DR_ASSERT(p->dispatcher.getNumManifolds() == 0);
+  DR_ASSERT(p->broadphase.getOverlappingPairCache()->getNumOverlappingPairs() == 0);
+  p->broadphase.resetPool(&p->dispatcher);
+  p->solver.reset();
+  setup_world(p, def);
+}
 
 int dr_phys_add_body(dr_phys *p, const dr_phys_body_def *def) {
   DR_ASSERT(p->bodies.size() < kMaxBodies);
