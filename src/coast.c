@@ -91,6 +91,34 @@ static void chol_solve(const double Lc[NQ][NQ], const double b[NQ], double x[NQ]
   }
 }
 
+/* chol_solve for three right-hand sides at once: each gets exactly chol_solve's operations, in
+ * its order (so the same bits); interleaved, the three chains of divisions overlap */
+static void chol_solve3(const double Lc[NQ][NQ], const double b[3][NQ], double x[3][NQ]) {
+  double y[3][NQ];
+  for (int i = 0; i < NQ; i++) {
+    double v0 = b[0][i], v1 = b[1][i], v2 = b[2][i];
+    for (int k = 0; k < i; k++) {
+      v0 -= Lc[i][k] * y[0][k];
+      v1 -= Lc[i][k] * y[1][k];
+      v2 -= Lc[i][k] * y[2][k];
+    }
+    y[0][i] = v0 / Lc[i][i];
+    y[1][i] = v1 / Lc[i][i];
+    y[2][i] = v2 / Lc[i][i];
+  }
+  for (int i = NQ - 1; i >= 0; i--) {
+    double v0 = y[0][i], v1 = y[1][i], v2 = y[2][i];
+    for (int k = i + 1; k < NQ; k++) {
+      v0 -= Lc[k][i] * x[0][k];
+      v1 -= Lc[k][i] * x[1][k];
+      v2 -= Lc[k][i] * x[2][k];
+    }
+    x[0][i] = v0 / Lc[i][i];
+    x[1][i] = v1 / Lc[i][i];
+    x[2][i] = v2 / Lc[i][i];
+  }
+}
+
 /* velocities from the momenta at the current configuration (and the mass matrix's factor there) */
 static void update_velocities(dr_coast *c) {
   geom_of(c, &c->g);
@@ -188,17 +216,16 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
   /* velocities without the motors, at the configuration now */
   const double(*M)[NQ] = (const double(*)[NQ])c->chol; /* factor at the configuration now */
   double pi[NQ] = {c->L[0], c->L[1], c->L[2], c->ps[0], c->ps[1]}, u[NQ], y[2][NQ];
-  chol_solve(M, pi, u);
   /* the motors: slider rate -> target with |impulse| <= flim h: a 2-variable box problem on
-     the rates ds'/dt = u_s + W lambda (W: the slider block of M^-1), solved by projected
-     Gauss-Seidel to convergence */
+     the rates ds'/dt = u_s + W lambda (W: the slider block of M^-1, its columns y = M^-1 e),
+     solved by projected Gauss-Seidel to convergence */
   double lam[2] = {0, 0};
   if (flim[0] > 0 || flim[1] > 0) {
-    for (int a = 0; a < 2; a++) {
-      double e[NQ] = {0};
-      e[3 + a] = 1;
-      chol_solve(M, e, y[a]);
-    }
+    const double rhs[3][NQ] = {{pi[0], pi[1], pi[2], pi[3], pi[4]}, {0, 0, 0, 1, 0}, {0, 0, 0, 0, 1}};
+    double sol[3][NQ];
+    chol_solve3(M, rhs, sol);
+    memcpy(u, sol[0], sizeof u);
+    memcpy(y, sol[1], sizeof y);
     double W[2][2] = {{y[0][3], y[1][3]}, {y[0][4], y[1][4]}};
     for (int it = 0; it < 100; it++) {
       double change = 0;
@@ -215,6 +242,8 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
     for (int i = 0; i < NQ; i++) u[i] += y[0][i] * lam[0] + y[1][i] * lam[1];
     c->ps[0] += lam[0];
     c->ps[1] += lam[1];
+  } else {
+    chol_solve(M, pi, u);
   }
   c->motor_force[0] = lam[0] / h;
   c->motor_force[1] = lam[1] / h;
