@@ -173,7 +173,7 @@ static int run_yaml(const char *dir, const char *name, const char *text, int thr
 
 /* 1) the issue's comparison: freefall-15m with 1 s after contact against bare Bullet, plus
  * cost against release height and after-contact time */
-static int bench_scaling(FILE *out, char *err, size_t errlen) {
+static int bench_scaling(FILE *out, double *gauge, char *err, size_t errlen) {
   const char *sets[] = {FF15, "sim.after_contact=1.0"};
   dr_model *m = bench_model(sets, 6, err, errlen);
   if (!m) return -1;
@@ -189,6 +189,7 @@ static int bench_scaling(FILE *out, char *err, size_t errlen) {
   double dt = m->dt;
   free(m);
   if (tf < 0 || tb >= 1e30) return -1;
+  *gauge = tf;
   fprintf(out, "  freefall-15m, 1 s after contact: droprig %.2f ms/trial (%d steps, %d fine, %.3f s simulated)\n"
                "    bare Bullet, same bodies (frame compound + 2 carriages on sliders, plane), fixed %g s, same time:\n"
                "    %.2f ms; ratio %.3f (target <= 1.25)%s\n",
@@ -224,9 +225,22 @@ static int bench_scaling(FILE *out, char *err, size_t errlen) {
   return 0;
 }
 
+/* s: the machine's speed gauge, the freefall-15m trial with 1 s after contact (bench_scaling's
+ * first line), thread CPU time, best of DR_BENCH_REPEATS; -1 on error */
+static double gauge_seconds(char *err, size_t errlen) {
+  const char *sets[] = {FF15, "sim.after_contact=1.0"};
+  dr_model *m = bench_model(sets, 6, err, errlen);
+  if (!m) return -1;
+  double simt;
+  int steps, fine;
+  double t = trial_seconds(m, &simt, &steps, &fine, err, errlen);
+  free(m);
+  return t;
+}
+
 /* 3) the campaign targets on 2 threads: paper-table3 (1000 paired draws), then trials/s and
  * resident memory against trial count up to 20,000 (10,000 paired draws) */
-static int bench_targets(const char *dir, FILE *out, char *err, size_t errlen) {
+static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, size_t errlen) {
   const char *paper = "release.height: 15.0\nrelease.roll: 2.5\nrelease.pitch: -2.5\naero.enabled: true\n"
                       "controller.mode: off\nsim.after_contact: 3.0\n"
                       "campaign:\n  trials: %d\n  seed: 2024\n  sampling: random\n  paired: true\n"
@@ -248,10 +262,21 @@ static int bench_targets(const char *dir, FILE *out, char *err, size_t errlen) {
   const int draws[] = {5, 50, 500, 10000};
   for (int i = 0; i < 4; i++) {
     snprintf(text, sizeof text, paper, draws[i]);
-    if (run_yaml(dir, "count", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
+    int big = draws[i] == 10000;
+    double g1 = big ? gauge_seconds(err, errlen) : 0;
+    if (g1 < 0 || run_yaml(dir, "count", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
+    double g2 = big ? gauge_seconds(err, errlen) : 0;
+    if (g2 < 0) return -1;
     fprintf(out, "    %6d trials  %7.1f s  %7.1f trials/s  %.2f CPUs  %s%s\n", 2 * draws[i], st.wall_s,
             st.n_run / st.wall_s, cpus, peak_text(rss, pk, sizeof pk),
-            draws[i] == 10000 ? (st.wall_s < 120 ? "  (target < 120 s)" : "  ** above the 120 s target **") : "");
+            big ? (st.wall_s < 120 ? "  (target < 120 s)" : "  ** above the 120 s target **") : "");
+    /* this VM's speed drifts by 10-25 % within minutes: the gauge trial before and after the
+       long run tells how fast the machine was while it ran */
+    if (big)
+      fprintf(out, "      machine speed: the gauge trial (freefall-15m, 1 s after contact) took %.2f ms before\n"
+                   "      this run and %.2f ms after it, %.2f ms at the bench's start; at the start's speed the\n"
+                   "      run would have taken about %.0f s\n",
+              1e3 * g1, 1e3 * g2, 1e3 * gauge0, st.wall_s * gauge0 / (0.5 * (g1 + g2)));
     fflush(out);
   }
   /* the per-trial overhead (journal, HDF5 rows, summary) against campaign size, where it shows:
@@ -291,7 +316,8 @@ dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
   int free2 = c2 >= 0.95 * c1;
   fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads: %s\n", c2 / c1,
           free2 ? "both cores free" : "** the cores are shared: timings and the speedup are not benchmark results **");
-  if (bench_scaling(out, err, errlen) != 0) return DR_FAIL;
+  double gauge0 = 0;
+  if (bench_scaling(out, &gauge0, err, errlen) != 0) return DR_FAIL;
   /* 1) step cost: default rig, 15 m drop, default dt and after_contact */
   dr_spec sp = dr_default_spec();
   dr_model *m = malloc(sizeof *m);
@@ -390,7 +416,7 @@ dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
                  "mostly fixed, the file's creation and final write; the share in a full campaign: below)\n",
             100 * s1.h5_s / s1.wall_s, 100 * s2.h5_s / s2.wall_s, 1e3 * s1.h5_s, 1e3 * s2.h5_s);
     fflush(out);
-    rc = bench_targets(dir, out, err, errlen);
+    rc = bench_targets(dir, out, gauge0, err, errlen);
   }
   unlink(h5);
   unlink(cfg);
