@@ -9,6 +9,7 @@
 #include <stdio.h>
 #ifdef __GLIBC__
 #include <malloc.h> /* malloc_trim */
+#include <math.h>
 #endif
 #include <stdlib.h>
 #include <string.h>
@@ -173,7 +174,7 @@ static int run_yaml(const char *dir, const char *name, const char *text, int thr
 
 /* 1) the issue's comparison: freefall-15m with 1 s after contact against bare Bullet, plus
  * cost against release height and after-contact time */
-static int bench_scaling(FILE *out, double *gauge, char *err, size_t errlen) {
+static int bench_scaling(FILE *out, double *gauge, dr_bench_data *d, char *err, size_t errlen) {
   const char *sets[] = {FF15, "sim.after_contact=1.0"};
   dr_model *m = bench_model(sets, 6, err, errlen);
   if (!m) return -1;
@@ -190,14 +191,15 @@ static int bench_scaling(FILE *out, double *gauge, char *err, size_t errlen) {
   free(m);
   if (tf < 0 || tb >= 1e30) return -1;
   *gauge = tf;
+  d->ratio = tf / tb;
   fprintf(out, "  freefall-15m, 1 s after contact: droprig %.2f ms/trial (%d steps, %d fine, %.3f s simulated)\n"
                "    bare Bullet, same bodies (frame compound + 2 carriages on sliders, plane), fixed %g s, same time:\n"
                "    %.2f ms; ratio %.3f (target <= 1.25)%s\n",
           1e3 * tf, steps, fine, simt, dt, 1e3 * tb, tf / tb,
           tf / tb <= 1.25 ? "" : "  ** above target **");
   fprintf(out, "  cost per trial against release height (freefall-15m, after_contact 3 s, ends at rest):\n");
-  const double heights[] = {2, 5, 10, 25, 50, 100};
-  for (int i = 0; i < 6; i++) {
+  const double heights[DR_BENCH_NHEIGHT] = {2, 5, 10, 25, 50, 100};
+  for (int i = 0; i < DR_BENCH_NHEIGHT; i++) {
     char hs[64];
     snprintf(hs, sizeof hs, "release.height=%g", heights[i]);
     const char *s2[] = {FF15, hs};
@@ -207,10 +209,14 @@ static int bench_scaling(FILE *out, double *gauge, char *err, size_t errlen) {
     free(mh);
     if (t < 0) return -1;
     fprintf(out, "    %5.0f m  %7.2f ms  %6d steps (%4d fine), %.2f s simulated\n", heights[i], 1e3 * t, steps, fine, simt);
+    d->height[i] = heights[i];
+    d->height_ms[i] = 1e3 * t;
+    d->height_fine[i] = fine;
+    d->height_steps[i] = steps;
   }
   fprintf(out, "  cost per trial against sim.after_contact (freefall-15m; a trial ends earlier at rest):\n");
-  const double after[] = {0.05, 0.1, 0.3, 1, 3};
-  for (int i = 0; i < 5; i++) {
+  const double after[DR_BENCH_NAFTER] = {0.05, 0.1, 0.3, 1, 3};
+  for (int i = 0; i < DR_BENCH_NAFTER; i++) {
     char as[64];
     snprintf(as, sizeof as, "sim.after_contact=%g", after[i]);
     const char *s2[] = {FF15, as};
@@ -220,6 +226,9 @@ static int bench_scaling(FILE *out, double *gauge, char *err, size_t errlen) {
     free(ma);
     if (t < 0) return -1;
     fprintf(out, "    %5.2f s  %7.2f ms  %6d steps (%4d fine), %.2f s simulated\n", after[i], 1e3 * t, steps, fine, simt);
+    d->after[i] = after[i];
+    d->after_ms[i] = 1e3 * t;
+    d->after_fine[i] = fine;
   }
   fflush(out);
   return 0;
@@ -240,7 +249,7 @@ static double gauge_seconds(char *err, size_t errlen) {
 
 /* 3) the campaign targets on 2 threads: paper-table3 (1000 paired draws), then trials/s and
  * resident memory against trial count up to 20,000 (10,000 paired draws) */
-static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, size_t errlen) {
+static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_data *d, char *err, size_t errlen) {
   const char *paper = "release.height: 15.0\nrelease.roll: 2.5\nrelease.pitch: -2.5\naero.enabled: true\n"
                       "controller.mode: off\nsim.after_contact: 3.0\n"
                       "campaign:\n  trials: %d\n  seed: 2024\n  sampling: random\n  paired: true\n"
@@ -257,10 +266,11 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, s
   fprintf(out, "  paper-table3 (2000 trials), 2 threads: %.1f s, %.1f trials/s, CPUs used %.2f (target <= 15 s)%s\n"
                "    HDF5 logging share of this campaign: %.2f %% (target < 5 %%)\n",
           st.wall_s, st.n_run / st.wall_s, cpus, st.wall_s <= 15 ? "" : "  ** above target **", 100 * st.h5_s / st.wall_s);
+  d->paper_table3_s = st.wall_s;
   fflush(out);
   fprintf(out, "  trials/s against trial count (paper-table3 draws, paired, 2 threads; peak resident memory of each run):\n");
-  const int draws[] = {5, 50, 500, 10000};
-  for (int i = 0; i < 4; i++) {
+  const int draws[DR_BENCH_NPAPER] = {5, 50, 500, 10000};
+  for (int i = 0; i < DR_BENCH_NPAPER; i++) {
     snprintf(text, sizeof text, paper, draws[i]);
     int big = draws[i] == 10000;
     double g1 = big ? gauge_seconds(err, errlen) : 0;
@@ -270,6 +280,10 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, s
     fprintf(out, "    %6d trials  %7.1f s  %7.1f trials/s  %.2f CPUs  %s%s\n", 2 * draws[i], st.wall_s,
             st.n_run / st.wall_s, cpus, peak_text(rss, pk, sizeof pk),
             big ? (st.wall_s < 120 ? "  (target < 120 s)" : "  ** above the 120 s target **") : "");
+    d->paper_trials[i] = 2 * draws[i];
+    d->paper_ms[i] = 1e3 * st.wall_s / st.n_run;
+    d->paper_rss_mb[i] = labs(rss) / 1024.0;
+    if (big) d->big_s = st.wall_s;
     /* this VM's speed drifts by 10-25 % within minutes: the gauge trial before and after the
        long run tells how fast the machine was while it ran */
     if (big)
@@ -287,10 +301,10 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, s
                        "dispersions:\n  release.roll: uniform(-3, 3)\n  release.pitch: uniform(-3, 3)\n";
   fprintf(out, "  per-trial cost against trial count (short trials: 0.3 m drop, 0.05 s after contact; 2 threads;\n"
                "  peak resident memory of each run, and its growth per trial over the 1000-trial run):\n");
-  const int counts[] = {10, 100, 1000, 10000, 100000};
+  const int counts[DR_BENCH_NSHORT] = {10, 100, 1000, 10000, 100000};
   double us_first = 0;
   long peak_1000 = 0;
-  for (int i = 0; i < 5; i++) {
+  for (int i = 0; i < DR_BENCH_NSHORT; i++) {
     snprintf(text, sizeof text, shorty, counts[i]);
     if (run_yaml(dir, "short", text, 2, &st, &cpus, &rss, err, errlen) != 0) return -1;
     double us = 1e6 * st.wall_s / st.n_run;
@@ -300,6 +314,9 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, s
     double per = i > 2 ? 1024.0 * (double)(labs(rss) - labs(peak_1000)) / (counts[i] - counts[2]) : 0;
     if (i > 2)
       snprintf(grow, sizeof grow, " (%+.0f B/trial%s)", per, per > 1024 ? ": ** grows with the campaign **" : "");
+    d->short_trials[i] = counts[i];
+    d->short_ms[i] = 1e-3 * us;
+    d->short_rss_mb[i] = labs(rss) / 1024.0;
     fprintf(out, "    %6d trials  %7.1f s  %8.1f trials/s  %7.1f us/trial  %.2f CPUs  %s%s%s\n", counts[i],
             st.wall_s, st.n_run / st.wall_s, us, cpus, peak_text(rss, pk, sizeof pk), grow,
             i >= 2 && us > 1.2 * us_first ? "  ** per-trial cost grew > 20 % over 100 trials **" : "");
@@ -308,16 +325,45 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, char *err, s
   return 0;
 }
 
+static void nan_fill(double *a, int n) {
+  for (int i = 0; i < n; i++) a[i] = NAN;
+}
+
+/* everything NAN: not measured (yet) */
+static void bench_data_clear(dr_bench_data *d) {
+  nan_fill(d->height, DR_BENCH_NHEIGHT);
+  nan_fill(d->height_ms, DR_BENCH_NHEIGHT);
+  nan_fill(d->height_fine, DR_BENCH_NHEIGHT);
+  nan_fill(d->height_steps, DR_BENCH_NHEIGHT);
+  nan_fill(d->after, DR_BENCH_NAFTER);
+  nan_fill(d->after_ms, DR_BENCH_NAFTER);
+  nan_fill(d->after_fine, DR_BENCH_NAFTER);
+  nan_fill(d->paper_trials, DR_BENCH_NPAPER);
+  nan_fill(d->paper_ms, DR_BENCH_NPAPER);
+  nan_fill(d->paper_rss_mb, DR_BENCH_NPAPER);
+  nan_fill(d->short_trials, DR_BENCH_NSHORT);
+  nan_fill(d->short_ms, DR_BENCH_NSHORT);
+  nan_fill(d->short_rss_mb, DR_BENCH_NSHORT);
+  d->ratio = d->speedup = d->paper_table3_s = d->big_s = d->cores_free = NAN;
+}
+
 dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
+  return dr_bench_run_data(trials, out, NULL, err, errlen);
+}
+
+dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen) {
+  dr_bench_data local, *d = data ? data : &local;
+  bench_data_clear(d);
   if (trials < 2) trials = 2;
   fprintf(out, "droprig bench (single trials: thread CPU time, best of %d; campaigns: wall time)\n",
           DR_BENCH_REPEATS);
   double c1 = calib_rate(1), c2 = calib_rate(2);
   int free2 = c2 >= 0.95 * c1;
+  d->cores_free = c2 / c1;
   fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads: %s\n", c2 / c1,
           free2 ? "both cores free" : "** the cores are shared: timings and the speedup are not benchmark results **");
   double gauge0 = 0;
-  if (bench_scaling(out, &gauge0, err, errlen) != 0) return DR_FAIL;
+  if (bench_scaling(out, &gauge0, d, err, errlen) != 0) return DR_FAIL;
   /* 1) step cost: default rig, 15 m drop, default dt and after_contact */
   dr_spec sp = dr_default_spec();
   dr_model *m = malloc(sizeof *m);
@@ -410,13 +456,14 @@ dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
             trials, r1, r2, omp_get_num_procs());
     fprintf(out, "  speedup                   %8.3f      (target >= 1.9 when the cores are free)%s\n", r2 / r1,
             r2 / r1 >= 1.9 ? "" : omp_get_num_procs() < 2 ? "  (fewer than 2 cores)" : !free2 ? "  (cores shared: not a result)" : "  ** below target **");
+    d->speedup = r2 / r1;
     fprintf(out, "  CPUs used                 %8.2f      on 1 thread, %.2f on 2 threads%s\n", cpu1, cpu2,
             cpu2 < 1.8 ? "  (the cores were not free: other load on the machine?)" : "");
     fprintf(out, "  HDF5 logging share        %7.2f %%    of campaign time on 1 thread, %.2f %% on 2 (%.0f / %.0f ms: "
                  "mostly fixed, the file's creation and final write; the share in a full campaign: below)\n",
             100 * s1.h5_s / s1.wall_s, 100 * s2.h5_s / s2.wall_s, 1e3 * s1.h5_s, 1e3 * s2.h5_s);
     fflush(out);
-    rc = bench_targets(dir, out, gauge0, err, errlen);
+    rc = bench_targets(dir, out, gauge0, d, err, errlen);
   }
   unlink(h5);
   unlink(cfg);

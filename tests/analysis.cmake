@@ -5,3 +5,6 @@ dr_add_test(test_plot ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.c droprig_report)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 target_link_libraries(test_plot PRIVATE PkgConfig::FONTCONFIG)
 include(${CMAKE_CURRENT_SOURCE_DIR}/analysis_report.cmake)
+# droprig bench --figures: the README's scaling figures and bench.csv
+dr_add_test(test_bench_fig ${CMAKE_CURRENT_SOURCE_DIR}/test_bench_fig.c droprig_report)
+target_link_libraries(test_bench_fig PRIVATE PkgConfig::FONTCONFIG)

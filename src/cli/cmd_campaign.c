@@ -6,8 +6,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "bench_fig.h"
 #include "campaign.h"
 #include "cli.h"
 #include "dryrun.h"
@@ -393,9 +395,10 @@ int dr_cmd_merge(int argc, char **argv) {
 
 int dr_cmd_bench(int argc, char **argv) {
   unsigned long long trials = 240; /* ~4 s on one core: shorter runs measure the scheduler, not the scaling */
+  const char *figures = NULL;
   for (int i = 1; i < argc; i++) {
     if (dr_cli_is_help(argv[i])) {
-      printf("usage: droprig bench [--trials N]\n\n"
+      printf("usage: droprig bench [--trials N] [--figures DIR]\n\n"
              "Measures, in one run: whether the cores are free (a calibration loop on one and on two\n"
              "threads); a freefall-15m trial with 1 s after contact against a bare fixed-step Bullet\n"
              "world of the same bodies (CPU time, ratio; target <= 1.25); cost per trial against\n"
@@ -403,19 +406,47 @@ int dr_cmd_bench(int argc, char **argv) {
              "Bullet vs per droprig step; trials/s of an N-trial campaign (default 240) on 1 and 2\n"
              "threads and the speedup (target >= 1.9 on free cores); the HDF5 logging share (< 5 %%);\n"
              "config/paper-table3.yaml (2000 trials, target <= 15 s) and trials/s with peak memory against\n"
-             "trial count.\n");
+             "trial count.\n\n"
+             "  --trials N      trials of the speedup campaign (default 240)\n"
+             "  --figures DIR   also write the scaling figures (bench_height.png, bench_after_contact.png,\n"
+             "                  bench_trial_count.png, bench_memory.png) and bench.csv into DIR (made if\n"
+             "                  missing; checked before the run starts)\n");
       return DR_EXIT_OK;
     } else if (!strcmp(argv[i], "--trials")) {
       if (dr_cli_parse_count("bench", argv[i], dr_cli_value(argc, argv, &i), 2, 100000, &trials)) return DR_EXIT_USAGE;
+    } else if (!strcmp(argv[i], "--figures")) {
+      figures = dr_cli_value(argc, argv, &i);
+      if (!figures) return DR_EXIT_USAGE; /* dr_cli_value said why */
+      if (!*figures) {
+        fprintf(stderr, "droprig bench: --figures needs a directory, not an empty name\n");
+        return DR_EXIT_USAGE;
+      }
     } else {
       fprintf(stderr, "droprig bench: unknown option '%s'\n", argv[i]);
       return DR_EXIT_USAGE;
     }
   }
+  /* the figures' folder is checked now, not after a run of several minutes */
+  if (figures && mkdir(figures, 0777) != 0 && errno != EEXIST) {
+    fprintf(stderr, "droprig bench: --figures %s: cannot create: %s\n", figures, strerror(errno));
+    return DR_EXIT_FAIL;
+  }
+  if (figures && access(figures, W_OK | X_OK) != 0) {
+    fprintf(stderr, "droprig bench: --figures %s: not a writable directory: %s\n", figures, strerror(errno));
+    return DR_EXIT_FAIL;
+  }
   char err[2048];
-  if (dr_bench_run((int)trials, stdout, err, sizeof err) != 0) {
+  dr_bench_data data;
+  if (dr_bench_run_data((int)trials, stdout, &data, err, sizeof err) != 0) {
     fprintf(stderr, "droprig bench: %s\n", err);
     return DR_EXIT_FAIL;
+  }
+  if (figures) {
+    if (dr_bench_figures(&data, figures, err, sizeof err) != 0) {
+      fprintf(stderr, "droprig bench: %s\n", err);
+      return DR_EXIT_FAIL;
+    }
+    printf("droprig bench: figures and bench.csv in %s\n", figures);
   }
   return DR_EXIT_OK;
 }
