@@ -286,11 +286,13 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_dat
     if (big) d->big_s = st.wall_s;
     /* this VM's speed drifts by 10-25 % within minutes: the gauge trial before and after the
        long run tells how fast the machine was while it ran */
-    if (big)
-      fprintf(out, "      machine speed: the gauge trial (freefall-15m, 1 s after contact) took %.2f ms before\n"
-                   "      this run and %.2f ms after it, %.2f ms at the bench's start; at the start's speed the\n"
-                   "      run would have taken about %.0f s\n",
-              1e3 * g1, 1e3 * g2, 1e3 * gauge0, st.wall_s * gauge0 / (0.5 * (g1 + g2)));
+    if (big) {
+      double best = fmin(gauge0, fmin(g1, g2)), worst = fmax(gauge0, fmax(g1, g2));
+      fprintf(out, "      machine speed: the gauge trial (freefall-15m, 1 s after contact, 1 thread) took %.2f ms\n"
+                   "      at the bench's start, %.2f ms before this run and %.2f ms after it: a %.0f %% spread of the\n"
+                   "      machine's own speed in one bench; at the fastest of the three this run would take about %.0f s\n",
+              1e3 * gauge0, 1e3 * g1, 1e3 * g2, 100 * (worst / best - 1), st.wall_s * best / (0.5 * (g1 + g2)));
+    }
     fflush(out);
   }
   /* the per-trial overhead (journal, HDF5 rows, summary) against campaign size, where it shows:
