@@ -56,6 +56,15 @@ static void csv_rows(FILE *f, const char *measure, const double *x, const char *
     if (isfinite(x[i]) && isfinite(v[i])) fprintf(f, "%s,%.17g,%s,%.17g,%s\n", measure, x[i], xu, v[i], vu);
 }
 
+/* the unit of the member that a points to */
+static const char *unit_of(const dr_bench_data *d, const double *a) {
+#define UNIT_A(name, n, unit, x, doc) \
+  if (a == d->name) return unit;
+  DR_BENCH_ARRAYS(UNIT_A)
+#undef UNIT_A
+  return "-";
+}
+
 static dr_rc write_csv(const dr_bench_data *d, const char *dir, char *err, size_t errlen) {
   char dst[4096], tmp[4200];
   snprintf(dst, sizeof dst, "%s/bench.csv", dir);
@@ -66,21 +75,16 @@ static dr_rc write_csv(const dr_bench_data *d, const char *dir, char *err, size_
     return DR_FAIL;
   }
   fprintf(f, "measure,x,x_unit,value,unit\n");
-  csv_rows(f, "trial_cpu_vs_height", d->height, "m", d->height_ms, "ms", DR_BENCH_NHEIGHT);
-  csv_rows(f, "fine_steps_vs_height", d->height, "m", d->height_fine, "-", DR_BENCH_NHEIGHT);
-  csv_rows(f, "steps_vs_height", d->height, "m", d->height_steps, "-", DR_BENCH_NHEIGHT);
-  csv_rows(f, "trial_cpu_vs_after_contact", d->after, "s", d->after_ms, "ms", DR_BENCH_NAFTER);
-  csv_rows(f, "fine_steps_vs_after_contact", d->after, "s", d->after_fine, "-", DR_BENCH_NAFTER);
-  csv_rows(f, "paper_wall_per_trial", d->paper_trials, "trials", d->paper_ms, "ms", DR_BENCH_NPAPER);
-  csv_rows(f, "paper_peak_rss", d->paper_trials, "trials", d->paper_rss_mb, "MB", DR_BENCH_NPAPER);
-  csv_rows(f, "short_wall_per_trial", d->short_trials, "trials", d->short_ms, "ms", DR_BENCH_NSHORT);
-  csv_rows(f, "short_peak_rss", d->short_trials, "trials", d->short_rss_mb, "MB", DR_BENCH_NSHORT);
+  /* a row per point of every measured series (campaign.h's list; the x axes themselves are
+     the x column), then the single numbers against x = 1 */
+#define ROWS_A(name, n, unit, x, doc) \
+  if (d->name != d->x) csv_rows(f, #name, d->x, unit_of(d, d->x), d->name, unit, n);
+#define ROWS_S(name, unit, doc) csv_rows(f, #name, &one, "-", &d->name, unit, 1);
   const double one = 1;
-  csv_rows(f, "ratio_to_bare_bullet", &one, "-", &d->ratio, "-", 1);
-  csv_rows(f, "speedup_2_threads", &one, "-", &d->speedup, "-", 1);
-  csv_rows(f, "paper_table3_2000_trials", &one, "-", &d->paper_table3_s, "s", 1);
-  csv_rows(f, "paper_20000_trials", &one, "-", &d->big_s, "s", 1);
-  csv_rows(f, "cores_free_ratio", &one, "-", &d->cores_free, "-", 1);
+  DR_BENCH_ARRAYS(ROWS_A)
+  DR_BENCH_SCALARS(ROWS_S)
+#undef ROWS_A
+#undef ROWS_S
   int bad = ferror(f);
   if (fclose(f) != 0) bad = 1;
   if (bad || rename(tmp, dst) != 0) {

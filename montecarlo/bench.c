@@ -327,26 +327,15 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_dat
   return 0;
 }
 
-static void nan_fill(double *a, int n) {
-  for (int i = 0; i < n; i++) a[i] = NAN;
-}
-
 /* everything NAN: not measured (yet) */
 static void bench_data_clear(dr_bench_data *d) {
-  nan_fill(d->height, DR_BENCH_NHEIGHT);
-  nan_fill(d->height_ms, DR_BENCH_NHEIGHT);
-  nan_fill(d->height_fine, DR_BENCH_NHEIGHT);
-  nan_fill(d->height_steps, DR_BENCH_NHEIGHT);
-  nan_fill(d->after, DR_BENCH_NAFTER);
-  nan_fill(d->after_ms, DR_BENCH_NAFTER);
-  nan_fill(d->after_fine, DR_BENCH_NAFTER);
-  nan_fill(d->paper_trials, DR_BENCH_NPAPER);
-  nan_fill(d->paper_ms, DR_BENCH_NPAPER);
-  nan_fill(d->paper_rss_mb, DR_BENCH_NPAPER);
-  nan_fill(d->short_trials, DR_BENCH_NSHORT);
-  nan_fill(d->short_ms, DR_BENCH_NSHORT);
-  nan_fill(d->short_rss_mb, DR_BENCH_NSHORT);
-  d->ratio = d->speedup = d->paper_table3_s = d->big_s = d->cores_free = NAN;
+#define CLEAR_A(name, n, unit, x, doc) \
+  for (int i = 0; i < (n); i++) d->name[i] = NAN;
+#define CLEAR_S(name, unit, doc) d->name = NAN;
+  DR_BENCH_ARRAYS(CLEAR_A)
+  DR_BENCH_SCALARS(CLEAR_S)
+#undef CLEAR_A
+#undef CLEAR_S
 }
 
 dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {

@@ -268,30 +268,38 @@ void dr_campaign_signal_raise(int sig);
 dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen);
 
 /* what dr_bench_run_data measured, for the bench's figures and CSV (analysis/bench_fig.h);
- * NAN where a measurement did not run */
+ * NAN where a measurement did not run. The list: X(name, count, unit, x, doc) with x the
+ * member whose values the member's are measured against (itself: the member is an x axis) */
 #define DR_BENCH_NHEIGHT 6
 #define DR_BENCH_NAFTER 5
 #define DR_BENCH_NPAPER 4
 #define DR_BENCH_NSHORT 5
+#define DR_BENCH_ARRAYS(X)                                                                           \
+  X(height, DR_BENCH_NHEIGHT, "m", height, "release heights (freefall-15m, after_contact 3 s)")      \
+  X(height_ms, DR_BENCH_NHEIGHT, "ms", height, "CPU per trial")                                     \
+  X(height_fine, DR_BENCH_NHEIGHT, "-", height, "fine sub-steps per trial")                         \
+  X(height_steps, DR_BENCH_NHEIGHT, "-", height, "physics steps per trial")                         \
+  X(after, DR_BENCH_NAFTER, "s", after, "sim.after_contact (freefall-15m)")                         \
+  X(after_ms, DR_BENCH_NAFTER, "ms", after, "CPU per trial")                                        \
+  X(after_fine, DR_BENCH_NAFTER, "-", after, "fine sub-steps per trial")                            \
+  X(paper_trials, DR_BENCH_NPAPER, "trials", paper_trials, "paper-table3 campaigns, 2 threads")    \
+  X(paper_ms, DR_BENCH_NPAPER, "ms", paper_trials, "wall time per trial")                          \
+  X(paper_rss_mb, DR_BENCH_NPAPER, "MB", paper_trials, "peak resident memory of the run")          \
+  X(short_trials, DR_BENCH_NSHORT, "trials", short_trials, "short-trial campaigns (0.3 m, 0.05 s after contact)") \
+  X(short_ms, DR_BENCH_NSHORT, "ms", short_trials, "wall time per trial")                          \
+  X(short_rss_mb, DR_BENCH_NSHORT, "MB", short_trials, "peak resident memory of the run")
+/* X(name, unit, doc) */
+#define DR_BENCH_SCALARS(X)                                                                          \
+  X(ratio, "-", "droprig / bare Bullet, freefall-15m 1 s after contact (CPU)")                       \
+  X(speedup, "-", "2-thread speedup of the small campaign")                                         \
+  X(paper_table3_s, "s", "paper-table3, 2000 trials, 2 threads")                                    \
+  X(big_s, "s", "20,000 trials (10,000 paired draws), 2 threads")                                   \
+  X(cores_free, "-", "the free-core check: 2-thread speed / 1-thread speed of a fixed loop")
+#define DR_BENCH_DECL_A(name, n, unit, x, doc) double name[n];
+#define DR_BENCH_DECL_S(name, unit, doc) double name;
 typedef struct dr_bench_data {
-  double height[DR_BENCH_NHEIGHT];        /* m, release heights (freefall-15m, after_contact 3 s) */
-  double height_ms[DR_BENCH_NHEIGHT];     /* ms CPU per trial */
-  double height_fine[DR_BENCH_NHEIGHT];   /* fine sub-steps per trial */
-  double height_steps[DR_BENCH_NHEIGHT];  /* physics steps per trial */
-  double after[DR_BENCH_NAFTER];          /* s, sim.after_contact (freefall-15m) */
-  double after_ms[DR_BENCH_NAFTER];       /* ms CPU per trial */
-  double after_fine[DR_BENCH_NAFTER];     /* fine sub-steps per trial */
-  double paper_trials[DR_BENCH_NPAPER];   /* paper-table3 campaigns (paired draws x 2), 2 threads */
-  double paper_ms[DR_BENCH_NPAPER];       /* ms wall per trial */
-  double paper_rss_mb[DR_BENCH_NPAPER];   /* MB, peak resident memory of the run */
-  double short_trials[DR_BENCH_NSHORT];   /* short-trial campaigns (0.3 m, 0.05 s after contact) */
-  double short_ms[DR_BENCH_NSHORT];       /* ms wall per trial */
-  double short_rss_mb[DR_BENCH_NSHORT];   /* MB */
-  double ratio;                           /* droprig / bare Bullet, freefall-15m 1 s after contact */
-  double speedup;                         /* 2-thread speedup of the small campaign */
-  double paper_table3_s;                  /* s, paper-table3 (2000 trials) */
-  double big_s;                           /* s, 20,000 trials */
-  double cores_free;                      /* the free-core check's ratio (1: free) */
+  DR_BENCH_ARRAYS(DR_BENCH_DECL_A)
+  DR_BENCH_SCALARS(DR_BENCH_DECL_S)
 } dr_bench_data;
 /* as dr_bench_run, also filling *data (may be NULL) */
 dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen);

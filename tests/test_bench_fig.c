@@ -1,6 +1,7 @@
 /* test_bench_fig.c: `droprig bench --figures` output (analysis/bench_fig.c) from a made-up
  * measurement: the four PNGs are written at their size and are not blank, bench.csv holds one
- * row per finite point with the values round-tripped to the bit (%.17g), NAN points (not
+ * row per finite point of every series of campaign.h's list, named by its member, against its
+ * x member with that one's unit, the values round-tripped to the bit (%.17g); NAN points (not
  * measured) are left out, and an unwritable folder is an error naming the file. */
 #include <cairo.h>
 #include <fontconfig/fontconfig.h>
@@ -84,13 +85,13 @@ static void writes_figures_and_csv(void) {
     double x, v;
     ENSURE(sscanf(line, "%63[^,],%lf,%15[^,],%lf,%15[^\n]", measure, &x, xu, &v, vu) == 5);
     rows++;
-    if (!strcmp(measure, "trial_cpu_vs_height")) {
+    if (!strcmp(measure, "height_ms")) {
       height_rows++;
       ENSURE(x != 8.0); /* the NAN point is not written */
     }
-    if (!strcmp(measure, "trial_cpu_vs_after_contact") && x == d.after[2]) found_after = v == d.after_ms[2];
-    if (!strcmp(measure, "ratio_to_bare_bullet")) found_ratio = v == 0.278 && !strcmp(vu, "-");
-    if (!strcmp(measure, "paper_20000_trials")) found_big = 1;
+    if (!strcmp(measure, "after_ms") && x == d.after[2] && !strcmp(xu, "s")) found_after = v == d.after_ms[2];
+    if (!strcmp(measure, "ratio")) found_ratio = v == 0.278 && !strcmp(vu, "-");
+    if (!strcmp(measure, "big_s")) found_big = 1;
   }
   fclose(f);
   /* 6 heights (one NAN) x 3 + 5 after x 2 + 4 paper x 2 + 5 short x 2 + 5 scalars (one NAN) */
