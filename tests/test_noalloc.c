@@ -6,7 +6,7 @@
  * world (the ground near touchdown, the locked body at each lock and the three bodies back at
  * each unlock): the broadphase proxy and its tree node, and for each new ground pair the
  * compound algorithm's child and manifold arrays; in a reused world 50 (device off) to 110
- * (device on, more locks) a trial, and 91-155 in a new one, whose pair cache grows too. The
+ * (device on, more locks) a trial, and 89-155 in a new one (51 with the lock off). The
  * count must not grow with the number of steps: the same drop run 1.9 s longer at rest
  * allocates no more. Not built with the sanitizers, which bring their own allocator. */
 #define _GNU_SOURCE
