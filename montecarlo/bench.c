@@ -348,10 +348,16 @@ dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, s
   if (trials < 2) trials = 2;
   fprintf(out, "droprig bench (single trials: thread CPU time, best of %d; campaigns: wall time)\n",
           DR_BENCH_REPEATS);
-  double c1 = calib_rate(1), c2 = calib_rate(2);
+  /* alternated three times, the best of each: one pair of runs read 0.66-1.31 on this idle VM,
+     whose speed drifts between and within runs */
+  double c1 = 0, c2 = 0;
+  for (int k = 0; k < 3; k++) {
+    c1 = fmax(c1, calib_rate(1));
+    c2 = fmax(c2, calib_rate(2));
+  }
   int free2 = c2 >= 0.95 * c1;
   d->cores_free = c2 / c1;
-  fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads: %s\n", c2 / c1,
+  fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads (best of 3 each): %s\n", c2 / c1,
           free2 ? "both cores free" : "** the cores are shared: timings and the speedup are not benchmark results **");
   double gauge0 = 0;
   if (bench_scaling(out, &gauge0, d, err, errlen) != 0) return DR_FAIL;
