@@ -2,7 +2,8 @@
 """cli_options: `--opt=value` means `--opt value` for every command (split centrally in
 main.c; `--set=k=v` keeps its own '='), a campaign whose stderr is not a terminal prints
 plain lines (no \\r, no escape codes) and ends with the retention per mode and the report
-command, and `droprig config` prints floats in their shortest round-trip form."""
+command, `droprig config` prints floats in their shortest round-trip form, and `droprig bench
+--figures` refuses a folder it cannot make before it starts."""
 import os, re, subprocess, sys, shutil
 from drtest import BIN, SRC, check, fails, finish, run, workdir
 
@@ -47,4 +48,11 @@ check("ground.friction: 0.6  #" in cfg and "99999999" not in cfg and "00000001" 
 open("back.yaml", "w").write(cfg)
 cfg2 = run("config", "-c", "back.yaml").stdout
 check(cfg2 == cfg, "the printed configuration reads back to the same values")
+# bench --figures: a folder it cannot make fails at once (before minutes of benchmark), naming it
+r = run("bench", "--figures", "no_such_parent/figs")
+check(r.returncode == 1 and "no_such_parent/figs" in r.stderr and "cannot create" in r.stderr
+      and not os.path.exists("no_such_parent"), "bench --figures: an impossible folder is refused up front")
+r = run("bench", "--figures=")
+check(r.returncode == 2 and "--figures" in r.stderr, "bench --figures with an empty name is a usage error")
+
 finish("cli_options")
