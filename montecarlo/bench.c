@@ -327,6 +327,34 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_dat
   return 0;
 }
 
+/* the solver's convergence in contact (phys.h dr_phys_set_diagnostics): freefall-15m with the
+ * device off and on; after a step's last iteration, how far one more would move its worst row */
+static int bench_convergence(FILE *out, char *err, size_t errlen) {
+  long c[2][3][DR_PHYS_CONV_BINS] = {{{0}}}, n[2] = {0, 0};
+  const char *mode[2] = {"controller.mode=off", "controller.mode=roll_pitch"};
+  for (int d = 0; d < 2; d++) {
+    const char *sets[] = {"release.height=15", "release.roll=2.5", "release.pitch=-2.5", "aero.enabled=true", mode[d]};
+    dr_model *m = bench_model(sets, 5, err, errlen);
+    if (!m) return -1;
+    long cd[2][3][DR_PHYS_CONV_BINS], nd[2];
+    int rc = dr_state_bench_convergence(m, cd, nd, err, errlen);
+    free(m);
+    if (rc != 0) return -1;
+    for (int l = 0; l < 2; l++) {
+      n[l] += nd[l];
+      for (int k = 0; k < 3; k++)
+        for (int i = 0; i < DR_PHYS_CONV_BINS; i++) c[l][k][i] += cd[l][k][i];
+    }
+  }
+  long locked_ok = c[1][1][0] < c[1][2][0] ? c[1][1][0] : c[1][2][0];
+  fprintf(out, "  solver convergence in contact (freefall-15m, device off and on; after a step's last iteration,\n"
+               "  how far one more would move its worst row): of %ld unlocked steps, one with a slider or end-stop\n"
+               "  row still moving >= 1e-3 m/s: %ld, a friction row: %ld, a contact normal: %ld; of %ld locked steps\n"
+               "  (stopping at 1e-5 m/s), friction and normals all below 1e-5 m/s in at least %ld\n",
+          n[0], c[0][0][3], c[0][1][3], c[0][2][3], n[1], locked_ok);
+  return 0;
+}
+
 /* everything NAN: not measured (yet) */
 static void bench_data_clear(dr_bench_data *d) {
 #define CLEAR_A(name, n, unit, x, doc) \
@@ -422,6 +450,7 @@ dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, s
                "    falls on coarse steps and it is not the same work; dr_trial_run %.2f us per step\n",
           us_bare, us_drive, us_full);
   fflush(out);
+  if (bench_convergence(out, err, errlen) != 0) return DR_FAIL;
 
   /* 2) campaign scaling and logging share */
   const char *tmp = getenv("TMPDIR");

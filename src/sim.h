@@ -201,6 +201,10 @@ double dr_state_bench_replay(const dr_model *m, const double *h, int n, int driv
  * 0, or -1 with err */
 int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, long *steps, long *coasted, long *locked,
                             char *err, size_t errlen);
+/* one trial with the solver's convergence diagnostic on (phys.h dr_phys_set_diagnostics):
+ * counts[locked][kind][bin] and steps[locked] as dr_phys_convergence gives them; 0, or -1 with err */
+int dr_state_bench_convergence(const dr_model *m, long counts[2][3][DR_PHYS_CONV_BINS], long steps[2], char *err,
+                               size_t errlen);
 /* time at which the run ends, given the state so far */
 double dr_state_end_time(const dr_model *m, const dr_state *s);
 

@@ -60,3 +60,18 @@ int dr_state_bench_in_trial(const dr_model *m, double *total, double *bullet, lo
   dr_state_free(&s);
   return 0;
 }
+
+int dr_state_bench_convergence(const dr_model *m, long counts[2][3][DR_PHYS_CONV_BINS], long steps[2], char *err,
+                               size_t errlen) {
+  dr_state s;
+  if (dr_state_init(m, &s, 1, 0, err, errlen) != 0) {
+    dr_state_free(&s);
+    return -1;
+  }
+  dr_phys_set_diagnostics(s.phys, 1);
+  while (!dr_step(m, &s)) {
+  }
+  for (int l = 0; l < 2; l++) steps[l] = dr_phys_convergence(s.phys, l, counts[l]);
+  dr_state_free(&s);
+  return 0;
+}

@@ -2,7 +2,8 @@
  * momentum, angular momentum and a rigid state's kinetic energy; the locked body carries the
  * battery's centripetal load through the y slider as m w^2 r (analytic, steady spin about a
  * principal axis) and keeps L; a load above the motor's limit makes the shim redo the step
- * unlocked so the carriage slides; a whole drop with and without the lock ends the same. */
+ * unlocked so the carriage slides; a whole drop with and without the lock ends the same; the
+ * solver's convergence diagnostic changes nothing. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <string.h>
@@ -237,6 +238,53 @@ static void drop_ends_the_same(void) {
   free(m);
 }
 
+/* the solver's convergence diagnostic (phys.h dr_phys_set_diagnostics) only reads: a drop with
+ * it on steps bit for bit as without, and it counts every step with contacts, locked or not,
+ * each kind of row in exactly one bin. What it shows (freefall-15m): locked steps, solved to
+ * 1e-5 m/s, end converged; unlocked, the contact normals converge in the 20 iterations and the
+ * slider rows mostly do not (still moving >= 1e-3 m/s in 517 of 654 steps) */
+static void diagnostic_is_read_only(void) {
+  const char *sets[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5"};
+  dr_model *m = tu_model(sets, TU_N(sets));
+  dr_state a, b;
+  char err[256];
+  ENSURE(dr_state_init(m, &a, 1, 0, err, sizeof err) == 0 && dr_state_init(m, &b, 1, 0, err, sizeof err) == 0);
+  dr_phys_set_diagnostics(b.phys, 1);
+  int da = 0, db = 0, same = 1;
+  long n = 0;
+  while (!(da && db)) {
+    if (!da) da = dr_step(m, &a);
+    if (!db) db = dr_step(m, &b);
+    same &= da == db && memcmp(a.pos, b.pos, sizeof a.pos) == 0 && memcmp(a.vel, b.vel, sizeof a.vel) == 0 &&
+            memcmp(a.omega, b.omega, sizeof a.omega) == 0;
+    n++;
+  }
+  ENSURE(same && n > 1000);
+  long c[2][3][DR_PHYS_CONV_BINS], steps[2], none[3][DR_PHYS_CONV_BINS];
+  for (int l = 0; l < 2; l++) steps[l] = dr_phys_convergence(b.phys, l, c[l]);
+  ENSURE(dr_phys_convergence(a.phys, 0, none) == 0 && dr_phys_convergence(a.phys, 1, none) == 0);
+  for (int l = 0; l < 2; l++)
+    for (int k = 0; k < 3; k++) {
+      long sum = 0;
+      for (int i = 0; i < DR_PHYS_CONV_BINS; i++) sum += c[l][k][i];
+      ENSURE(sum == steps[l]);
+    }
+  const char *kind[3] = {"joint", "friction", "normal"};
+  for (int l = 0; l < 2; l++)
+    for (int k = 0; k < 3; k++)
+      fprintf(stderr, "   %s steps (%ld), %s rows: %ld %ld %ld %ld\n", l ? "locked" : "unlocked", steps[l], kind[k], c[l][k][0],
+              c[l][k][1], c[l][k][2], c[l][k][3]);
+  ENSURE(steps[0] > 50 && steps[1] > 50);
+  /* locked, the solver stops at 1e-5 m/s: its contact rows end converged to that; unlocked, the
+     contact normals converge within the 20 iterations and the slider rows mostly do not */
+  ENSURE(c[1][1][0] >= 0.95 * steps[1] && c[1][2][0] >= 0.95 * steps[1]);
+  ENSURE(c[0][2][0] + c[0][2][1] >= 0.95 * steps[0]);
+  ENSURE(c[0][0][0] < c[0][2][0] && c[0][0][3] > steps[0] / 2);
+  dr_state_free(&a);
+  dr_state_free(&b);
+  free(m);
+}
+
 static void last_stage_pos(void *user, const dr_model *m, const dr_state *s) {
   (void)m;
   double *pos = user;
@@ -274,5 +322,6 @@ int main(void) {
   RUN_TEST(locked_carries_centripetal_load);
   RUN_TEST(overload_redoes_unlocked);
   RUN_TEST(drop_ends_the_same);
+  RUN_TEST(diagnostic_is_read_only);
   return TEST_SUMMARY();
 }

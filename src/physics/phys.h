@@ -170,6 +170,16 @@ void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
+/* the solver's convergence diagnostic (droprig bench; read-only: results are bit-identical
+ * with it on). For every step with contacts, after its last iteration: how far one more
+ * iteration would still move a row (m/s, the largest per kind of row), in decade bins
+ * [0, 1e-5), [1e-5, 1e-4), [1e-4, 1e-3), [1e-3, inf) */
+#define DR_PHYS_CONV_BINS 4
+void dr_phys_set_diagnostics(dr_phys *p, int on);
+/* the bins so far for the steps taken with the stage locked (locked = 1) or not (0), per kind
+ * of row: counts[0] the joint rows (sliders, end stops), [1] friction, [2] contact normals;
+ * returns that number of steps */
+long dr_phys_convergence(const dr_phys *p, int locked, long counts[3][DR_PHYS_CONV_BINS]);
 /* put the ground plane into the world (on) or take it out; it starts out */
 void dr_phys_ground_active(dr_phys *p, int on);
 /* body b's compound bounding box in its own frame (what dr_phys_min_z transforms): centre and

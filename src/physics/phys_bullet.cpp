@@ -272,11 +272,52 @@ struct Locked {
   }
 };
 
+// Bullet's solver with a read-only convergence diagnostic (dr_phys_set_diagnostics, droprig
+// bench): after the last iteration of a step with contacts, how far one more iteration would
+// still move each row, as a velocity (m/s): the row's next update, clamped to its limits as the
+// solver would, over its jacobian diagonal. The largest per kind of row goes into decade bins.
+// It only reads the solver's rows and bodies, so a diagnosed run is bit-identical to one
+// without (test_lock checks it).
+class DrSolver : public btSequentialImpulseConstraintSolver {
+ public:
+  bool diagnose = false;
+  bool locked_step = false;  // set by step_once: which counts the step goes to
+  long conv[2][3][DR_PHYS_CONV_BINS] = {};
+  long conv_steps[2] = {0, 0};
+  btScalar solveGroupCacheFriendlyFinish(btCollisionObject **bodies, int nb, const btContactSolverInfo &info) override {
+    if (diagnose && m_tmpSolverContactConstraintPool.size() > 0) {
+      const btConstraintArray *pools[3] = {&m_tmpSolverNonContactConstraintPool, &m_tmpSolverContactFrictionConstraintPool,
+                                           &m_tmpSolverContactConstraintPool};
+      int l = locked_step ? 1 : 0;
+      conv_steps[l]++;
+      for (int k = 0; k < 3; k++) {
+        double worst = 0;
+        for (int i = 0; i < pools[k]->size(); i++) worst = std::max(worst, next_change(pools[k]->at(i)));
+        int bin = 0;
+        for (double edge = 1e-5; bin < DR_PHYS_CONV_BINS - 1 && worst >= edge; edge *= 10) bin++;
+        conv[l][k][bin]++;
+      }
+    }
+    return btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyFinish(bodies, nb, info);
+  }
+
+ private:
+  double next_change(const btSolverConstraint &c) const {
+    const btSolverBody &a = m_tmpSolverBodyPool[c.m_solverBodyIdA], &b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
+    double dv = double(c.m_contactNormal1.dot(a.m_deltaLinearVelocity)) + c.m_relpos1CrossNormal.dot(a.m_deltaAngularVelocity) +
+                c.m_contactNormal2.dot(b.m_deltaLinearVelocity) + c.m_relpos2CrossNormal.dot(b.m_deltaAngularVelocity);
+    double applied = c.m_appliedImpulse;
+    double next = applied + (c.m_rhs - applied * c.m_cfm - dv * c.m_jacDiagABInv);
+    next = std::min(std::max(next, double(c.m_lowerLimit)), double(c.m_upperLimit));
+    return c.m_jacDiagABInv > 0 ? std::fabs(next - applied) / c.m_jacDiagABInv : 0.0;
+  }
+};
+
 struct dr_phys {
   btDefaultCollisionConfiguration config{small_pools()};
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
+  DrSolver solver;
   LawWorld world{&dispatcher, &broadphase, &solver, &config};
   std::vector<btCollisionShape *> shapes;
   std::vector<btRigidBody *> bodies;        // vehicle bodies, in insertion order
@@ -732,6 +773,12 @@ void dr_phys_set_joint_iterations(dr_phys *p, int iterations) {
 }
 
 void dr_phys_set_timing(dr_phys *p, int on) { p->timing = on != 0; }
+void dr_phys_set_diagnostics(dr_phys *p, int on) { p->solver.diagnose = on != 0; }
+long dr_phys_convergence(const dr_phys *p, int locked, long counts[3][DR_PHYS_CONV_BINS]) {
+  int l = locked ? 1 : 0;
+  memcpy(counts, p->solver.conv[l], sizeof p->solver.conv[l]);
+  return p->solver.conv_steps[l];
+}
 double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
 
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]) {
@@ -793,6 +840,7 @@ static void step_once(dr_phys *p, double h) {
   Locked &L = p->lock;
   // Bullet's residual is the largest squared velocity correction of any row in an iteration
   p->world.getSolverInfo().m_leastSquaresResidualThreshold = btScalar(L.on ? L.tolerance * L.tolerance : 0.0);
+  p->solver.locked_step = L.on;
   size_t n_active;
   btRigidBody *const *active = active_bodies(p, &n_active);
   if (L.on) {
