@@ -174,9 +174,14 @@ static int run_yaml(const char *dir, const char *name, const char *text, int thr
 
 /* 1) the issue's comparison: freefall-15m with 1 s after contact against bare Bullet, plus
  * cost against release height and after-contact time */
-static int bench_scaling(FILE *out, double *gauge, dr_bench_data *d, char *err, size_t errlen) {
+/* the comparison trial, also the machine's speed gauge: freefall-15m, 1 s after contact */
+static dr_model *gauge_model(char *err, size_t errlen) {
   const char *sets[] = {FF15, "sim.after_contact=1.0"};
-  dr_model *m = bench_model(sets, 6, err, errlen);
+  return bench_model(sets, 6, err, errlen);
+}
+
+static int bench_scaling(FILE *out, double *gauge, dr_bench_data *d, char *err, size_t errlen) {
+  dr_model *m = gauge_model(err, errlen);
   if (!m) return -1;
   double simt;
   int steps, fine;
@@ -237,8 +242,7 @@ static int bench_scaling(FILE *out, double *gauge, dr_bench_data *d, char *err, 
 /* s: the machine's speed gauge, the freefall-15m trial with 1 s after contact (bench_scaling's
  * first line), thread CPU time, best of DR_BENCH_REPEATS; -1 on error */
 static double gauge_seconds(char *err, size_t errlen) {
-  const char *sets[] = {FF15, "sim.after_contact=1.0"};
-  dr_model *m = bench_model(sets, 6, err, errlen);
+  dr_model *m = gauge_model(err, errlen);
   if (!m) return -1;
   double simt;
   int steps, fine;
