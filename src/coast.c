@@ -77,46 +77,28 @@ static void chol(double A[NQ][NQ]) {
   }
 }
 
-static void chol_solve(const double Lc[NQ][NQ], const double b[NQ], double x[NQ]) {
-  double y[NQ];
+/* solves Lc Lc^T x_r = b_r for n (<= 3) right-hand sides: forward then back substitution, each
+ * right-hand side with the same operations in the same order whatever n is (so the same bits);
+ * taken together, their chains of divisions overlap */
+#define CHOL_MAX_RHS 3
+static inline void chol_solve_n(const double Lc[NQ][NQ], int n, const double b[][NQ], double x[][NQ]) {
+  double y[CHOL_MAX_RHS][NQ], v[CHOL_MAX_RHS];
   for (int i = 0; i < NQ; i++) {
-    double v = b[i];
-    for (int k = 0; k < i; k++) v -= Lc[i][k] * y[k];
-    y[i] = v / Lc[i][i];
+    for (int r = 0; r < n; r++) v[r] = b[r][i];
+    for (int k = 0; k < i; k++)
+      for (int r = 0; r < n; r++) v[r] -= Lc[i][k] * y[r][k];
+    for (int r = 0; r < n; r++) y[r][i] = v[r] / Lc[i][i];
   }
   for (int i = NQ - 1; i >= 0; i--) {
-    double v = y[i];
-    for (int k = i + 1; k < NQ; k++) v -= Lc[k][i] * x[k];
-    x[i] = v / Lc[i][i];
+    for (int r = 0; r < n; r++) v[r] = y[r][i];
+    for (int k = i + 1; k < NQ; k++)
+      for (int r = 0; r < n; r++) v[r] -= Lc[k][i] * x[r][k];
+    for (int r = 0; r < n; r++) x[r][i] = v[r] / Lc[i][i];
   }
 }
 
-/* chol_solve for three right-hand sides at once: each gets exactly chol_solve's operations, in
- * its order (so the same bits); interleaved, the three chains of divisions overlap */
-static void chol_solve3(const double Lc[NQ][NQ], const double b[3][NQ], double x[3][NQ]) {
-  double y[3][NQ];
-  for (int i = 0; i < NQ; i++) {
-    double v0 = b[0][i], v1 = b[1][i], v2 = b[2][i];
-    for (int k = 0; k < i; k++) {
-      v0 -= Lc[i][k] * y[0][k];
-      v1 -= Lc[i][k] * y[1][k];
-      v2 -= Lc[i][k] * y[2][k];
-    }
-    y[0][i] = v0 / Lc[i][i];
-    y[1][i] = v1 / Lc[i][i];
-    y[2][i] = v2 / Lc[i][i];
-  }
-  for (int i = NQ - 1; i >= 0; i--) {
-    double v0 = y[0][i], v1 = y[1][i], v2 = y[2][i];
-    for (int k = i + 1; k < NQ; k++) {
-      v0 -= Lc[k][i] * x[0][k];
-      v1 -= Lc[k][i] * x[1][k];
-      v2 -= Lc[k][i] * x[2][k];
-    }
-    x[0][i] = v0 / Lc[i][i];
-    x[1][i] = v1 / Lc[i][i];
-    x[2][i] = v2 / Lc[i][i];
-  }
+static void chol_solve(const double Lc[NQ][NQ], const double b[NQ], double x[NQ]) {
+  chol_solve_n(Lc, 1, (const double(*)[NQ])b, (double(*)[NQ])x);
 }
 
 /* velocities from the momenta at the current configuration (and the mass matrix's factor there) */
@@ -223,7 +205,7 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
   if (flim[0] > 0 || flim[1] > 0) {
     const double rhs[3][NQ] = {{pi[0], pi[1], pi[2], pi[3], pi[4]}, {0, 0, 0, 1, 0}, {0, 0, 0, 0, 1}};
     double sol[3][NQ];
-    chol_solve3(M, rhs, sol);
+    chol_solve_n(M, CHOL_MAX_RHS, rhs, sol);
     memcpy(u, sol[0], sizeof u);
     memcpy(y, sol[1], sizeof y);
     double W[2][2] = {{y[0][3], y[1][3]}, {y[0][4], y[1][4]}};
