@@ -9,8 +9,8 @@
 #include <stdio.h>
 #ifdef __GLIBC__
 #include <malloc.h> /* malloc_trim */
-#include <math.h>
 #endif
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
@@ -172,14 +172,14 @@ static int run_yaml(const char *dir, const char *name, const char *text, int thr
   return rc;
 }
 
-/* 1) the issue's comparison: freefall-15m with 1 s after contact against bare Bullet, plus
- * cost against release height and after-contact time */
 /* the comparison trial, also the machine's speed gauge: freefall-15m, 1 s after contact */
 static dr_model *gauge_model(char *err, size_t errlen) {
   const char *sets[] = {FF15, "sim.after_contact=1.0"};
   return bench_model(sets, 6, err, errlen);
 }
 
+/* 1) the issue's comparison: freefall-15m with 1 s after contact against bare Bullet, plus
+ * cost against release height and after-contact time */
 static int bench_scaling(FILE *out, double *gauge, dr_bench_data *d, char *err, size_t errlen) {
   dr_model *m = gauge_model(err, errlen);
   if (!m) return -1;
@@ -288,7 +288,7 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_dat
     d->paper_ms[i] = 1e3 * st.wall_s / st.n_run;
     d->paper_rss_mb[i] = labs(rss) / 1024.0;
     if (big) d->big_s = st.wall_s;
-    /* this VM's speed drifts by 10-25 % within minutes: the gauge trial before and after the
+    /* this VM's speed drifts by 10-36 % within minutes: the gauge trial before and after the
        long run tells how fast the machine was while it ran */
     if (big) {
       double best = fmin(gauge0, fmin(g1, g2)), worst = fmax(gauge0, fmax(g1, g2));
@@ -337,8 +337,8 @@ static int bench_convergence(FILE *out, char *err, size_t errlen) {
   long c[2][3][DR_PHYS_CONV_BINS] = {{{0}}}, n[2] = {0, 0};
   const char *mode[2] = {"controller.mode=off", "controller.mode=roll_pitch"};
   for (int d = 0; d < 2; d++) {
-    const char *sets[] = {"release.height=15", "release.roll=2.5", "release.pitch=-2.5", "aero.enabled=true", mode[d]};
-    dr_model *m = bench_model(sets, 5, err, errlen);
+    const char *sets[] = {FF15, mode[d]}; /* the later controller.mode wins */
+    dr_model *m = bench_model(sets, 6, err, errlen);
     if (!m) return -1;
     long cd[2][3][DR_PHYS_CONV_BINS], nd[2];
     int rc = dr_state_bench_convergence(m, cd, nd, err, errlen);

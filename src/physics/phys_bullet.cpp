@@ -252,7 +252,8 @@ struct Locked {
   bool on = false;
   long steps = 0, redone = 0;                       // locked steps taken; of them redone unlocked
   double tolerance = 0;                             // m/s, the solver's stopping tolerance while locked
-  // as constructed (the per-step arrays are written before they are read)
+  // as constructed; the arrays need nothing: lock_prepare writes side, each lock off, F, T and
+  // joint_force, each locked step t_before and v_before, before any of them is read
   void reset() {
     shape = nullptr;
     body = nullptr;
@@ -260,15 +261,6 @@ struct Locked {
     on = false;
     steps = redone = 0;
     tolerance = 0;
-    for (int b = 0; b < kMaxBodies; b++) {
-      off[b].setIdentity();
-      F[b].setZero();
-      T[b].setZero();
-      v_before[b].setZero();
-      joint_force[b] = 0;
-      for (int c = 0; c < kMaxBodies; c++) side[b][c] = false;
-    }
-    t_before.setIdentity();
   }
 };
 
