@@ -1,6 +1,8 @@
 // phys_bullet.cpp: implementation of phys.h on Bullet 3.24 (Debian, single precision).
 #include "phys.h"
 
+#include <BulletCollision/CollisionDispatch/btCompoundCollisionAlgorithm.h>
+#include <LinearMath/btAabbUtil2.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
@@ -226,6 +228,133 @@ class LawWorld : public btDiscreteDynamicsWorld {
   }
 };
 
+// Bullet's compound-vs-convex algorithm (btCompoundCollisionAlgorithm::processCollision, flat
+// compound, Bullet 3.24) for a vehicle body against the ground plane, step for step: the same
+// child algorithms and manifolds made, refreshed, run and freed in the same order, so the same
+// contacts to the bit. What it saves: Bullet computes each child's world transform and AABB
+// twice a step (once to run the child, once more to free the algorithms of children no longer
+// overlapping) and the plane's AABB twice per child; here each once per step. Anything this
+// mirror does not cover (a compound's AABB tree, closest-point queries, the global child-pair
+// callback, more children than kMaxChildren) goes to Bullet's own code.
+class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
+ public:
+  static constexpr int kMaxChildren = 64;
+  GroundCompoundAlgorithm(const btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
+                          const btCollisionObjectWrapper *b1, bool swapped)
+      : btCompoundCollisionAlgorithm(ci, b0, b1, swapped) {
+    child_extents((swapped ? b1 : b0)->getCollisionShape());
+  }
+  void processCollision(const btCollisionObjectWrapper *body0Wrap, const btCollisionObjectWrapper *body1Wrap,
+                        const btDispatcherInfo &dispatchInfo, btManifoldResult *resultOut) override {
+    const btCollisionObjectWrapper *colWrap = m_isSwapped ? body1Wrap : body0Wrap;
+    const btCollisionObjectWrapper *otherWrap = m_isSwapped ? body0Wrap : body1Wrap;
+    const btCompoundShape *cs = static_cast<const btCompoundShape *>(colWrap->getCollisionShape());
+    if (cs->getDynamicAabbTree() || resultOut->m_closestPointDistanceThreshold > 0 || gCompoundChildShapePairCallback ||
+        cs->getUpdateRevision() != m_compoundShapeRevision || m_childCollisionAlgorithms.size() > kMaxChildren) {
+      btCompoundCollisionAlgorithm::processCollision(body0Wrap, body1Wrap, dispatchInfo, resultOut);
+      child_extents(cs);  // the children may have changed with the revision
+      return;
+    }
+    int n = m_childCollisionAlgorithms.size();
+    if (n == 0) return;
+    // the children's manifolds with points are refreshed first (the transforms moved)
+    for (int i = 0; i < n; i++) {
+      if (!m_childCollisionAlgorithms[i]) continue;
+      manifolds_.resize(0);
+      m_childCollisionAlgorithms[i]->getAllContactManifolds(manifolds_);
+      for (int k = 0; k < manifolds_.size(); k++)
+        if (manifolds_[k]->getNumContacts()) {
+          resultOut->setPersistentManifold(manifolds_[k]);
+          resultOut->refreshContactPoints();
+          resultOut->setPersistentManifold(0);
+        }
+    }
+    manifolds_.resize(0);
+    const btTransform &orgTrans = colWrap->getWorldTransform();
+    btVector3 planeMin, planeMax;
+    otherWrap->getCollisionShape()->getAabb(otherWrap->getWorldTransform(), planeMin, planeMax);
+    bool overlap[kMaxChildren];
+    const btVector3 &up = orgTrans.getBasis()[2];
+    for (int i = 0; i < n; i++) {
+      const btCollisionShape *child = cs->getChildShape(i);
+      // a child whose AABB certainly lies above the plane's is not overlapping: the bottom of its
+      // AABB is z - sum_k |B_zk| e_k (B its world basis, e its AABB half extents), here bounded
+      // with 1 mm to spare for rounding, so Bullet's own test would also find it apart
+      // (first against |e|, which bounds that sum: rows of a rotation are unit vectors)
+      const btTransform &ct = cs->getChildTransform(i);
+      btScalar z = up.dot(ct.getOrigin()) + orgTrans.getOrigin().z(), top = planeMax.z() + kCullSpare;
+      if (z - radius_[i] > top) {
+        overlap[i] = false;
+        continue;
+      }
+      const btMatrix3x3 &cb = ct.getBasis();
+      btScalar ez = 0;
+      for (int k = 0; k < 3; k++)
+        ez += btFabs(up.x() * cb[0][k] + up.y() * cb[1][k] + up.z() * cb[2][k]) * extent_[i][k];
+      if (z - ez > top) {
+        overlap[i] = false;
+        continue;
+      }
+      btTransform world = orgTrans * cs->getChildTransform(i);
+      btVector3 aabbMin, aabbMax;
+      child->getAabb(world, aabbMin, aabbMax);
+      overlap[i] = TestAabbAgainstAabb2(aabbMin, aabbMax, planeMin, planeMax);
+      if (!overlap[i]) continue;
+      btCollisionObjectWrapper childWrap(colWrap, child, colWrap->getCollisionObject(), world, -1, i);
+      if (!m_childCollisionAlgorithms[i])
+        m_childCollisionAlgorithms[i] =
+            m_dispatcher->findAlgorithm(&childWrap, otherWrap, m_sharedManifold, BT_CONTACT_POINT_ALGORITHMS);
+      const btCollisionObjectWrapper *saved;
+      bool first = resultOut->getBody0Internal() == colWrap->getCollisionObject();
+      if (first) {
+        saved = resultOut->getBody0Wrap();
+        resultOut->setBody0Wrap(&childWrap);
+        resultOut->setShapeIdentifiersA(-1, i);
+      } else {
+        saved = resultOut->getBody1Wrap();
+        resultOut->setBody1Wrap(&childWrap);
+        resultOut->setShapeIdentifiersB(-1, i);
+      }
+      m_childCollisionAlgorithms[i]->processCollision(&childWrap, otherWrap, dispatchInfo, resultOut);
+      if (first) resultOut->setBody0Wrap(saved);
+      else resultOut->setBody1Wrap(saved);
+    }
+    // the algorithms of children whose AABB no longer meets the plane's are freed
+    for (int i = 0; i < n; i++) {
+      if (!m_childCollisionAlgorithms[i] || overlap[i]) continue;
+      m_childCollisionAlgorithms[i]->~btCollisionAlgorithm();
+      m_dispatcher->freeCollisionAlgorithm(m_childCollisionAlgorithms[i]);
+      m_childCollisionAlgorithms[i] = 0;
+    }
+  }
+  template <bool kSwapped>
+  struct CreateFunc : public btCollisionAlgorithmCreateFunc {
+    btCollisionAlgorithm *CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
+                                                   const btCollisionObjectWrapper *b1) override {
+      void *mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(GroundCompoundAlgorithm));
+      return new (mem) GroundCompoundAlgorithm(ci, b0, b1, kSwapped);
+    }
+  };
+
+ private:
+  static constexpr btScalar kCullSpare = btScalar(0.001);  // m
+  btManifoldArray manifolds_;        // reused: its capacity stays with the pair
+  btVector3 extent_[kMaxChildren];   // m, each child's AABB half extents in its own frame
+  btScalar radius_[kMaxChildren];    // m, |extent_|
+  void child_extents(const btCollisionShape *shape) {
+    const btCompoundShape *cs = static_cast<const btCompoundShape *>(shape);
+    btTransform id;
+    id.setIdentity();
+    for (int i = 0; i < cs->getNumChildShapes() && i < kMaxChildren; i++) {
+      btVector3 lo, hi;
+      cs->getChildShape(i)->getAabb(id, lo, hi);
+      extent_[i] = hi.absolute();
+      extent_[i].setMax(lo.absolute());
+      radius_[i] = extent_[i].length();
+    }
+  }
+};
+
 // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms, allocated and
 // threaded into free lists for every world: 8 M instructions, 2 % of a paper-table3 trial. One
 // vehicle against one plane needs a manifold and an algorithm per compound child (about 20)
@@ -234,6 +363,7 @@ static btDefaultCollisionConstructionInfo small_pools() {
   btDefaultCollisionConstructionInfo ci;
   ci.m_defaultMaxPersistentManifoldPoolSize = 128;
   ci.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+  ci.m_customCollisionAlgorithmMaxElementSize = int(sizeof(GroundCompoundAlgorithm));
   return ci;
 }
 
@@ -306,6 +436,8 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
 };
 
 struct dr_phys {
+  GroundCompoundAlgorithm::CreateFunc<false> compound_ground;  // before the dispatcher: outlives it
+  GroundCompoundAlgorithm::CreateFunc<true> ground_compound;
   btDefaultCollisionConfiguration config{small_pools()};
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -325,6 +457,12 @@ struct dr_phys {
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
+  dr_phys() { set_ground_mirror(true); }
+  void set_ground_mirror(bool on) {
+    const int C = COMPOUND_SHAPE_PROXYTYPE, P = STATIC_PLANE_PROXYTYPE;
+    dispatcher.registerCollisionCreateFunc(C, P, on ? &compound_ground : config.getCollisionAlgorithmCreateFunc(C, P));
+    dispatcher.registerCollisionCreateFunc(P, C, on ? &ground_compound : config.getCollisionAlgorithmCreateFunc(P, C));
+  }
   ~dr_phys() { clear(); }
   // takes everything a trial added out of the world and frees it, leaving the world as a new
   // one (dr_phys_reset: a per-thread world reused for the next trial)
@@ -553,6 +691,8 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
 }
 
 void dr_phys_destroy(dr_phys *p) { delete p; }
+
+void dr_phys_set_ground_mirror(dr_phys *p, int on) { p->set_ground_mirror(on != 0); }
 
 // A reused world must step exactly as a new one. With every body and constraint gone the
 // dispatcher holds no manifold and the broadphase no proxy; resetPool then returns the
