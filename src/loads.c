@@ -100,7 +100,25 @@ void dr_loads_init(const dr_model *m, dr_state *s) {
   }
 }
 
+/* the step of a fall before any contact: only the velocity channels change (the impulse sums
+ * would add zeros, and the windows start at the first contact) */
+static void fall_step(const dr_model *m, dr_state *s) {
+  double vb[3], dv[3];
+  battery_velocity(m, s, vb);
+  v3_sub(dv, s->com_vel, s->vel_load[0]);
+  v3_add(s->J_chan[DR_CH_DV_COM], s->J_chan[DR_CH_DV_COM], dv);
+  v3_sub(dv, vb, s->vel_load[1]);
+  v3_add(s->J_chan[DR_CH_DV_BATTERY], s->J_chan[DR_CH_DV_BATTERY], dv);
+  v3_copy(s->vel_load[0], s->com_vel);
+  v3_copy(s->vel_load[1], vb);
+  memset(s->step_J, 0, sizeof s->step_J);
+}
+
 double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
+  if (s->n_contacts == 0 && !s->contact_seen) {
+    fall_step(m, s);
+    return 0;
+  }
   double Jz = 0, best = 0;
   int best_class = -1;
   double ob[3], rel[3];
