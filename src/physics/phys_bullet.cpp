@@ -233,7 +233,9 @@ class LawWorld : public btDiscreteDynamicsWorld {
 // child algorithms and manifolds made, refreshed, run and freed in the same order, so the same
 // contacts to the bit. What it saves: Bullet computes each child's world transform and AABB
 // twice a step (once to run the child, once more to free the algorithms of children no longer
-// overlapping) and the plane's AABB twice per child; here each once per step. Anything this
+// overlapping) and the plane's AABB twice per child; here each once per step, and not at all
+// for a child whose AABB certainly lies above the plane's (most of the frame's, most steps:
+// -6.9 % instructions a paper-table3 trial, test_ground_mirror checks the bits). Anything this
 // mirror does not cover (a compound's AABB tree, closest-point queries, the global child-pair
 // callback, more children than kMaxChildren) goes to Bullet's own code.
 class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
