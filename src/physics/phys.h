@@ -170,13 +170,15 @@ void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
-/* the vehicle-against-ground collision algorithm: droprig's mirror of Bullet's compound
- * algorithm (on, the default: the same child algorithms, manifolds and contacts, with each
- * child's transform and AABB computed once a step, and children certainly above the ground's
- * AABB skipped before either) or Bullet's own (off). Both give the same bits
- * (test_ground_mirror). It applies to ground pairs made after the call and stays across
- * dr_phys_reset. */
-void dr_phys_set_ground_mirror(dr_phys *p, int on);
+/* droprig's mirrors of Bullet code that give Bullet's bits with less work (on, the default) or
+ * Bullet's own code (off). The vehicle-against-ground collision algorithm: the same child
+ * algorithms, manifolds and contacts as Bullet's compound algorithm, with each child's
+ * transform and AABB computed once a step, and children certainly above the ground's AABB
+ * skipped before either (it applies to ground pairs made after the call). The solver's
+ * iteration: the same rows in the same order without Bullet's pass over the constraints'
+ * no-op solveConstraintObsolete. test_bullet_mirrors checks both give the same bits. Stays
+ * across dr_phys_reset. */
+void dr_phys_set_bullet_mirrors(dr_phys *p, int on);
 /* the solver's convergence diagnostic (droprig bench; read-only: results are bit-identical
  * with it on). For every step with contacts, after its last iteration: how far one more
  * iteration would still move a row (m/s, the largest per kind of row), in decade bins

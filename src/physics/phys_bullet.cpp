@@ -235,7 +235,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
 // twice a step (once to run the child, once more to free the algorithms of children no longer
 // overlapping) and the plane's AABB twice per child; here each once per step, and not at all
 // for a child whose AABB certainly lies above the plane's (most of the frame's, most steps:
-// -6.9 % instructions a paper-table3 trial, test_ground_mirror checks the bits). Anything this
+// -6.9 % instructions a paper-table3 trial, test_bullet_mirrors checks the bits). Anything this
 // mirror does not cover (a compound's AABB tree, closest-point queries, the global child-pair
 // callback, more children than kMaxChildren) goes to Bullet's own code.
 class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
@@ -405,6 +405,7 @@ struct Locked {
 class DrSolver : public btSequentialImpulseConstraintSolver {
  public:
   bool diagnose = false;
+  bool mirror = true;        // solveSingleIteration below (dr_phys_set_bullet_mirrors)
   bool locked_step = false;  // set by step_once: which counts the step goes to
   long conv[2][3][DR_PHYS_CONV_BINS] = {};
   long conv_steps[2] = {0, 0};
@@ -423,6 +424,58 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
       }
     }
     return btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyFinish(bodies, nb, info);
+  }
+  // Bullet's solveSingleIteration (3.24, its non-interleaved order) row for row, without its pass
+  // over the constraints' solveConstraintObsolete on every iteration: a no-op for every type of
+  // constraint but the cone twist (the only one that overrides it), yet two getOrInitSolverBody
+  // lookups and a virtual call per constraint per iteration. The same rows in the same order with
+  // the same kernels: the same bits (test_bullet_mirrors, the campaign table byte for byte).
+  btScalar solveSingleIteration(int iteration, btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
+                                int numManifolds, btTypedConstraint **constraints, int numConstraints,
+                                const btContactSolverInfo &info, btIDebugDraw *debug) override {
+    bool mine = mirror && !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
+    for (int j = 0; j < numConstraints && mine; j++)
+      if (constraints[j]->isEnabled() && constraints[j]->getConstraintType() == CONETWIST_CONSTRAINT_TYPE) mine = false;
+    if (!mine)
+      return btSequentialImpulseConstraintSolver::solveSingleIteration(iteration, bodies, numBodies, manifolds, numManifolds,
+                                                                       constraints, numConstraints, info, debug);
+    btScalar residual2 = 0;
+    for (int j = 0; j < m_tmpSolverNonContactConstraintPool.size(); j++) {
+      btSolverConstraint &c = m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]];
+      if (iteration < c.m_overrideNumSolverIterations) {
+        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        residual2 = btMax(residual2, r * r);
+      }
+    }
+    if (iteration >= info.m_numIterations) return residual2;
+    for (int j = 0; j < m_tmpSolverContactConstraintPool.size(); j++) {
+      const btSolverConstraint &c = m_tmpSolverContactConstraintPool[m_orderTmpConstraintPool[j]];
+      btScalar r = resolveSingleConstraintRowLowerLimit(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+      residual2 = btMax(residual2, r * r);
+    }
+    for (int j = 0; j < m_tmpSolverContactFrictionConstraintPool.size(); j++) {
+      btSolverConstraint &c = m_tmpSolverContactFrictionConstraintPool[m_orderFrictionConstraintPool[j]];
+      btScalar total = m_tmpSolverContactConstraintPool[c.m_frictionIndex].m_appliedImpulse;
+      if (total > btScalar(0)) {
+        c.m_lowerLimit = -(c.m_friction * total);
+        c.m_upperLimit = c.m_friction * total;
+        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        residual2 = btMax(residual2, r * r);
+      }
+    }
+    for (int j = 0; j < m_tmpSolverContactRollingFrictionConstraintPool.size(); j++) {
+      btSolverConstraint &c = m_tmpSolverContactRollingFrictionConstraintPool[j];
+      btScalar total = m_tmpSolverContactConstraintPool[c.m_frictionIndex].m_appliedImpulse;
+      if (total > btScalar(0)) {
+        btScalar mag = c.m_friction * total;
+        if (mag > c.m_friction) mag = c.m_friction;
+        c.m_lowerLimit = -mag;
+        c.m_upperLimit = mag;
+        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        residual2 = btMax(residual2, r * r);
+      }
+    }
+    return residual2;
   }
 
  private:
@@ -459,8 +512,9 @@ struct dr_phys {
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
-  dr_phys() { set_ground_mirror(true); }
-  void set_ground_mirror(bool on) {
+  dr_phys() { set_mirrors(true); }
+  void set_mirrors(bool on) {
+    solver.mirror = on;
     const int C = COMPOUND_SHAPE_PROXYTYPE, P = STATIC_PLANE_PROXYTYPE;
     dispatcher.registerCollisionCreateFunc(C, P, on ? &compound_ground : config.getCollisionAlgorithmCreateFunc(C, P));
     dispatcher.registerCollisionCreateFunc(P, C, on ? &ground_compound : config.getCollisionAlgorithmCreateFunc(P, C));
@@ -694,7 +748,7 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
 
 void dr_phys_destroy(dr_phys *p) { delete p; }
 
-void dr_phys_set_ground_mirror(dr_phys *p, int on) { p->set_ground_mirror(on != 0); }
+void dr_phys_set_bullet_mirrors(dr_phys *p, int on) { p->set_mirrors(on != 0); }
 
 // A reused world must step exactly as a new one. With every body and constraint gone the
 // dispatcher holds no manifold and the broadphase no proxy; resetPool then returns the
