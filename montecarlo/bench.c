@@ -23,6 +23,10 @@
 #include "trial.h"
 
 #define DR_BENCH_REPEATS 5
+/* a steady machine: the free-core check at most this (the idle machine reads 1.00-1.03), and the
+   gauge trial's readings in one bench within this factor of each other */
+#define DR_BENCH_STEADY_CHECK 1.05
+#define DR_BENCH_STEADY_GAUGE 1.10
 
 typedef struct hrec {
   int n, cap;
@@ -294,8 +298,9 @@ static int bench_targets(const char *dir, FILE *out, double gauge0, dr_bench_dat
       double best = fmin(gauge0, fmin(g1, g2)), worst = fmax(gauge0, fmax(g1, g2));
       fprintf(out, "      machine speed: the gauge trial (freefall-15m, 1 s after contact, 1 thread) took %.2f ms\n"
                    "      at the bench's start, %.2f ms before this run and %.2f ms after it: a %.0f %% spread of the\n"
-                   "      machine's own speed in one bench; at the fastest of the three this run would take about %.0f s\n",
-              1e3 * gauge0, 1e3 * g1, 1e3 * g2, 100 * (worst / best - 1), st.wall_s * best / (0.5 * (g1 + g2)));
+                   "      machine's own speed in one bench; at the fastest of the three this run would take about %.0f s%s\n",
+              1e3 * gauge0, 1e3 * g1, 1e3 * g2, 100 * (worst / best - 1), st.wall_s * best / (0.5 * (g1 + g2)),
+              worst > DR_BENCH_STEADY_GAUGE * best ? "\n      ** the machine was not steady: this bench's timings are not benchmark results **" : "");
     }
     fflush(out);
   }
@@ -387,10 +392,16 @@ dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, s
     c1 = fmax(c1, calib_rate(1));
     c2 = fmax(c2, calib_rate(2));
   }
-  int free2 = c2 >= 0.95 * c1;
-  d->cores_free = c2 / c1;
-  fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads (best of 3 each): %s\n", c2 / c1,
-          free2 ? "both cores free" : "** the cores are shared: timings and the speedup are not benchmark results **");
+  /* above 1 the 2-thread loops ran faster than the 1-thread ones: the machine itself sped up
+     between them (this VM read 1.16 and 1.43 so), which says nothing of free cores */
+  double ratio = c2 / c1;
+  int free2 = ratio >= 0.95 && ratio <= DR_BENCH_STEADY_CHECK;
+  d->cores_free = ratio;
+  fprintf(out, "  free cores: a fixed loop runs at %.3f of its 1-thread speed on each of 2 threads (best of 3 each): %s\n", ratio,
+          free2 ? "both cores free"
+          : ratio < 0.95 ? "** the cores are shared: timings and the speedup are not benchmark results **"
+                         : "** the machine's own speed changed during the check (faster on 2 threads than on 1): "
+                           "free cores not shown; timings and the speedup are not benchmark results **");
   double gauge0 = 0;
   if (bench_scaling(out, &gauge0, d, err, errlen) != 0) return DR_FAIL;
   /* 1) step cost: default rig, 15 m drop, default dt and after_contact */
@@ -485,7 +496,7 @@ dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, s
     fprintf(out, "  campaign, %d trials       %8.2f trials/s on 1 thread, %.2f trials/s on 2 threads (%d cores)\n",
             trials, r1, r2, omp_get_num_procs());
     fprintf(out, "  speedup                   %8.3f      (target >= 1.9 when the cores are free)%s\n", r2 / r1,
-            r2 / r1 >= 1.9 ? "" : omp_get_num_procs() < 2 ? "  (fewer than 2 cores)" : !free2 ? "  (cores shared: not a result)" : "  ** below target **");
+            r2 / r1 >= 1.9 ? "" : omp_get_num_procs() < 2 ? "  (fewer than 2 cores)" : !free2 ? "  (free cores not shown: not a result)" : "  ** below target **");
     d->speedup = r2 / r1;
     fprintf(out, "  CPUs used                 %8.2f      on 1 thread, %.2f on 2 threads%s\n", cpu1, cpu2,
             cpu2 < 1.8 ? "  (the cores were not free: other load on the machine?)" : "");
