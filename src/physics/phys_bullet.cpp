@@ -240,7 +240,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
 // callback, more children than kMaxChildren) goes to Bullet's own code.
 class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
  public:
-  static constexpr int kMaxChildren = 64;
+  static constexpr int kMaxChildren = 32;  // a rig has at most DR_MAX_PARTS (24) parts in all its bodies
   GroundCompoundAlgorithm(const btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
                           const btCollisionObjectWrapper *b1, bool swapped)
       : btCompoundCollisionAlgorithm(ci, b0, b1, swapped) {
