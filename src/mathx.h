@@ -60,12 +60,18 @@ static inline void quat_from_euler(double q[4], double roll, double pitch, doubl
   q[1] = cr * sp * cy + sr * cp * sy;
   q[2] = cr * cp * sy - sr * sp * cy;
 }
-/* roll, pitch, yaw (rad) of R, Z-Y-X convention */
-static inline void m3_to_euler(const double m[9], double *roll, double *pitch, double *yaw) {
+/* roll and pitch (rad) of R, Z-Y-X convention */
+static inline void m3_roll_pitch(const double m[9], double *roll, double *pitch) {
   *roll = atan2(m[7], m[8]);
   double s = -m[6];
   *pitch = asin(s > 1 ? 1 : (s < -1 ? -1 : s));
-  *yaw = atan2(m[3], m[0]);
+}
+/* yaw (rad) of R, Z-Y-X convention */
+static inline double m3_yaw(const double m[9]) { return atan2(m[3], m[0]); }
+/* roll, pitch, yaw (rad) of R, Z-Y-X convention */
+static inline void m3_to_euler(const double m[9], double *roll, double *pitch, double *yaw) {
+  m3_roll_pitch(m, roll, pitch);
+  *yaw = m3_yaw(m);
 }
 /* angle between body z and world z */
 static inline double m3_tilt(const double m[9]) {

@@ -229,7 +229,7 @@ void dr_reduced_view(const dr_model *m, const dr_reduced_state *s, dr_state *v) 
   m3_apply(cw, R, com);
   v3_add(v->com, ob, cw);
   v3_copy(v->com_vel, s->vel);
-  m3_to_euler(R, &v->roll, &v->pitch, &v->yaw);
+  m3_roll_pitch(R, &v->roll, &v->pitch); /* yaw: dr_state_yaw, from R */
   v->tilt = s->tilt;
   v->t = s->t;
   v->nstep = v->nsub = s->nstep;

@@ -42,7 +42,7 @@ static void on_step(void *user, const dr_model *m, const dr_state *st) {
   row[1] = m->spec.ground_enabled ? dr_state_clearance(m, st) : st->com[2];
   row[2] = st->roll / DR_DEG;
   row[3] = st->pitch / DR_DEG;
-  row[4] = st->yaw / DR_DEG;
+  row[4] = dr_state_yaw(st) / DR_DEG;
   row[5] = st->tilt / DR_DEG;
   row[6] = wb[0] / DR_DEG;
   row[7] = wb[1] / DR_DEG;

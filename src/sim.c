@@ -66,7 +66,7 @@ static void read_kinematics(const dr_model *m, dr_state *s) {
   v3_scale(s->com, c, 1 / msum);
   v3_scale(s->com_vel, cv, 1 / msum);
   quat_to_m3(s->R, s->quat[0]);
-  m3_to_euler(s->R, &s->roll, &s->pitch, &s->yaw);
+  m3_roll_pitch(s->R, &s->roll, &s->pitch); /* yaw only where it is read (dr_state_yaw) */
   s->tilt = m3_tilt(s->R);
   if (s->coasting) {
     s->stage_pos[0] = s->coast.s[0];
@@ -233,6 +233,8 @@ void dr_state_free(dr_state *s) {
   if (s->phys && !s->phys_borrowed) dr_phys_destroy(s->phys); /* a borrowed world stays its owner's */
   s->phys = NULL;
 }
+
+double dr_state_yaw(const dr_state *s) { return m3_yaw(s->R); }
 
 double dr_state_clearance(const dr_model *m, const dr_state *s) {
   double ob[3], rel[3];

@@ -74,7 +74,7 @@ typedef struct dr_state {
   double omega[DR_NBODY][3];       /* rad/s, world axes */
   double R[9];                     /* frame body-to-world */
   double com[3], com_vel[3];       /* m, m/s, system CoM */
-  double roll, pitch, yaw, tilt;   /* rad, frame attitude */
+  double roll, pitch, tilt;        /* rad, frame attitude (yaw: dr_state_yaw) */
   double stage_pos[2];             /* m, carriage positions x, y (slider coordinates) */
   double stage_target[2];          /* m, commanded positions */
   double stage_rate[2];            /* m/s, carriage rates along their sliders over the last step */
@@ -181,6 +181,8 @@ void dr_state_apply_force(dr_state *s, int b, const double F[3], const double T[
 /* advance one sim.dt; returns 1 when the run has ended (s->done), else 0 */
 int dr_step(const dr_model *m, dr_state *s);
 /* height of the vehicle's lowest point above the ground (m), from the part geometry */
+/* rad, the frame's yaw (Z-Y-X), from s->R */
+double dr_state_yaw(const dr_state *s);
 double dr_state_clearance(const dr_model *m, const dr_state *s);
 /* total angular momentum about the system CoM (world axes) */
 void dr_state_angular_momentum(const dr_model *m, const dr_state *s, double L[3]);

@@ -21,7 +21,7 @@ static void on_step(void *u, const dr_model *m, const dr_state *s) {
   r->t[r->n] = s->t;
   r->roll[r->n] = s->roll;
   r->pitch[r->n] = s->pitch;
-  r->yaw[r->n] = s->yaw;
+  r->yaw[r->n] = dr_state_yaw(s);
   r->sx[r->n] = s->stage_pos[0];
   r->sy[r->n] = s->stage_pos[1];
   dr_state_angular_momentum(m, s, r->L[r->n]);
