@@ -375,11 +375,7 @@ static void bench_data_clear(dr_bench_data *d) {
 #undef CLEAR_S
 }
 
-dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen) {
-  return dr_bench_run_data(trials, out, NULL, err, errlen);
-}
-
-dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen) {
+dr_rc dr_bench_run(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen) {
   dr_bench_data local, *d = data ? data : &local;
   bench_data_clear(d);
   if (trials < 2) trials = 2;

@@ -260,14 +260,7 @@ int dr_campaign_signal(void);
 /* stop as if sig had arrived (another MPI rank received it); a signal already set stays */
 void dr_campaign_signal_raise(int sig);
 
-/* `droprig bench` (bench.c): with the same rig and dt, microseconds per bare Bullet step
- * (dr_phys_step on the rig's world, the trial's own step sequence) vs per droprig step
- * (dr_trial_run time / steps), trials/s of a small campaign of `trials` trials on 1 and 2
- * threads, and the share of campaign time spent in h5log calls. Prints to out. DR_OK, or
- * DR_FAIL with err. */
-dr_rc dr_bench_run(int trials, FILE *out, char *err, size_t errlen);
-
-/* what dr_bench_run_data measured, for the bench's figures and CSV (analysis/bench_fig.h);
+/* what dr_bench_run measured, for the bench's figures and CSV (analysis/bench_fig.h);
  * NAN where a measurement did not run. The list: X(name, count, unit, x, doc) with x the
  * member whose values the member's are measured against (itself: the member is an x axis) */
 #define DR_BENCH_NHEIGHT 6
@@ -301,7 +294,11 @@ typedef struct dr_bench_data {
   DR_BENCH_ARRAYS(DR_BENCH_DECL_A)
   DR_BENCH_SCALARS(DR_BENCH_DECL_S)
 } dr_bench_data;
-/* as dr_bench_run, also filling *data (may be NULL) */
-dr_rc dr_bench_run_data(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen);
+/* `droprig bench` (bench.c): with the same rig and dt, microseconds per bare Bullet step
+ * (dr_phys_step on the rig's world, the trial's own step sequence) vs per droprig step
+ * (dr_trial_run time / steps), trials/s of a small campaign of `trials` trials on 1 and 2
+ * threads, and the share of campaign time spent in h5log calls. Prints to out and fills *data
+ * (may be NULL). DR_OK, or DR_FAIL with err. */
+dr_rc dr_bench_run(int trials, FILE *out, dr_bench_data *data, char *err, size_t errlen);
 
 #endif

@@ -180,9 +180,9 @@ void dr_state_free(dr_state *s);
 void dr_state_apply_force(dr_state *s, int b, const double F[3], const double T[3]);
 /* advance one sim.dt; returns 1 when the run has ended (s->done), else 0 */
 int dr_step(const dr_model *m, dr_state *s);
-/* height of the vehicle's lowest point above the ground (m), from the part geometry */
 /* rad, the frame's yaw (Z-Y-X), from s->R */
 double dr_state_yaw(const dr_state *s);
+/* height of the vehicle's lowest point above the ground (m), from the part geometry */
 double dr_state_clearance(const dr_model *m, const dr_state *s);
 /* total angular momentum about the system CoM (world axes) */
 void dr_state_angular_momentum(const dr_model *m, const dr_state *s, double L[3]);

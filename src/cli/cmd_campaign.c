@@ -437,7 +437,7 @@ int dr_cmd_bench(int argc, char **argv) {
   }
   char err[2048];
   dr_bench_data data;
-  if (dr_bench_run_data((int)trials, stdout, &data, err, sizeof err) != 0) {
+  if (dr_bench_run((int)trials, stdout, &data, err, sizeof err) != 0) {
     fprintf(stderr, "droprig bench: %s\n", err);
     return DR_EXIT_FAIL;
   }

@@ -297,7 +297,7 @@ class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
         overlap[i] = false;
         continue;
       }
-      btTransform world = orgTrans * cs->getChildTransform(i);
+      btTransform world = orgTrans * ct;
       btVector3 aabbMin, aabbMax;
       child->getAabb(world, aabbMin, aabbMax);
       overlap[i] = TestAabbAgainstAabb2(aabbMin, aabbMax, planeMin, planeMax);
