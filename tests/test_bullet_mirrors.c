@@ -6,8 +6,9 @@
  * collision mirror computes each child's transform and AABB once a step instead of twice and
  * skips children certainly above the ground's AABB; a skip that is not certain moves trials
  * (with the 1 mm spare of that test made -20 mm on purpose: all 9 trials differ). The solver
- * mirror leaves out a pass of no-op calls; with its friction rows solved before the normals
- * on purpose, all 9 differ. */
+ * mirror leaves out a pass of no-op calls and runs copies of Bullet's row kernels inlined; with
+ * its friction rows solved before the normals on purpose, all 9 differ, and so do they with the
+ * generic kernel's two subtractions of the bodies' terms made one. */
 #include <stdio.h>
 #include <stdlib.h>
 

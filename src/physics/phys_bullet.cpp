@@ -396,6 +396,58 @@ struct Locked {
   }
 };
 
+namespace {
+// Bullet 3.24's scalar row kernels (gResolveSingleConstraintRowGeneric_scalar_reference and
+// ..LowerLimit_scalar_reference in btSequentialImpulseConstraintSolver.cpp), the ones its solver
+// runs on Linux (no BT_USE_SSE, so no SIMD variants), copied operation for operation: with
+// -ffp-contract=off the same float operations in the same order, so the same bits. Bullet
+// calls them through a member and a function pointer in its library, twice per row; here they
+// inline into the iteration loop. DrSolver uses them only while Bullet's pointers are these
+// kernels (kernels_are_scalar); test_bullet_mirrors compares the results with Bullet's code.
+inline btScalar row_generic(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
+  btScalar deltaImpulse = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
+  const btScalar deltaVel1Dotn = c.m_contactNormal1.dot(bodyA.internalGetDeltaLinearVelocity()) +
+                                 c.m_relpos1CrossNormal.dot(bodyA.internalGetDeltaAngularVelocity());
+  const btScalar deltaVel2Dotn = c.m_contactNormal2.dot(bodyB.internalGetDeltaLinearVelocity()) +
+                                 c.m_relpos2CrossNormal.dot(bodyB.internalGetDeltaAngularVelocity());
+  deltaImpulse -= deltaVel1Dotn * c.m_jacDiagABInv;
+  deltaImpulse -= deltaVel2Dotn * c.m_jacDiagABInv;
+  const btScalar sum = btScalar(c.m_appliedImpulse) + deltaImpulse;
+  if (sum < c.m_lowerLimit) {
+    deltaImpulse = c.m_lowerLimit - c.m_appliedImpulse;
+    c.m_appliedImpulse = c.m_lowerLimit;
+  } else if (sum > c.m_upperLimit) {
+    deltaImpulse = c.m_upperLimit - c.m_appliedImpulse;
+    c.m_appliedImpulse = c.m_upperLimit;
+  } else {
+    c.m_appliedImpulse = sum;
+  }
+  bodyA.internalApplyImpulse(c.m_contactNormal1 * bodyA.internalGetInvMass(), c.m_angularComponentA, deltaImpulse);
+  bodyB.internalApplyImpulse(c.m_contactNormal2 * bodyB.internalGetInvMass(), c.m_angularComponentB, deltaImpulse);
+  return deltaImpulse * (1. / c.m_jacDiagABInv);
+}
+
+inline btScalar row_lower_limit(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
+  btScalar deltaImpulse = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
+  const btScalar deltaVel1Dotn = c.m_contactNormal1.dot(bodyA.internalGetDeltaLinearVelocity()) +
+                                 c.m_relpos1CrossNormal.dot(bodyA.internalGetDeltaAngularVelocity());
+  const btScalar deltaVel2Dotn = c.m_contactNormal2.dot(bodyB.internalGetDeltaLinearVelocity()) +
+                                 c.m_relpos2CrossNormal.dot(bodyB.internalGetDeltaAngularVelocity());
+  deltaImpulse -= deltaVel1Dotn * c.m_jacDiagABInv;
+  deltaImpulse -= deltaVel2Dotn * c.m_jacDiagABInv;
+  const btScalar sum = btScalar(c.m_appliedImpulse) + deltaImpulse;
+  if (sum < c.m_lowerLimit) {
+    deltaImpulse = c.m_lowerLimit - c.m_appliedImpulse;
+    c.m_appliedImpulse = c.m_lowerLimit;
+  } else {
+    c.m_appliedImpulse = sum;
+  }
+  bodyA.internalApplyImpulse(c.m_contactNormal1 * bodyA.internalGetInvMass(), c.m_angularComponentA, deltaImpulse);
+  bodyB.internalApplyImpulse(c.m_contactNormal2 * bodyB.internalGetInvMass(), c.m_angularComponentB, deltaImpulse);
+  return deltaImpulse * (1. / c.m_jacDiagABInv);
+}
+}  // namespace
+
 // Bullet's solver with a read-only convergence diagnostic (dr_phys_set_diagnostics, droprig
 // bench): after the last iteration of a step with contacts, how far one more iteration would
 // still move each row, as a velocity (m/s): the row's next update, clamped to its limits as the
@@ -429,11 +481,13 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   // over the constraints' solveConstraintObsolete on every iteration: a no-op for every type of
   // constraint but the cone twist (the only one that overrides it), yet two getOrInitSolverBody
   // lookups and a virtual call per constraint per iteration. The same rows in the same order with
-  // the same kernels: the same bits (test_bullet_mirrors, the campaign table byte for byte).
+  // copies of the same kernels (row_generic, row_lower_limit, inlined here): the same bits
+  // (test_bullet_mirrors, the campaign table byte for byte).
   btScalar solveSingleIteration(int iteration, btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
                                 int numManifolds, btTypedConstraint **constraints, int numConstraints,
                                 const btContactSolverInfo &info, btIDebugDraw *debug) override {
-    bool mine = mirror && !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
+    bool mine = mirror && kernels_are_scalar() &&
+                !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
     for (int j = 0; j < numConstraints && mine; j++)
       if (constraints[j]->isEnabled() && constraints[j]->getConstraintType() == CONETWIST_CONSTRAINT_TYPE) mine = false;
     if (!mine)
@@ -443,14 +497,14 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
     for (int j = 0; j < m_tmpSolverNonContactConstraintPool.size(); j++) {
       btSolverConstraint &c = m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]];
       if (iteration < c.m_overrideNumSolverIterations) {
-        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
         residual2 = btMax(residual2, r * r);
       }
     }
     if (iteration >= info.m_numIterations) return residual2;
     for (int j = 0; j < m_tmpSolverContactConstraintPool.size(); j++) {
       const btSolverConstraint &c = m_tmpSolverContactConstraintPool[m_orderTmpConstraintPool[j]];
-      btScalar r = resolveSingleConstraintRowLowerLimit(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+      btScalar r = row_lower_limit(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
       residual2 = btMax(residual2, r * r);
     }
     for (int j = 0; j < m_tmpSolverContactFrictionConstraintPool.size(); j++) {
@@ -459,7 +513,7 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
       if (total > btScalar(0)) {
         c.m_lowerLimit = -(c.m_friction * total);
         c.m_upperLimit = c.m_friction * total;
-        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
         residual2 = btMax(residual2, r * r);
       }
     }
@@ -471,7 +525,7 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
         if (mag > c.m_friction) mag = c.m_friction;
         c.m_lowerLimit = -mag;
         c.m_upperLimit = mag;
-        btScalar r = resolveSingleConstraintRowGeneric(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
+        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
         residual2 = btMax(residual2, r * r);
       }
     }
@@ -479,6 +533,11 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   }
 
  private:
+  // Bullet's solver runs its scalar kernels (the ones copied above)
+  bool kernels_are_scalar() {
+    return m_resolveSingleConstraintRowGeneric == getScalarConstraintRowSolverGeneric() &&
+           m_resolveSingleConstraintRowLowerLimit == getScalarConstraintRowSolverLowerLimit();
+  }
   double next_change(const btSolverConstraint &c) const {
     const btSolverBody &a = m_tmpSolverBodyPool[c.m_solverBodyIdA], &b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
     double dv = double(c.m_contactNormal1.dot(a.m_deltaLinearVelocity)) + c.m_relpos1CrossNormal.dot(a.m_deltaAngularVelocity) +
