@@ -63,51 +63,63 @@ static void mass_matrix(const dr_coast *c, const geom *g, double M[NQ][NQ]) {
     for (int j = 0; j < i; j++) M[i][j] = M[j][i];
 }
 
-/* Cholesky factor of the (positive definite) mass matrix, in place (lower triangle) */
-static void chol(double A[NQ][NQ]) {
+/* M = L D L^T of the (positive definite) mass matrix, in place: L unit lower (below the
+ * diagonal), D on the diagonal, 1 / D in dinv. Against a Cholesky factor it takes no square root
+ * and one division per column instead of one per element, and its solves none: the
+ * factorisation and the solves are chains of dependent operations (each column needs the
+ * last), so what leaves them shortens the coasting step (about 40 % of its time was there) */
+static void ldl(double A[NQ][NQ], double dinv[NQ]) {
   for (int j = 0; j < NQ; j++) {
+    double v[NQ]; /* L_jk D_k */
     double d = A[j][j];
-    for (int k = 0; k < j; k++) d -= A[j][k] * A[j][k];
-    A[j][j] = sqrt(d);
+    for (int k = 0; k < j; k++) {
+      v[k] = A[j][k] * A[k][k];
+      d -= A[j][k] * v[k];
+    }
+    A[j][j] = d;
+    dinv[j] = 1.0 / d;
     for (int i = j + 1; i < NQ; i++) {
-      double v = A[i][j];
-      for (int k = 0; k < j; k++) v -= A[i][k] * A[j][k];
-      A[i][j] = v / A[j][j];
+      double s = A[i][j];
+      for (int k = 0; k < j; k++) s -= A[i][k] * v[k];
+      A[i][j] = s * dinv[j];
     }
   }
 }
 
-/* solves Lc Lc^T x_r = b_r for n (<= 3) right-hand sides: forward then back substitution, each
- * right-hand side with the same operations in the same order whatever n is (so the same bits);
- * taken together, their chains of divisions overlap */
-#define CHOL_MAX_RHS 3
-static inline void chol_solve_n(const double Lc[NQ][NQ], int n, const double b[][NQ], double x[][NQ]) {
-  double y[CHOL_MAX_RHS][NQ], v[CHOL_MAX_RHS];
+/* solves L D L^T x_r = b_r for n (<= 3) right-hand sides: forward substitution, scaling, back
+ * substitution, each right-hand side with the same operations in the same order whatever n is
+ * (so the same bits); taken together, their chains overlap */
+#define LDL_MAX_RHS 3
+static inline void ldl_solve_n(const double A[NQ][NQ], const double dinv[NQ], int n, const double b[][NQ],
+                               double x[][NQ]) {
+  double y[LDL_MAX_RHS][NQ], v[LDL_MAX_RHS];
   for (int i = 0; i < NQ; i++) {
     for (int r = 0; r < n; r++) v[r] = b[r][i];
     for (int k = 0; k < i; k++)
-      for (int r = 0; r < n; r++) v[r] -= Lc[i][k] * y[r][k];
-    for (int r = 0; r < n; r++) y[r][i] = v[r] / Lc[i][i];
+      for (int r = 0; r < n; r++) v[r] -= A[i][k] * y[r][k];
+    for (int r = 0; r < n; r++) y[r][i] = v[r];
   }
+  for (int i = 0; i < NQ; i++)
+    for (int r = 0; r < n; r++) y[r][i] *= dinv[i];
   for (int i = NQ - 1; i >= 0; i--) {
     for (int r = 0; r < n; r++) v[r] = y[r][i];
     for (int k = i + 1; k < NQ; k++)
-      for (int r = 0; r < n; r++) v[r] -= Lc[k][i] * x[r][k];
-    for (int r = 0; r < n; r++) x[r][i] = v[r] / Lc[i][i];
+      for (int r = 0; r < n; r++) v[r] -= A[k][i] * x[r][k];
+    for (int r = 0; r < n; r++) x[r][i] = v[r];
   }
 }
 
-static void chol_solve(const double Lc[NQ][NQ], const double b[NQ], double x[NQ]) {
-  chol_solve_n(Lc, 1, (const double(*)[NQ])b, (double(*)[NQ])x);
+static void ldl_solve(const double A[NQ][NQ], const double dinv[NQ], const double b[NQ], double x[NQ]) {
+  ldl_solve_n(A, dinv, 1, (const double(*)[NQ])b, (double(*)[NQ])x);
 }
 
 /* velocities from the momenta at the current configuration (and the mass matrix's factor there) */
 static void update_velocities(dr_coast *c) {
   geom_of(c, &c->g);
   double pi[NQ] = {c->L[0], c->L[1], c->L[2], c->ps[0], c->ps[1]}, u[NQ];
-  mass_matrix(c, &c->g, c->chol);
-  chol(c->chol);
-  chol_solve((const double(*)[NQ])c->chol, pi, u);
+  mass_matrix(c, &c->g, c->ldl);
+  ldl(c->ldl, c->dinv);
+  ldl_solve((const double(*)[NQ])c->ldl, c->dinv, pi, u);
   v3_copy(c->w, u);
   c->sd[0] = u[3];
   c->sd[1] = u[4];
@@ -196,7 +208,7 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
   c->ps[0] += h * Q[0];
   c->ps[1] += h * Q[1];
   /* velocities without the motors, at the configuration now */
-  const double(*M)[NQ] = (const double(*)[NQ])c->chol; /* factor at the configuration now */
+  const double(*M)[NQ] = (const double(*)[NQ])c->ldl; /* factor at the configuration now */
   double pi[NQ] = {c->L[0], c->L[1], c->L[2], c->ps[0], c->ps[1]}, u[NQ], y[2][NQ];
   /* the motors: slider rate -> target with |impulse| <= flim h: a 2-variable box problem on
      the rates ds'/dt = u_s + W lambda (W: the slider block of M^-1, its columns y = M^-1 e),
@@ -205,27 +217,32 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
   if (flim[0] > 0 || flim[1] > 0) {
     const double rhs[3][NQ] = {{pi[0], pi[1], pi[2], pi[3], pi[4]}, {0, 0, 0, 1, 0}, {0, 0, 0, 0, 1}};
     double sol[3][NQ];
-    chol_solve_n(M, CHOL_MAX_RHS, rhs, sol);
+    ldl_solve_n(M, c->dinv, LDL_MAX_RHS, rhs, sol);
     memcpy(u, sol[0], sizeof u);
     memcpy(y, sol[1], sizeof y);
-    double W[2][2] = {{y[0][3], y[1][3]}, {y[0][4], y[1][4]}};
+    double W[2][2] = {{y[0][3], y[1][3]}, {y[0][4], y[1][4]}}, Winv[2] = {1.0 / W[0][0], 1.0 / W[1][1]};
+    /* converged once no impulse moves by 1e-13 of its limit (of 1 N s without one) */
+    double lim[2], tol[2];
+    for (int a = 0; a < 2; a++) {
+      lim[a] = flim[a] > 0 ? flim[a] * h : 0;
+      tol[a] = 1e-13 * (lim[a] > 0 ? lim[a] : 1);
+    }
     for (int it = 0; it < 100; it++) {
-      double change = 0;
+      int moved = 0;
       for (int a = 0; a < 2; a++) {
-        double lim = flim[a] > 0 ? flim[a] * h : 0;
         double rate = u[3 + a] + W[a][0] * lam[0] + W[a][1] * lam[1];
-        double l = lam[a] + (target[a] - rate) / W[a][a];
-        l = l > lim ? lim : (l < -lim ? -lim : l);
-        change = fmax(change, fabs(l - lam[a]) / (lim > 0 ? lim : 1));
+        double l = lam[a] + (target[a] - rate) * Winv[a];
+        l = l > lim[a] ? lim[a] : (l < -lim[a] ? -lim[a] : l);
+        moved |= fabs(l - lam[a]) >= tol[a];
         lam[a] = l;
       }
-      if (change < 1e-13) break;
+      if (!moved) break;
     }
     for (int i = 0; i < NQ; i++) u[i] += y[0][i] * lam[0] + y[1][i] * lam[1];
     c->ps[0] += lam[0];
     c->ps[1] += lam[1];
   } else {
-    chol_solve(M, pi, u);
+    ldl_solve(M, c->dinv, pi, u);
   }
   c->motor_force[0] = lam[0] / h;
   c->motor_force[1] = lam[1] / h;
@@ -239,8 +256,8 @@ void dr_coast_step(dr_coast *c, double h, const double g[3], const double F[DR_N
     q[0] = dq[3] * c->q[0] + c->q[3] * dq[0] + dq[1] * c->q[2] - dq[2] * c->q[1];
     q[1] = dq[3] * c->q[1] + c->q[3] * dq[1] + dq[2] * c->q[0] - dq[0] * c->q[2];
     q[2] = dq[3] * c->q[2] + c->q[3] * dq[2] + dq[0] * c->q[1] - dq[1] * c->q[0];
-    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int i = 0; i < 4; i++) c->q[i] = q[i] / n;
+    double n = 1.0 / sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int i = 0; i < 4; i++) c->q[i] = q[i] * n;
   }
   c->s[0] += h * u[3];
   c->s[1] += h * u[4];

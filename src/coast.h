@@ -52,7 +52,8 @@ typedef struct dr_coast {
   double w[3];                     /* rad/s, angular velocity (world) */
   double sd[2];                    /* m/s, slider rates */
   dr_coast_geom g;                 /* geometry of the current configuration */
-  double chol[5][5];               /* Cholesky factor (lower) of the 5x5 mass matrix of (w, ds/dt) */
+  double ldl[5][5];                /* the 5x5 mass matrix of (w, ds/dt) as L D L^T: L (unit lower) below the diagonal, D on it */
+  double dinv[5];                  /* 1 / D */
   double motor_force[2];           /* N, slider motor force on the carriage over the last step (along its axis) */
 } dr_coast;
 
