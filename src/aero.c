@@ -120,16 +120,16 @@ void dr_aero_forces(const dr_model *m, const dr_state *s, double force_out[DR_NB
     v3_add(Tb[b], Tb[b], tq);
   }
   if (sp->aero_prop_area > 0) {
+    /* a disc across the flow along its axis (body z): F = -1/2 rho Cd A |u_z| |v| v, where
+       |u_z| |v| = |v_z| (no square root, no division) */
+    const double kp = 0.5 * sp->aero_rho * sp->aero_cd_prop * sp->aero_prop_area;
     for (int j = 0; j < DR_NPROP; j++) {
       const double *r = m->prop_rel[j];
       double vrel[3];
       v3_cross(vrel, wb[0], r);
       v3_add(vrel, vrel, vb[0]);
-      double speed = v3_norm(vrel);
-      if (speed < 1e-9) continue;
-      double uz = vrel[2] / speed; /* along body z */
       double F[3], tq[3];
-      drag(sp->aero_rho, sp->aero_cd_prop * sp->aero_prop_area * fabs(uz), vrel, F);
+      v3_scale(F, vrel, -kp * fabs(vrel[2]));
       v3_add(Fb[0], Fb[0], F);
       v3_cross(tq, r, F);
       v3_add(Tb[0], Tb[0], tq);
