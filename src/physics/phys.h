@@ -176,9 +176,14 @@ double dr_phys_ground_z(const dr_phys *p);
  * transform and AABB computed once a step, and children certainly above the ground's AABB
  * skipped before either (it applies to ground pairs made after the call). The solver's
  * iteration: the same rows in the same order without Bullet's pass over the constraints'
- * no-op solveConstraintObsolete. test_bullet_mirrors checks both give the same bits. Stays
- * across dr_phys_reset. */
+ * no-op solveConstraintObsolete, with copies of its row kernels inlined. The world's step: no
+ * predicted transform for predictive contacts no body can make (no CCD threshold), no damping
+ * where there is none. test_bullet_mirrors checks all give the same bits. Stays across
+ * dr_phys_reset. */
 void dr_phys_set_bullet_mirrors(dr_phys *p, int on);
+/* the box the broadphase holds for vehicle body b now (world, m; Bullet widens it to the pose
+ * predicted one step ahead): 0, or -1 while the body is out of the world (locked in) */
+int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]);
 /* the solver's convergence diagnostic (droprig bench; read-only: results are bit-identical
  * with it on). For every step with contacts, after its last iteration: how far one more
  * iteration would still move a row (m/s, the largest per kind of row), in decade bins

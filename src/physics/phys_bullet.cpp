@@ -153,12 +153,49 @@ struct ContactLaw {
 class LawWorld : public btDiscreteDynamicsWorld {
  public:
   ContactLaw law;
+  bool mirror = true;  // the two step overrides below (dr_phys_set_bullet_mirrors)
   using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
     btDiscreteDynamicsWorld::solveConstraints(info);
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
+  }
+
+ protected:
+  // Bullet's (3.24) predictive contacts, once a step: each body's hit fraction is reset, its
+  // transform one step ahead computed, and a sweep made from it where the body has a CCD motion
+  // threshold below that motion. No droprig body has one (threshold 0: never), so the predicted
+  // transform is thrown away; this does the rest, and Bullet's own code runs if one ever has
+  void createPredictiveContacts(btScalar timeStep) override {
+    if (!mirror) {
+      btDiscreteDynamicsWorld::createPredictiveContacts(timeStep);
+      return;
+    }
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++)
+      if (m_nonStaticRigidBodies[i]->getCcdSquareMotionThreshold() != btScalar(0)) {
+        btDiscreteDynamicsWorld::createPredictiveContacts(timeStep);
+        return;
+      }
+    releasePredictiveContacts();
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++) m_nonStaticRigidBodies[i]->setHitFraction(1.f);
+  }
+  // Bullet's (3.24) prediction of the unconstrained motion (the interpolation transform, which
+  // widens the broadphase box) without the damping where there is none: applyDamping scales
+  // each velocity by powf(1 - damping, dt), which is 1 for no damping (x * 1 = x, two powf calls
+  // per body a step saved). Its "additional damping" acts even then, but only if a body's
+  // construction info asks for it, which no droprig body's does.
+  void predictUnconstraintMotion(btScalar timeStep) override {
+    if (!mirror) {
+      btDiscreteDynamicsWorld::predictUnconstraintMotion(timeStep);
+      return;
+    }
+    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++) {
+      btRigidBody *body = m_nonStaticRigidBodies[i];
+      if (body->isStaticOrKinematicObject()) continue;
+      if (body->getLinearDamping() != btScalar(0) || body->getAngularDamping() != btScalar(0)) body->applyDamping(timeStep);
+      body->predictIntegratedTransform(timeStep, body->getInterpolationWorldTransform());
+    }
   }
 
  private:
@@ -574,6 +611,7 @@ struct dr_phys {
   dr_phys() { set_mirrors(true); }
   void set_mirrors(bool on) {
     solver.mirror = on;
+    world.mirror = on;
     const int C = COMPOUND_SHAPE_PROXYTYPE, P = STATIC_PLANE_PROXYTYPE;
     dispatcher.registerCollisionCreateFunc(C, P, on ? &compound_ground : config.getCollisionAlgorithmCreateFunc(C, P));
     dispatcher.registerCollisionCreateFunc(P, C, on ? &ground_compound : config.getCollisionAlgorithmCreateFunc(P, C));
@@ -1292,6 +1330,14 @@ void dr_phys_ground_active(dr_phys *p, int on) {
   if (on) p->world.addRigidBody(p->ground, kGroupGround, kGroupVehicle);
   else p->world.removeRigidBody(p->ground);
   p->ground_in_world = bool(on);
+}
+
+int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]) {
+  const btBroadphaseProxy *bp = p->bodies[size_t(body)]->getBroadphaseHandle();
+  if (!bp) return -1;
+  out3(lo, bp->m_aabbMin);
+  out3(hi, bp->m_aabbMax);
+  return 0;
 }
 
 void dr_phys_body_box(const dr_phys *p, int body, double center[3], double half[3]) {
