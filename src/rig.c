@@ -220,7 +220,13 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
     v3_scale(bm->inertia, bm->inertia, s->rig_inertia_scale);
   }
   dr_model_inertia_at(m, 0, 0, m->com, m->inertia);
-  for (int k = 0; k < m->n_parts; k++) v3_sub(m->part_rel[k], m->parts[k].pos, m->body[m->parts[k].body].com);
+  for (int b = 0; b < DR_NBODY; b++) m->part_reach[b] = 0;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    v3_sub(m->part_rel[k], p->pos, m->body[p->body].com);
+    double r = v3_norm(m->part_rel[k]) + p->half[0] + p->half[1] + p->half[2];
+    if (r > m->part_reach[p->body]) m->part_reach[p->body] = r;
+  }
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
     if (p->cls != DR_CLASS_MOTOR) continue;

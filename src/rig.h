@@ -89,6 +89,8 @@ typedef struct dr_model {
   double arm_dir[DR_NARM][3];         /* unit arm axes (body) */
   double reach;                       /* m, largest distance of any part point from the frame CoM */
   double part_rel[DR_MAX_PARTS][3];   /* m, part centre relative to its body's CoM (body axes) */
+  double part_reach[DR_NBODY];        /* m, per body: bound on any of its parts' points' distance from its CoM
+                                         (|part_rel| + the part's sum of half extents, sim.c want_substeps) */
   double prop_rel[DR_NARM][3];        /* m, propeller disc centres relative to the frame CoM */
   int gear_part[DR_NARM];             /* part index of leg i (gear_i) */
   int gear_child[DR_NARM];            /* its child index in the frame compound */

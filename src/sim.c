@@ -562,11 +562,17 @@ static int want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
   /* a part whose centre is higher above the ground than its size (bound, an L1 radius) plus
      reach times a bound on any of its points' speed (L1 norms: |v| + |w| (|r| + bound)) plus
      margin meets neither (a) nor (b): skip it without its lowest point (same decisions) */
-  double w1[DR_NBODY], v1[DR_NBODY];
+  double w1[DR_NBODY], v1[DR_NBODY], vtop = 0;
   for (int b = 0; b < DR_NBODY; b++) {
     w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
     v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
+    /* no point of body b moves along z faster than |v_z| + |w|_1 |d|_inf, d its offset from the
+       CoM (|(w x d)_z| <= |w_x d_y| + |w_y d_x|), |d|_inf <= |d| <= part_reach */
+    vtop = fmax(vtop, fabs(s->vel[b][2]) + w1[b] * m->part_reach[b]);
   }
+  /* then neither (a) nor (b) can find a normal speed above v_fine: the same decision without the
+     parts (1e-9 to spare for the rounding of the speeds the loop would compute) */
+  if (vtop * (1 + 1e-9) <= vf) return 1;
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
     int b = p->body;
