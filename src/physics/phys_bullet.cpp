@@ -441,7 +441,10 @@ namespace {
 // calls them through a member and a function pointer in its library, twice per row; here they
 // inline into the iteration loop. DrSolver uses them only while Bullet's pointers are these
 // kernels (kernels_are_scalar); test_bullet_mirrors compares the results with Bullet's code.
-inline btScalar row_generic(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
+// kUpper: the generic row (both limits); else the lower-limit row (a contact's normal), whose
+// copy in Bullet is the generic one without the upper-limit branch
+template <bool kUpper>
+inline btScalar row_kernel(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
   btScalar deltaImpulse = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
   const btScalar deltaVel1Dotn = c.m_contactNormal1.dot(bodyA.internalGetDeltaLinearVelocity()) +
                                  c.m_relpos1CrossNormal.dot(bodyA.internalGetDeltaAngularVelocity());
@@ -453,7 +456,7 @@ inline btScalar row_generic(btSolverBody &bodyA, btSolverBody &bodyB, const btSo
   if (sum < c.m_lowerLimit) {
     deltaImpulse = c.m_lowerLimit - c.m_appliedImpulse;
     c.m_appliedImpulse = c.m_lowerLimit;
-  } else if (sum > c.m_upperLimit) {
+  } else if (kUpper && sum > c.m_upperLimit) {
     deltaImpulse = c.m_upperLimit - c.m_appliedImpulse;
     c.m_appliedImpulse = c.m_upperLimit;
   } else {
@@ -463,25 +466,9 @@ inline btScalar row_generic(btSolverBody &bodyA, btSolverBody &bodyB, const btSo
   bodyB.internalApplyImpulse(c.m_contactNormal2 * bodyB.internalGetInvMass(), c.m_angularComponentB, deltaImpulse);
   return deltaImpulse * (1. / c.m_jacDiagABInv);
 }
-
-inline btScalar row_lower_limit(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
-  btScalar deltaImpulse = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
-  const btScalar deltaVel1Dotn = c.m_contactNormal1.dot(bodyA.internalGetDeltaLinearVelocity()) +
-                                 c.m_relpos1CrossNormal.dot(bodyA.internalGetDeltaAngularVelocity());
-  const btScalar deltaVel2Dotn = c.m_contactNormal2.dot(bodyB.internalGetDeltaLinearVelocity()) +
-                                 c.m_relpos2CrossNormal.dot(bodyB.internalGetDeltaAngularVelocity());
-  deltaImpulse -= deltaVel1Dotn * c.m_jacDiagABInv;
-  deltaImpulse -= deltaVel2Dotn * c.m_jacDiagABInv;
-  const btScalar sum = btScalar(c.m_appliedImpulse) + deltaImpulse;
-  if (sum < c.m_lowerLimit) {
-    deltaImpulse = c.m_lowerLimit - c.m_appliedImpulse;
-    c.m_appliedImpulse = c.m_lowerLimit;
-  } else {
-    c.m_appliedImpulse = sum;
-  }
-  bodyA.internalApplyImpulse(c.m_contactNormal1 * bodyA.internalGetInvMass(), c.m_angularComponentA, deltaImpulse);
-  bodyB.internalApplyImpulse(c.m_contactNormal2 * bodyB.internalGetInvMass(), c.m_angularComponentB, deltaImpulse);
-  return deltaImpulse * (1. / c.m_jacDiagABInv);
+inline btScalar row_generic(btSolverBody &a, btSolverBody &b, const btSolverConstraint &c) { return row_kernel<true>(a, b, c); }
+inline btScalar row_lower_limit(btSolverBody &a, btSolverBody &b, const btSolverConstraint &c) {
+  return row_kernel<false>(a, b, c);
 }
 }  // namespace
 
