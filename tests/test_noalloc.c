@@ -4,9 +4,10 @@
  * device off and on, a side landing, the stage lock on and off, in a new world and in a
  * reused one (a campaign thread's dr_workspace). What allocates is Bullet when a body joins its
  * world (the ground near touchdown, the locked body at each lock and the three bodies back at
- * each unlock): the broadphase proxy and its tree node, and for each new ground pair the
- * compound algorithm's child and manifold arrays; in a reused world 50 (device off) to 110
- * (device on, more locks) a trial, and 89-155 in a new one (51 with the lock off). The
+ * each unlock): the broadphase proxy and its tree nodes, and for each new ground pair the
+ * compound algorithm's child array (its manifold array lives in the algorithm: none); in a
+ * reused world 38 (device off) to 85 (device on, more locks) a trial, and 79-130 in a new one
+ * (48 with the lock off). The
  * count must not grow with the number of steps: the same drop run 1.9 s longer at rest
  * allocates no more. Not built with the sanitizers, which bring their own allocator. */
 #define _GNU_SOURCE

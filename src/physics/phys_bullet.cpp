@@ -281,6 +281,7 @@ class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
   GroundCompoundAlgorithm(const btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
                           const btCollisionObjectWrapper *b1, bool swapped)
       : btCompoundCollisionAlgorithm(ci, b0, b1, swapped) {
+    manifolds_.initializeFromBuffer(manifold_buf_, 0, kManifoldBuf);
     child_extents((swapped ? b1 : b0)->getCollisionShape());
   }
   void processCollision(const btCollisionObjectWrapper *body0Wrap, const btCollisionObjectWrapper *body1Wrap,
@@ -377,7 +378,11 @@ class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
 
  private:
   static constexpr btScalar kCullSpare = btScalar(0.001);  // m
-  btManifoldArray manifolds_;        // reused: its capacity stays with the pair
+  // a child's manifolds (a convex-plane child has one): in a buffer of the algorithm's own, so
+  // that a new ground pair allocates no array (more would move to the heap, as Bullet's does)
+  static constexpr int kManifoldBuf = 4;
+  btPersistentManifold *manifold_buf_[kManifoldBuf];
+  btManifoldArray manifolds_;
   btVector3 extent_[kMaxChildren];   // m, each child's AABB half extents in its own frame
   btScalar radius_[kMaxChildren];    // m, |extent_|
   void child_extents(const btCollisionShape *shape) {
