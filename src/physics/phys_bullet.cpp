@@ -490,6 +490,19 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   bool locked_step = false;  // set by step_once: which counts the step goes to
   long conv[2][3][DR_PHYS_CONV_BINS] = {};
   long conv_steps[2] = {0, 0};
+  // whether this group's iterations take the mirror below: decided once per group, at its setup
+  btScalar solveGroupCacheFriendlySetup(btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
+                                        int numManifolds, btTypedConstraint **constraints, int numConstraints,
+                                        const btContactSolverInfo &info, btIDebugDraw *debug) override {
+    btScalar r = btSequentialImpulseConstraintSolver::solveGroupCacheFriendlySetup(bodies, numBodies, manifolds, numManifolds,
+                                                                                  constraints, numConstraints, info, debug);
+    group_mirrored_ = mirror && kernels_are_scalar() &&
+                      !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
+    for (int j = 0; j < numConstraints && group_mirrored_; j++)
+      if (constraints[j]->isEnabled() && constraints[j]->getConstraintType() == CONETWIST_CONSTRAINT_TYPE)
+        group_mirrored_ = false;
+    return r;
+  }
   btScalar solveGroupCacheFriendlyFinish(btCollisionObject **bodies, int nb, const btContactSolverInfo &info) override {
     if (diagnose && m_tmpSolverContactConstraintPool.size() > 0) {
       const btConstraintArray *pools[3] = {&m_tmpSolverNonContactConstraintPool, &m_tmpSolverContactFrictionConstraintPool,
@@ -515,11 +528,7 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   btScalar solveSingleIteration(int iteration, btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
                                 int numManifolds, btTypedConstraint **constraints, int numConstraints,
                                 const btContactSolverInfo &info, btIDebugDraw *debug) override {
-    bool mine = mirror && kernels_are_scalar() &&
-                !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
-    for (int j = 0; j < numConstraints && mine; j++)
-      if (constraints[j]->isEnabled() && constraints[j]->getConstraintType() == CONETWIST_CONSTRAINT_TYPE) mine = false;
-    if (!mine)
+    if (!group_mirrored_)
       return btSequentialImpulseConstraintSolver::solveSingleIteration(iteration, bodies, numBodies, manifolds, numManifolds,
                                                                        constraints, numConstraints, info, debug);
     btScalar residual2 = 0;
@@ -562,6 +571,7 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   }
 
  private:
+  bool group_mirrored_ = false;
   // Bullet's solver runs its scalar kernels (the ones copied above)
   bool kernels_are_scalar() {
     return m_resolveSingleConstraintRowGeneric == getScalarConstraintRowSolverGeneric() &&
