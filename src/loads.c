@@ -100,17 +100,25 @@ void dr_loads_init(const dr_model *m, dr_state *s) {
   }
 }
 
+/* the velocity changes of the CoM and the battery over the last step, m/s (the channels
+ * DR_CH_DV_COM and DR_CH_DV_BATTERY: their window peaks are the accelerations); the velocities
+ * become the next step's reference */
+static void velocity_changes(const dr_model *m, dr_state *s, double dv_com[3], double dv_battery[3]) {
+  double vb[3];
+  battery_velocity(m, s, vb);
+  v3_sub(dv_com, s->com_vel, s->vel_load[0]);
+  v3_sub(dv_battery, vb, s->vel_load[1]);
+  v3_copy(s->vel_load[0], s->com_vel);
+  v3_copy(s->vel_load[1], vb);
+}
+
 /* the step of a fall before any contact: only the velocity channels change (the impulse sums
  * would add zeros, and the windows start at the first contact) */
 static void fall_step(const dr_model *m, dr_state *s) {
-  double vb[3], dv[3];
-  battery_velocity(m, s, vb);
-  v3_sub(dv, s->com_vel, s->vel_load[0]);
-  v3_add(s->J_chan[DR_CH_DV_COM], s->J_chan[DR_CH_DV_COM], dv);
-  v3_sub(dv, vb, s->vel_load[1]);
-  v3_add(s->J_chan[DR_CH_DV_BATTERY], s->J_chan[DR_CH_DV_BATTERY], dv);
-  v3_copy(s->vel_load[0], s->com_vel);
-  v3_copy(s->vel_load[1], vb);
+  double dv_com[3], dv_battery[3];
+  velocity_changes(m, s, dv_com, dv_battery);
+  v3_add(s->J_chan[DR_CH_DV_COM], s->J_chan[DR_CH_DV_COM], dv_com);
+  v3_add(s->J_chan[DR_CH_DV_BATTERY], s->J_chan[DR_CH_DV_BATTERY], dv_battery);
   memset(s->step_J, 0, sizeof s->step_J);
 }
 
@@ -171,13 +179,7 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
       v3_add(st.M[p->arm], st.M[p->arm], Mv);
     }
   }
-  /* velocity changes of the CoM and the battery: their window peaks are the accelerations */
-  double vb[3];
-  battery_velocity(m, s, vb);
-  v3_sub(st.J[DR_CH_DV_COM], s->com_vel, s->vel_load[0]);
-  v3_sub(st.J[DR_CH_DV_BATTERY], vb, s->vel_load[1]);
-  v3_copy(s->vel_load[0], s->com_vel);
-  v3_copy(s->vel_load[1], vb);
+  velocity_changes(m, s, st.J[DR_CH_DV_COM], st.J[DR_CH_DV_BATTERY]);
   memcpy(s->step_J, st.J, sizeof s->step_J);
   if (in_window) {
     for (int c = 0; c < DR_NCLASS; c++) v3_add(s->J_class[c], s->J_class[c], st.J[c]);
