@@ -6,7 +6,7 @@ set -u
 root="${1:-$(dirname "$0")/..}"
 cd "$root" || exit 2
 names() { for d in "$@"; do ls "$d"/*.h 2>/dev/null; done | xargs -n1 basename | sort -u; }
-core=$(names src src/physics | sed 's|^phys.h$|physics/phys.h|')
+core=$( (names src; echo physics/phys.h) | sort -u)  # the physics layer's other headers are its own
 render=$(names src/render)
 film=$(names src/film)
 mc=$(names montecarlo)
@@ -32,7 +32,7 @@ check() {
     fi
   done
 }
-check src/physics "$(printf 'phys.h\ndr_assert.h\n')"
+check src/physics "$(printf '%s\ndr_assert.h\n' "$(names src/physics)")"
 check src/render "$(printf '%s\ndr_assert.h\nmathx.h\n' "$render")"
 check src "$core"
 check src/film "$(printf '%s\n%s\n%s\n' "$core" "$render" "$film")"

@@ -1,7 +1,9 @@
 /* test_bullet_mirrors.c: droprig's mirrors of Bullet code (issue 13) give the bits of Bullet's
  * own: the compound-vs-plane collision algorithm (phys_bullet.cpp GroundCompoundAlgorithm) and
  * the solver's iteration (DrSolver::solveSingleIteration), the world's step (LawWorld's
- * createPredictiveContacts and predictUnconstraintMotion). The nine kinds of trial of
+ * createPredictiveContacts and predictUnconstraintMotion), the broadphase on fixed proxies and
+ * tree nodes (pool_broadphase.h) and the constraint solve with its island lists
+ * (island_solve.h). The nine kinds of trial of
  * trial_kinds.h run in a new world (the mirrors, the default) and in a world switched to
  * Bullet's code (dr_phys_set_bullet_mirrors off): every field of every result must match. The
  * collision mirror computes each child's transform and AABB once a step instead of twice and

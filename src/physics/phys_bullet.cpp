@@ -2,11 +2,14 @@
 #include "phys.h"
 
 #include <BulletCollision/CollisionDispatch/btCompoundCollisionAlgorithm.h>
+#include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
 #include <LinearMath/btAabbUtil2.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
 #include "../dr_assert.h"
+#include "island_solve.h"
+#include "pool_broadphase.h"
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -15,6 +18,17 @@
 
 namespace {
 constexpr int kMaxBodies = 8;
+// Bullet's arrays that a step fills (solver rows, manifolds, pairs) start at one or two
+// elements and double when full. A new world reserves them at its creation for what a rig can
+// need, so that its first trial does not grow them inside dr_step: every part (at most
+// DR_MAX_PARTS, 24, in all bodies) touching the ground at once with a manifold's four points,
+// two friction rows a point (SOLVER_USE_2_FRICTION_DIRECTIONS), and per joint a slider's or
+// hinge's at most 6 rows plus its two end stops. These are sizes, not limits: an array that
+// runs out grows as Bullet's does.
+constexpr int kMaxManifolds = 32;
+constexpr int kMaxContacts = 4 * kMaxManifolds;
+constexpr int kMaxConstraints = 3 * kMaxBodies;  // a joint and its two end stops per joint
+constexpr int kMaxJointRows = 8 * kMaxBodies;
 constexpr int kGroupGround = 1, kGroupVehicle = 2;
 // vehicle shapes are small (5 mm arms): a tiny margin keeps their geometry exact
 constexpr btScalar kMargin = btScalar(0.0005);
@@ -153,16 +167,31 @@ struct ContactLaw {
 class LawWorld : public btDiscreteDynamicsWorld {
  public:
   ContactLaw law;
-  bool mirror = true;  // the two step overrides below (dr_phys_set_bullet_mirrors)
-  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  bool mirror = true;  // the island solve and the two step overrides below (dr_phys_set_bullet_mirrors)
+  LawWorld(btDispatcher *d, btBroadphaseInterface *bp, btConstraintSolver *s, btCollisionConfiguration *c)
+      : btDiscreteDynamicsWorld(d, bp, s, c) {  // the step's arrays at their size (kMaxManifolds above)
+    m_sortedConstraints.reserve(kMaxConstraints);
+    m_constraints.reserve(kMaxConstraints);
+    m_collisionObjects.reserve(kMaxBodies + 2);  // the bodies, the locked body, the ground
+    m_nonStaticRigidBodies.reserve(kMaxBodies + 1);
+    getSimulationIslandManager()->getUnionFind().allocate(kMaxBodies + 2);
+    law.moved.reserve(kMaxContacts);
+  }
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
-    btDiscreteDynamicsWorld::solveConstraints(info);
+    if (mirror)
+      islands_.solve(this, getDispatcher(), m_islandManager, m_constraintSolver, m_constraints, m_sortedConstraints, info,
+                     getDebugDrawer());
+    else
+      btDiscreteDynamicsWorld::solveConstraints(info);
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
   }
 
  protected:
+  // Bullet's solveConstraints on arrays sized for the rig (island_solve.h), with the mirrors
+  IslandSolve islands_{kMaxBodies + 2, kMaxManifolds, kMaxConstraints};
+
   // Bullet's (3.24) predictive contacts, once a step: each body's hit fraction is reset, its
   // transform one step ahead computed, and a sweep made from it where the body has a CCD motion
   // threshold below that motion. No droprig body has one (threshold 0: never), so the predicted
@@ -278,11 +307,21 @@ class LawWorld : public btDiscreteDynamicsWorld {
 class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
  public:
   static constexpr int kMaxChildren = 32;  // a rig has at most DR_MAX_PARTS (24) parts in all its bodies
+  // Bullet's constructor sizes the child array to the compound and makes each child's
+  // algorithm (preallocateChildAlgorithms). It is given an empty compound here, so that it
+  // allocates no array; the array then lives in child_buf_ and the same preallocation runs on
+  // the real compound: the same algorithms made in the same order. A compound of more than
+  // kMaxChildren children (or one that changes, Bullet's path) moves the array to the heap.
   GroundCompoundAlgorithm(const btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
-                          const btCollisionObjectWrapper *b1, bool swapped)
-      : btCompoundCollisionAlgorithm(ci, b0, b1, swapped) {
+                          const btCollisionObjectWrapper *b1, bool swapped, const btCompoundShape *empty)
+      : btCompoundCollisionAlgorithm(ci, swapped ? b0 : with_shape(empty_like(b0, empty)), swapped ? with_shape(empty_like(b1, empty)) : b1,
+                                     swapped) {
+    const btCollisionObjectWrapper *colWrap = swapped ? b1 : b0;
+    m_childCollisionAlgorithms.initializeFromBuffer(child_buf_, 0, kMaxChildren);
+    m_compoundShapeRevision = static_cast<const btCompoundShape *>(colWrap->getCollisionShape())->getUpdateRevision();
+    preallocateChildAlgorithms(b0, b1);
     manifolds_.initializeFromBuffer(manifold_buf_, 0, kManifoldBuf);
-    child_extents((swapped ? b1 : b0)->getCollisionShape());
+    child_extents(colWrap->getCollisionShape());
   }
   void processCollision(const btCollisionObjectWrapper *body0Wrap, const btCollisionObjectWrapper *body1Wrap,
                         const btDispatcherInfo &dispatchInfo, btManifoldResult *resultOut) override {
@@ -369,14 +408,23 @@ class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
   }
   template <bool kSwapped>
   struct CreateFunc : public btCollisionAlgorithmCreateFunc {
+    btCompoundShape empty{false, 0};  // for Bullet's constructor (above): no AABB tree, no children
     btCollisionAlgorithm *CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
                                                    const btCollisionObjectWrapper *b1) override {
       void *mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(GroundCompoundAlgorithm));
-      return new (mem) GroundCompoundAlgorithm(ci, b0, b1, kSwapped);
+      return new (mem) GroundCompoundAlgorithm(ci, b0, b1, kSwapped, &empty);
     }
   };
 
  private:
+  // the compound's wrapper with the empty compound in place of its shape, for Bullet's
+  // constructor (which reads only the shape: its revision and children); a temporary that
+  // lives until that constructor returns
+  static const btCollisionObjectWrapper *with_shape(const btCollisionObjectWrapper &w) { return &w; }
+  static btCollisionObjectWrapper empty_like(const btCollisionObjectWrapper *c, const btCompoundShape *empty) {
+    return btCollisionObjectWrapper(c->m_parent, empty, c->getCollisionObject(), c->getWorldTransform(), c->m_partId, c->m_index);
+  }
+  btCollisionAlgorithm *child_buf_[kMaxChildren];
   static constexpr btScalar kCullSpare = btScalar(0.001);  // m
   // a child's manifolds (a convex-plane child has one): in a buffer of the algorithm's own, so
   // that a new ground pair allocates no array (more would move to the heap, as Bullet's does)
@@ -485,6 +533,16 @@ inline btScalar row_lower_limit(btSolverBody &a, btSolverBody &b, const btSolver
 // without (test_lock checks it).
 class DrSolver : public btSequentialImpulseConstraintSolver {
  public:
+  DrSolver() {  // the step's arrays at their size (kMaxManifolds above)
+    m_tmpSolverBodyPool.reserve(kMaxBodies + 2);  // the bodies, the ground's fixed body
+    m_tmpSolverContactConstraintPool.reserve(kMaxContacts);
+    m_orderTmpConstraintPool.reserve(kMaxContacts);
+    m_tmpSolverContactFrictionConstraintPool.reserve(2 * kMaxContacts);
+    m_orderFrictionConstraintPool.reserve(2 * kMaxContacts);
+    m_tmpSolverNonContactConstraintPool.reserve(kMaxJointRows);
+    m_orderNonContactConstraintPool.reserve(kMaxJointRows);
+    m_tmpConstraintSizesPool.reserve(kMaxConstraints);
+  }
   bool diagnose = false;
   bool mirror = true;        // solveSingleIteration below (dr_phys_set_bullet_mirrors)
   bool locked_step = false;  // set by step_once: which counts the step goes to
@@ -588,12 +646,17 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
   }
 };
 
+// Bullet's dispatcher with its manifold list at its size (kMaxManifolds, see the top)
+struct DrDispatcher : btCollisionDispatcher {
+  explicit DrDispatcher(btCollisionConfiguration *c) : btCollisionDispatcher(c) { m_manifoldsPtr.reserve(kMaxManifolds); }
+};
+
 struct dr_phys {
   GroundCompoundAlgorithm::CreateFunc<false> compound_ground;  // before the dispatcher: outlives it
   GroundCompoundAlgorithm::CreateFunc<true> ground_compound;
   btDefaultCollisionConfiguration config{small_pools()};
-  btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
+  DrDispatcher dispatcher{&config};
+  PoolBroadphase broadphase;  // Bullet's btDbvtBroadphase on pools (pool_broadphase.h)
   DrSolver solver;
   LawWorld world{&dispatcher, &broadphase, &solver, &config};
   std::vector<btCollisionShape *> shapes;
@@ -614,6 +677,7 @@ struct dr_phys {
   void set_mirrors(bool on) {
     solver.mirror = on;
     world.mirror = on;
+    broadphase.set_pooled(on);
     const int C = COMPOUND_SHAPE_PROXYTYPE, P = STATIC_PLANE_PROXYTYPE;
     dispatcher.registerCollisionCreateFunc(C, P, on ? &compound_ground : config.getCollisionAlgorithmCreateFunc(C, P));
     dispatcher.registerCollisionCreateFunc(P, C, on ? &ground_compound : config.getCollisionAlgorithmCreateFunc(P, C));
@@ -643,7 +707,10 @@ struct dr_phys {
     timing = false;
     step_h = 0.001;
     bullet_seconds = 0;
+    std::vector<std::pair<btManifoldPoint *, btScalar>> moved = std::move(world.law.moved);  // its storage stays
     world.law = ContactLaw();
+    world.law.moved = std::move(moved);
+    world.law.moved.clear();
   }
 };
 
@@ -854,8 +921,9 @@ void dr_phys_set_bullet_mirrors(dr_phys *p, int on) { p->set_mirrors(on != 0); }
 // broadphase to its constructed state (tree, stage counters, proxy ids, which order the two
 // bodies of a pair) and reset() the solver (its random seed); everything of ours is cleared
 // (clear(): the part laws, the lock, the ground). What stays is memory: the pools, the pair
-// cache and the solver's arrays keep their capacity, and the pools hand out their blocks in
-// another order, which changes addresses only. test_reuse checks the result bit for bit over
+// cache and the solver's arrays keep their capacity, and the dispatcher's pools hand out their
+// blocks in another order, which changes addresses only; the broadphase's proxy and node pools
+// go back to their first order (tree nodes are compared by address: pool_broadphase.h). test_reuse checks the result bit for bit over
 // nine kinds of trial in both orders; it fails (11 of 18 trials move) when the part laws are
 // left over, and still passes without resetPool (one static plane: the broadphase's history
 // does not reach the pairs' order here), which is kept so that no such history can.
