@@ -11,3 +11,4 @@ set_tests_properties(fast_paired PROPERTIES TIMEOUT 300 ENVIRONMENT
   "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
 dr_add_test(test_reuse ${CMAKE_CURRENT_SOURCE_DIR}/test_reuse.c droprig_core)
 dr_add_test(test_bullet_mirrors ${CMAKE_CURRENT_SOURCE_DIR}/test_bullet_mirrors.c droprig_core)
+dr_add_test(test_broadphase ${CMAKE_CURRENT_SOURCE_DIR}/test_broadphase.c droprig_core)

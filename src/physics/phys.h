@@ -11,6 +11,8 @@
  * (product of the pair; vehicle bodies are set to 1 so the ground's value is used). */
 #ifndef DR_PHYS_H
 #define DR_PHYS_H
+#include <stddef.h>
+#include <stdint.h>
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -181,6 +183,14 @@ double dr_phys_ground_z(const dr_phys *p);
  * where there is none. test_bullet_mirrors checks all give the same bits. Stays across
  * dr_phys_reset. */
 void dr_phys_set_bullet_mirrors(dr_phys *p, int on);
+/* a check of the broadphase on fixed storage (pool_broadphase.h, what the world uses with the
+ * mirrors on) against Bullet's own btDbvtBroadphase: ops random operations on up to 12 boxes
+ * (made, moved a little, teleported, removed; the pairs computed), the same on both. After each,
+ * both trees node by node (shape, volumes to the bit, which box a leaf holds), the stage lists,
+ * the counters and the pairs in order must match, and the pools must account for every proxy
+ * and node. Returns the number of operations that matched (ops: all), and in msg what
+ * differed first. */
+long dr_phys_check_broadphase(uint64_t seed, long ops, char *msg, size_t n);
 /* the box the broadphase holds for vehicle body b now (world, m; Bullet widens it to the pose
  * predicted one step ahead): 0, or -1 while the body is out of the world (locked in) */
 int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]);

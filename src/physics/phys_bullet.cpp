@@ -922,8 +922,8 @@ void dr_phys_set_bullet_mirrors(dr_phys *p, int on) { p->set_mirrors(on != 0); }
 // bodies of a pair) and reset() the solver (its random seed); everything of ours is cleared
 // (clear(): the part laws, the lock, the ground). What stays is memory: the pools, the pair
 // cache and the solver's arrays keep their capacity, and the dispatcher's pools hand out their
-// blocks in another order, which changes addresses only; the broadphase's proxy and node pools
-// go back to their first order (tree nodes are compared by address: pool_broadphase.h). test_reuse checks the result bit for bit over
+// blocks in another order, which changes addresses only (the broadphase's go back to their
+// first order). test_reuse checks the result bit for bit over
 // nine kinds of trial in both orders; it fails (11 of 18 trials move) when the part laws are
 // left over, and still passes without resetPool (one static plane: the broadphase's history
 // does not reach the pairs' order here), which is kept so that no such history can.
@@ -1495,3 +1495,130 @@ int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {
 }
 
 }  // extern "C"
+
+// dr_phys_check_broadphase: PoolBroadphase against Bullet's btDbvtBroadphase, operation by
+// operation (see phys.h)
+namespace {
+struct CheckRng {  // splitmix64: the check's own stream
+  uint64_t s;
+  uint64_t next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
+  btScalar in(double lo, double hi) { return btScalar(lo + (hi - lo) * uniform()); }
+};
+
+bool same_bits(const btVector3 &a, const btVector3 &b) {
+  for (int k = 0; k < 3; k++)
+    if (std::memcmp(&a[k], &b[k], sizeof(btScalar)) != 0) return false;
+  return true;
+}
+
+int proxy_uid(const btDbvtNode *leaf) { return static_cast<const btBroadphaseProxy *>(leaf->data)->m_uniqueId; }
+
+// the same tree: shape, volumes to the bit, which proxy each leaf holds; and in the first tree
+// (the pooled one) every child pointing back at its parent; counts its nodes into *nodes
+bool same_tree(const btDbvtNode *a, const btDbvtNode *b, int *nodes) {
+  if (!a || !b) return a == b;
+  ++*nodes;
+  if (!same_bits(a->volume.Mins(), b->volume.Mins()) || !same_bits(a->volume.Maxs(), b->volume.Maxs())) return false;
+  if (a->isleaf() != b->isleaf()) return false;
+  if (a->isleaf()) return proxy_uid(a) == proxy_uid(b);
+  if (a->childs[0]->parent != a || a->childs[1]->parent != a) return false;
+  return same_tree(a->childs[0], b->childs[0], nodes) && same_tree(a->childs[1], b->childs[1], nodes);
+}
+
+// what differs between the two broadphases (nullptr: nothing)
+const char *broadphase_difference(const PoolBroadphase &p, const btDbvtBroadphase &b) {
+  int nodes = 0;
+  for (int i = 0; i < 2; i++) {
+    if (!same_tree(p.m_sets[i].m_root, b.m_sets[i].m_root, &nodes)) return i ? "the fixed tree" : "the dynamic tree";
+    if (p.m_sets[i].m_leaves != b.m_sets[i].m_leaves) return "a tree's leaf count";
+  }
+  if (nodes + p.free_nodes() != PoolBroadphase::kNodes) return "the node pool's count";
+  int live = p.m_sets[0].m_leaves + p.m_sets[1].m_leaves;
+  if (live + p.free_proxies() != PoolBroadphase::kProxies) return "the proxy pool's count";
+  for (int k = 0; k <= btDbvtBroadphase::STAGECOUNT; k++) {
+    const btDbvtProxy *x = p.m_stageRoots[k], *y = b.m_stageRoots[k];
+    for (; x && y; x = x->links[1], y = y->links[1])
+      if (x->m_uniqueId != y->m_uniqueId || x->stage != y->stage || !same_bits(x->m_aabbMin, y->m_aabbMin) ||
+          !same_bits(x->m_aabbMax, y->m_aabbMax))
+        return "a stage list";
+    if (x || y) return "a stage list's length";
+  }
+  if (p.m_stageCurrent != b.m_stageCurrent || p.m_fixedleft != b.m_fixedleft || p.m_cid != b.m_cid || p.m_gid != b.m_gid ||
+      p.m_pid != b.m_pid || p.m_newpairs != b.m_newpairs || p.m_needcleanup != b.m_needcleanup ||
+      p.m_updates_call != b.m_updates_call || p.m_updates_done != b.m_updates_done)
+    return "a counter";
+  const btBroadphasePairArray &pp = p.m_paircache->getOverlappingPairArray(), &bp = b.m_paircache->getOverlappingPairArray();
+  if (pp.size() != bp.size()) return "the number of pairs";
+  for (int i = 0; i < pp.size(); i++)
+    if (pp[i].m_pProxy0->m_uniqueId != bp[i].m_pProxy0->m_uniqueId || pp[i].m_pProxy1->m_uniqueId != bp[i].m_pProxy1->m_uniqueId)
+      return "the pairs' order";
+  return nullptr;
+}
+}  // namespace
+
+long dr_phys_check_broadphase(uint64_t seed, long ops, char *msg, size_t n) {
+  PoolBroadphase pool;
+  btDbvtBroadphase bullet;
+  btBroadphaseProxy *pa[PoolBroadphase::kProxies], *pb[PoolBroadphase::kProxies];
+  int live = 0;
+  CheckRng rng{seed};
+  long done = 0;
+  const char *what = nullptr;
+  const char *op = "";
+  for (; done < ops; done++) {
+    double r = rng.uniform();
+    if (live < PoolBroadphase::kProxies && (live == 0 || r < 0.15)) {
+      op = "make";
+      btVector3 c(rng.in(-2, 2), rng.in(-2, 2), rng.in(-2, 2)), e(rng.in(0.05, 0.5), rng.in(0.05, 0.5), rng.in(0.05, 0.5));
+      pa[live] = pool.createProxy(c - e, c + e, 0, nullptr, -1, -1, nullptr);
+      pb[live] = bullet.createProxy(c - e, c + e, 0, nullptr, -1, -1, nullptr);
+      live++;
+    } else if (r < 0.25) {
+      op = "remove";
+      int i = int(rng.next() % uint64_t(live));
+      pool.destroyProxy(pa[i], nullptr);
+      bullet.destroyProxy(pb[i], nullptr);
+      live--;
+      pa[i] = pa[live];
+      pb[i] = pb[live];
+      if (live == 0) {
+        pool.resetPool(nullptr);
+        bullet.resetPool(nullptr);
+      }
+    } else if (r < 0.7) {
+      int i = int(rng.next() % uint64_t(live));
+      btVector3 lo = pa[i]->m_aabbMin, hi = pa[i]->m_aabbMax;
+      if (rng.uniform() < 0.1) {
+        op = "teleport";
+        btVector3 d(rng.in(-3, 3), rng.in(-3, 3), rng.in(-3, 3));
+        lo += d, hi += d;
+      } else {
+        op = "move";
+        btVector3 d(rng.in(-0.08, 0.08), rng.in(-0.08, 0.08), rng.in(-0.08, 0.08));
+        lo += d, hi += d;
+      }
+      pool.setAabb(pa[i], lo, hi, nullptr);
+      bullet.setAabb(pb[i], lo, hi, nullptr);
+    } else {
+      op = "pairs";
+      pool.calculateOverlappingPairs(nullptr);
+      bullet.calculateOverlappingPairs(nullptr);
+    }
+    if ((what = broadphase_difference(pool, bullet))) break;
+  }
+  if (msg && n) {
+    if (what) snprintf(msg, n, "operation %ld (%s): %s differs", done, op, what);
+    else snprintf(msg, n, "%ld operations: the same", done);
+  }
+  for (int i = 0; i < live; i++) {
+    pool.destroyProxy(pa[i], nullptr);
+    bullet.destroyProxy(pb[i], nullptr);
+  }
+  return done;
+}

@@ -15,14 +15,13 @@
 // volumes, stages and pairs in the same order. Bullet's own btDbvt::update (a moving proxy, the
 // incremental optimisation) is called as it is: it frees a node into btDbvt::m_free and takes
 // the same node back at once, and m_free is empty whenever it runs here, so it never hands a
-// pooled node to the heap. The one thing that can differ from Bullet's run is where a node
-// lies in memory: btDbvt's incremental optimisation (its static sort) swaps a node with its
-// parent when the parent's address is higher, so the tree's shape follows the allocator.
-// Bullet's own run thus depends on the heap; this one on the pool's order, which resetPool
-// restores, so a reused world builds the same trees as a new one. The pairs' order could
-// follow the tree only when two pairs form in one traversal; test_bullet_mirrors checks that
-// nine kinds of trial give Bullet's bits (results and broadphase boxes), and test_reuse that a
-// reused world gives a new one's.
+// pooled node to the heap. Where the nodes lie in memory does not matter: btDbvt's incremental
+// optimisation (its static sort) swaps a node with its parent when the parent lies at the
+// higher address, but it swaps the node objects, not the tree: every position keeps its
+// children in order and its volume. dr_phys_check_broadphase runs random proxies through this
+// broadphase and Bullet's side by side and compares both trees, node by node, and the pairs
+// in order after every operation; test_bullet_mirrors, nine kinds of trial against Bullet's
+// code; test_reuse, a reused world against a new one.
 //
 // Switched with the other mirrors (dr_phys_set_bullet_mirrors): the switch takes effect when
 // the broadphase holds no proxy (a pooled proxy must never reach Bullet's btAlignedFree).
@@ -63,6 +62,8 @@ class PoolBroadphase : public btDbvtBroadphase {
     if (live_ == 0) adopt_mode();
   }
   bool pooled() const { return pooled_; }
+  int free_nodes() const { return n_free_nodes_; }      // for dr_phys_check_broadphase
+  int free_proxies() const { return n_free_proxies_; }
 
   btBroadphaseProxy *createProxy(const btVector3 &aabbMin, const btVector3 &aabbMax, int shapeType, void *userPtr,
                                  int collisionFilterGroup, int collisionFilterMask, btDispatcher *dispatcher) override {
