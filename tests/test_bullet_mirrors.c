@@ -2,8 +2,9 @@
  * own: the compound-vs-plane collision algorithm (phys_bullet.cpp GroundCompoundAlgorithm) and
  * the solver's iteration (DrSolver::solveSingleIteration), the world's step (LawWorld's
  * createPredictiveContacts and predictUnconstraintMotion), the broadphase on fixed proxies and
- * tree nodes (pool_broadphase.h) and the constraint solve with its island lists
- * (island_solve.h). The nine kinds of trial of
+ * tree nodes (pool_broadphase.h; test_broadphase compares its trees with Bullet's) and the
+ * constraint solve with its island lists (island_solve.h: with the island's manifolds left
+ * unsorted on purpose, all 9 trials differ). The nine kinds of trial of
  * trial_kinds.h run in a new world (the mirrors, the default) and in a world switched to
  * Bullet's code (dr_phys_set_bullet_mirrors off): every field of every result must match. The
  * collision mirror computes each child's transform and AABB once a step instead of twice and
