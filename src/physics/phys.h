@@ -180,7 +180,10 @@ double dr_phys_ground_z(const dr_phys *p);
  * iteration: the same rows in the same order without Bullet's pass over the constraints'
  * no-op solveConstraintObsolete, with copies of its row kernels inlined. The world's step: no
  * predicted transform for predictive contacts no body can make (no CCD threshold), no damping
- * where there is none. test_bullet_mirrors checks all give the same bits. Stays across
+ * where there is none; the constraint solve with its island lists on arrays of its own
+ * (island_solve.h). The broadphase on fixed proxies and tree nodes (pool_broadphase.h; it
+ * switches when it next holds no body, e.g. at dr_phys_reset). With them nothing allocates in
+ * a step (test_noalloc). test_bullet_mirrors checks all give the same bits. Stays across
  * dr_phys_reset. */
 void dr_phys_set_bullet_mirrors(dr_phys *p, int on);
 /* a check of the broadphase on fixed storage (pool_broadphase.h, what the world uses with the
