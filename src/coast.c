@@ -141,8 +141,8 @@ double dr_slider_coordinate(const double pa[3], const double Ra[9], const double
   return db[axis] - centred[axis];
 }
 
-void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3], const double quat[DR_NBODY][4],
-                    const double vel[DR_NBODY][3], const double omega[DR_NBODY][3]) {
+void dr_coast_enter(dr_coast *c, const dr_model *m, const double (*pos)[3], const double (*quat)[4],
+                    const double (*vel)[3], const double (*omega)[3]) {
   memset(c, 0, sizeof *c);
   for (int b = 0; b < DR_NBODY; b++) {
     c->mass[b] = m->body[b].mass;

@@ -57,12 +57,14 @@ typedef struct dr_coast {
   double motor_force[2];           /* N, slider motor force on the carriage over the last step (along its axis) */
 } dr_coast;
 
-/* takes over the three bodies' state (world positions of the CoMs, attitudes (x, y, z, w),
- * velocities, angular velocities): the reduced state keeps their total linear and angular
- * momentum; the carriages take the frame's attitude and angular velocity, their offsets
- * across the slider axes are dropped */
-void dr_coast_enter(dr_coast *c, const dr_model *m, const double pos[DR_NBODY][3], const double quat[DR_NBODY][4],
-                    const double vel[DR_NBODY][3], const double omega[DR_NBODY][3]);
+/* takes over the three bodies' state (DR_NBODY rows each: world positions of the CoMs,
+ * attitudes (x, y, z, w), velocities, angular velocities): the reduced state keeps their total
+ * linear and angular momentum; the carriages take the frame's attitude and angular velocity,
+ * their offsets across the slider axes are dropped. (Pointer parameters, not [DR_NBODY][3]:
+ * GCC 12 with the sanitizers read the array bound as an access size and warned of an overflow
+ * that is not there, which -DDROPRIG_WERROR=ON would have made an error.) */
+void dr_coast_enter(dr_coast *c, const dr_model *m, const double (*pos)[3], const double (*quat)[4],
+                    const double (*vel)[3], const double (*omega)[3]);
 
 /* one step of h (s): F, T external force (N) and torque about each body's CoM (N m), world,
  * gravity excluded (g: m/s^2, world); the slider motors drive the slider rates towards

@@ -22,6 +22,9 @@
 #define DR_MEM_SANITIZED 1
 #endif
 #endif
+#ifndef DR_MEM_SANITIZED
+#define DR_MEM_SANITIZED 0
+#endif
 
 static const char *cfg_text =
     "release.height: 0.1\n"
@@ -85,11 +88,11 @@ static void test_peak_rss_per_trial(void) {
 }
 
 int main(void) {
-#ifdef DR_MEM_SANITIZED
-  printf("skipped: the sanitizer's shadow memory and quarantine make RSS meaningless\n");
-  return 77;
-#else
+  /* a test of the build, not #if: the skipped test still compiles (-DDROPRIG_WERROR=ON) */
+  if (DR_MEM_SANITIZED) {
+    printf("skipped: the sanitizer's shadow memory and quarantine make RSS meaningless\n");
+    return 77;
+  }
   RUN_TEST(test_peak_rss_per_trial);
   return TEST_SUMMARY();
-#endif
 }
