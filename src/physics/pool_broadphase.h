@@ -217,6 +217,7 @@ class PoolBroadphase : public btDbvtBroadphase {
         DR_ASSERT(t.m_root == nullptr);
         btAlignedFree(t.m_free);
         t.m_free = nullptr;
+        t.m_stkStack.reserve(btDbvt::DOUBLE_STACKSIZE);  // Bullet's resetPool frees it
       }
     pooled_ = pooled_next_;
   }
