@@ -10,7 +10,8 @@
  * proxy and tree nodes, a compound algorithm's child array) and Bullet's arrays growing in a
  * world's first steps (solver rows, manifolds, islands, pairs); phys_bullet.cpp,
  * pool_broadphase.h and island_solve.h give those fixed storage. The counter is checked on
- * Bullet's own code (dr_phys_set_bullet_mirrors off), which must allocate in the same trial.
+ * Bullet's own code (dr_phys_set_bullet_mirrors off), which must allocate in the same trials,
+ * and a reused world switched to it and back must allocate nothing again at once.
  * Not built with the sanitizers, which bring their own allocator. */
 #define _GNU_SOURCE
 #include <stddef.h>
@@ -93,6 +94,12 @@ static void no_allocation_in_the_step_loop(void) {
       ENSURE(a == 0);
       total += a;
     }
+  /* the same world switched to Bullet's own code for two trials and back: the mirrors' storage
+     is in place again at once (Bullet's resetPool freed the trees' traversal stacks) */
+  ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 1, &k) > 10);
+  ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 1, &k) > 10);
+  dr_phys_set_bullet_mirrors(ws.phys, 1);
+  for (int i = 0; i < 2; i++) ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 0, &k) == 0);
   dr_workspace_free(&ws);
   fprintf(stderr, "   %d trials, new and reused worlds: %ld allocations in all\n", 3 * TK_N + 1, total);
   /* the counter sees allocations: Bullet's own code makes them in the same trials */
