@@ -65,18 +65,15 @@ static long trial_allocations(const char *what, const char *const *sets, int n, 
 }
 
 static void no_allocation_in_the_step_loop(void) {
-  long k, total = 0;
+  long k, n0 = 0, n1;
   char what[64];
   for (int i = 0; i < TK_N; i++) {
     snprintf(what, sizeof what, "trial kind %d", i);
-    long a = trial_allocations(what, tk_sets[i], tk_nsets(i), NULL, 0, &k);
-    ENSURE(a == 0);
-    total += a;
+    ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), NULL, 0, &k) == 0);
+    if (i == 0) n0 = k;
   }
-  /* the same drop 1.9 s longer at rest */
+  /* kind 0's drop 1.9 s longer at rest */
   const char *longer[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5", "sim.rest_time=2.0"};
-  long n0, n1;
-  trial_allocations("trial kind 0", tk_sets[0], tk_nsets(0), NULL, 0, &n0);
   ENSURE(trial_allocations("the same, 1.9 s longer at rest (sim.rest_time 2)", longer, TU_N(longer), NULL, 0, &n1) == 0);
   ENSURE(n1 > n0 + 1500);
   /* a campaign thread's world (dr_workspace), its first trial included, in both orders */
@@ -90,9 +87,7 @@ static void no_allocation_in_the_step_loop(void) {
     for (int j = 0; j < TK_N; j++) {
       int i = pass ? TK_N - 1 - j : j;
       snprintf(what, sizeof what, "trial kind %d", i);
-      long a = trial_allocations(what, tk_sets[i], tk_nsets(i), ws.phys, 0, &k);
-      ENSURE(a == 0);
-      total += a;
+      ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), ws.phys, 0, &k) == 0);
     }
   /* the same world switched to Bullet's own code for two trials and back: the mirrors' storage
      is in place again at once (Bullet's resetPool freed the trees' traversal stacks) */
@@ -101,7 +96,6 @@ static void no_allocation_in_the_step_loop(void) {
   dr_phys_set_bullet_mirrors(ws.phys, 1);
   for (int i = 0; i < 2; i++) ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 0, &k) == 0);
   dr_workspace_free(&ws);
-  fprintf(stderr, "   %d trials, new and reused worlds: %ld allocations in all\n", 3 * TK_N + 1, total);
   /* the counter sees allocations: Bullet's own code makes them in the same trials */
   ENSURE(trial_allocations("trial kind 0", tk_sets[0], tk_nsets(0), NULL, 1, &k) > 10);
   ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), NULL, 1, &k) > 10);

@@ -32,8 +32,8 @@ class IslandSolve {
   }
 
   // btDiscreteDynamicsWorld::solveConstraints: constraints are the world's, sorted its array
-  // for their copy sorted by island; dispatcher the world's (its island callback's)
-  void solve(btCollisionWorld *world, btDispatcher *dispatcher, btSimulationIslandManager *islands, btConstraintSolver *solver,
+  // for their copy sorted by island
+  void solve(btCollisionWorld *world, btSimulationIslandManager *islands, btConstraintSolver *solver,
              const btAlignedObjectArray<btTypedConstraint *> &constraints, btAlignedObjectArray<btTypedConstraint *> &sorted,
              btContactSolverInfo &info, btIDebugDraw *debug) {
     sorted.resize(constraints.size());
@@ -45,13 +45,13 @@ class IslandSolve {
     n_sorted_ = sorted.size();
     debug_ = debug;
     solver_ = solver;
-    dispatcher_ = dispatcher;
+    dispatcher_ = world->getDispatcher();  // the island callback's
     batch_bodies_.resize(0);
     batch_manifolds_.resize(0);
     batch_constraints_.resize(0);
-    solver->prepareSolve(world->getNumCollisionObjects(), world->getDispatcher()->getNumManifolds());
-    build_islands(world->getDispatcher(), world, islands);
-    process_islands(world->getDispatcher(), world, islands);
+    solver->prepareSolve(world->getNumCollisionObjects(), dispatcher_->getNumManifolds());
+    build_islands(dispatcher_, world, islands);
+    process_islands(dispatcher_, world, islands);
     process_batch();
     solver->allSolved(info, debug);
   }

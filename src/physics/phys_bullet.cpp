@@ -180,8 +180,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
     if (mirror)
-      islands_.solve(this, getDispatcher(), m_islandManager, m_constraintSolver, m_constraints, m_sortedConstraints, info,
-                     getDebugDrawer());
+      islands_.solve(this, m_islandManager, m_constraintSolver, m_constraints, m_sortedConstraints, info, getDebugDrawer());
     else
       btDiscreteDynamicsWorld::solveConstraints(info);
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
@@ -1593,16 +1592,11 @@ long dr_phys_check_broadphase(uint64_t seed, long ops, char *msg, size_t n) {
       }
     } else if (r < 0.7) {
       int i = int(rng.next() % uint64_t(live));
-      btVector3 lo = pa[i]->m_aabbMin, hi = pa[i]->m_aabbMax;
-      if (rng.uniform() < 0.1) {
-        op = "teleport";
-        btVector3 d(rng.in(-3, 3), rng.in(-3, 3), rng.in(-3, 3));
-        lo += d, hi += d;
-      } else {
-        op = "move";
-        btVector3 d(rng.in(-0.08, 0.08), rng.in(-0.08, 0.08), rng.in(-0.08, 0.08));
-        lo += d, hi += d;
-      }
+      bool teleport = rng.uniform() < 0.1;
+      op = teleport ? "teleport" : "move";
+      double a = teleport ? 3 : 0.08;  // m
+      btVector3 d(rng.in(-a, a), rng.in(-a, a), rng.in(-a, a));
+      btVector3 lo = pa[i]->m_aabbMin + d, hi = pa[i]->m_aabbMax + d;
       pool.setAabb(pa[i], lo, hi, nullptr);
       bullet.setAabb(pb[i], lo, hi, nullptr);
     } else {

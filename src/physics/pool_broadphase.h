@@ -46,8 +46,7 @@ class PoolBroadphase : public btDbvtBroadphase {
   PoolBroadphase() {
     reset_pools();
     size_pair_cache();
-    // the trees' traversal stack, which their first pair test sizes to this (inside dr_step)
-    for (btDbvt &t : m_sets) t.m_stkStack.reserve(btDbvt::DOUBLE_STACKSIZE);
+    size_stacks();
   }
   ~PoolBroadphase() override {
     // the world removes every body before it goes; a pooled node must not reach btDbvt's clear
@@ -61,7 +60,6 @@ class PoolBroadphase : public btDbvtBroadphase {
     pooled_next_ = on;
     if (live_ == 0) adopt_mode();
   }
-  bool pooled() const { return pooled_; }
   int free_nodes() const { return n_free_nodes_; }      // for dr_phys_check_broadphase
   int free_proxies() const { return n_free_proxies_; }
 
@@ -160,35 +158,16 @@ class PoolBroadphase : public btDbvtBroadphase {
     performDeferredRemoval(dispatcher);
   }
 
-  // Bullet's resetPool (an empty broadphase back to its constructed state) without freeing the
-  // trees' persistent traversal stacks (btDbvt::clear would, and the next trial's first moving
-  // proxy would allocate them again); and the pools back to their first order
+  // Bullet's resetPool (an empty broadphase back to its constructed state); its btDbvt::clear
+  // frees the trees' traversal stacks, which are sized again here, outside the step loop, and
+  // the pools go back to their first order
   void resetPool(btDispatcher *dispatcher) override {
-    if (!pooled_) {
-      btDbvtBroadphase::resetPool(dispatcher);
-      return;
-    }
-    if (m_sets[0].m_leaves + m_sets[1].m_leaves) return;
-    for (btDbvt &t : m_sets) {
-      DR_ASSERT(t.m_root == nullptr && t.m_free == nullptr);
-      t.m_lkhd = -1;
-      t.m_opath = 0;
-    }
-    m_deferedcollide = false;
-    m_needcleanup = true;
-    m_stageCurrent = 0;
-    m_fixedleft = 0;
-    m_fupdates = 1;
-    m_dupdates = 0;
-    m_cupdates = 10;
-    m_newpairs = 1;
-    m_updates_call = 0;
-    m_updates_done = 0;
-    m_updates_ratio = 0;
-    m_gid = 0;
-    m_pid = 0;
-    m_cid = 0;
-    for (int i = 0; i <= STAGECOUNT; ++i) m_stageRoots[i] = 0;
+    bool empty = m_sets[0].m_leaves + m_sets[1].m_leaves == 0;
+    if (pooled_ && empty)
+      for (btDbvt &t : m_sets) DR_ASSERT(t.m_root == nullptr && t.m_free == nullptr);  // nothing pooled reaches clear
+    btDbvtBroadphase::resetPool(dispatcher);
+    if (!pooled_ || !empty) return;
+    size_stacks();
     reset_pools();
   }
 
@@ -212,14 +191,20 @@ class PoolBroadphase : public btDbvtBroadphase {
   void adopt_mode() {
     DR_ASSERT(live_ == 0);
     if (pooled_next_ == pooled_) return;
-    if (pooled_next_)
+    if (pooled_next_) {
       for (btDbvt &t : m_sets) {
         DR_ASSERT(t.m_root == nullptr);
         btAlignedFree(t.m_free);
         t.m_free = nullptr;
-        t.m_stkStack.reserve(btDbvt::DOUBLE_STACKSIZE);  // Bullet's resetPool frees it
       }
+      size_stacks();  // Bullet's resetPool freed them
+    }
     pooled_ = pooled_next_;
+  }
+
+  // the trees' traversal stacks, which their first pair test would size to this inside dr_step
+  void size_stacks() {
+    for (btDbvt &t : m_sets) t.m_stkStack.reserve(btDbvt::DOUBLE_STACKSIZE);
   }
 
   // Bullet's pair cache grows its pair array and hash table as pairs come, i.e. inside dr_step;
