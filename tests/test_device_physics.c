@@ -1,7 +1,8 @@
 /* test_device_physics.c: the CoM device in the full physics. In vacuum it cannot change the
  * attitude beyond the reaction rotation mu h d / I (no gravity torque about the CoM); on the
  * pivot rig (a support off the CoM) it does reduce the roll after a disturbance; the
- * stepper stage makes a 20 mm move in 0.05-0.20 s. The drag-on effect is reported. */
+ * stepper stage makes a 20 mm move in the time of its acceleration-limited step profile. The
+ * drag-on effect is reported. */
 #include <math.h>
 #include <string.h>
 
@@ -94,23 +95,51 @@ static void pivot_device_reduces_roll_after_disturbance(void) {
   free(b);
 }
 
+/* time the acceleration-limited (trapezoidal) step profile takes from rest at 0 to rest at D,
+ * to pass x1 and then x2 (0 < x1 < x2 < D), with |a| <= a and |v| <= v (m, m/s, m/s^2) */
+static double profile_time_between(double D, double a, double v, double x1, double x2) {
+  double d1 = v * v / (2 * a); /* distance to reach the rate limit */
+  double T, up = d1;
+  if (D >= 2 * d1) T = D / v + v / a; /* accelerate, cruise, brake */
+  else {
+    T = 2 * sqrt(D / a); /* triangle */
+    up = D / 2;
+  }
+  /* the crossings used here lie on the ramps: x1 on the way up, D - x2 on the way down */
+  if (x1 > up || D - x2 > up) return NAN;
+  return (T - sqrt(2 * (D - x2) / a)) - sqrt(2 * x1 / a);
+}
+
 static void stage_moves_20mm_in_time(void) {
-  /* a 25 deg roll saturates the map law: the y carriage is sent to +20 mm */
+  /* a 25 deg roll saturates the map law: the y carriage is sent to +20 mm (the end of travel) */
   const char *sets[] = {"ground.enabled=false", "sim.duration=0.5", "release.roll=25", "controller.mode=roll_only",
                         "controller.law=map", "imu.latency=0", "controller.lpf=1000"};
   dr_result r;
-  rec *a = record(sets, TU_N(sets), &r, NULL);
+  dr_model *m;
+  rec *a = record(sets, TU_N(sets), &r, &m);
+  const double x1 = 0.0002, x2 = 0.0198;
   double t_start = -1, t_end = -1;
   for (int i = 0; i < a->n; i++) {
-    if (t_start < 0 && a->sy[i] > 0.0002) t_start = a->t[i];
-    if (t_end < 0 && a->sy[i] > 0.0198) t_end = a->t[i];
+    if (t_start < 0 && a->sy[i] > x1) t_start = a->t[i];
+    if (t_end < 0 && a->sy[i] > x2) t_end = a->t[i];
   }
-  fprintf(stderr, "   20 mm move: starts %.3f s, reaches 19.8 mm at %.3f s: %.3f s; missed steps %d\n", t_start, t_end,
-          t_end - t_start, r.stage_missed_steps);
+  /* the stepper's profile in SI: microsteps per metre from the drive, the goal the last whole
+     microstep inside stage.travel, stage.max_accel and stage.max_step_rate */
+  const dr_spec_si *si = &m->si;
+  double k = si->stage_steps_per_rev * si->stage_microsteps / (2 * DR_PI * si->stage_pinion_radius);
+  double D = floor(si->stage_travel * k + 1e-9) / k;
+  double expect = profile_time_between(D, si->stage_max_accel, si->stage_max_step_rate / k, x1, x2);
+  fprintf(stderr, "   20 mm move: starts %.4f s, reaches 19.8 mm at %.4f s: %.4f s (step profile %.4f s, %+.2f ms; "
+                  "whole move %.4f s); missed steps %d\n", t_start, t_end, t_end - t_start, expect,
+          1e3 * (t_end - t_start - expect), D / (si->stage_max_step_rate / k) + si->stage_max_step_rate / k / si->stage_max_accel,
+          r.stage_missed_steps);
   ENSURE(t_end > 0 && t_start >= 0);
-  ENSURE(t_end - t_start >= 0.05 && t_end - t_start <= 0.20);
+  /* the two crossings are read on the physics step grid (one step each) */
+  ENSURE(isfinite(expect));
+  ENSURE_NEAR(t_end - t_start, expect, 2 * m->dt);
   ENSURE(r.stage_missed_steps == 0);
   free(a);
+  free(m);
 }
 
 static void drag_fall_effect_is_reported(void) {

@@ -14,12 +14,17 @@ static void fall_time_and_impact_speed(void) {
     char h[64];
     snprintf(h, sizeof h, "release.height=%g", heights[i]);
     const char *sets[] = {h};
-    dr_result r = tu_run(sets, 1, NULL);
+    dr_model *m;
+    dr_result r = tu_run_model(sets, 1, NULL, &m);
+    const double dt = m->dt;
+    free(m);
     double t = sqrt(2 * heights[i] / g), v = sqrt(2 * g * heights[i]);
     fprintf(stderr, "   h=%g m: fall %.5f s (analytic %.5f, err %.4f%%), impact %.4f m/s (analytic %.4f, err %.4f%%)\n",
             heights[i], r.fall_time, t, 100 * (r.fall_time / t - 1), r.impact_speed, v, 100 * (r.impact_speed / v - 1));
-    ENSURE_NEAR(r.fall_time, t, 0.005 * t);
-    ENSURE_NEAR(r.impact_speed, v, 0.005 * v);
+    /* semi-implicit Euler at sim.dt reaches the ground within one step of the parabola
+       (physics.md section 2: -0.022 % / -0.025 % at 15 m, where one step is 0.057 %) */
+    ENSURE_NEAR(r.fall_time, t, dt);
+    ENSURE_NEAR(r.impact_speed, v, g * dt);
     ENSURE(r.status == DR_STATUS_OK);
   }
 }
@@ -80,9 +85,10 @@ static void impulse_balance(const char *const *sets, int n, const char *label) {
   double expect_x = M * (s.com_vel[0] - v_first[0]), expect_y = M * (s.com_vel[1] - v_first[1]);
   fprintf(stderr, "   %s: ground impulse z %.4f N s, M dv + M g t = %.4f (err %.3f%%); x %.4f vs %.4f\n", label,
           s.J_total[2], expect_z, 100 * (s.J_total[2] / expect_z - 1), s.J_total[0], expect_x);
-  ENSURE_NEAR(s.J_total[2], expect_z, 0.02 * fabs(expect_z));
-  ENSURE_NEAR(s.J_total[0], expect_x, 0.02 * fabs(expect_z));
-  ENSURE_NEAR(s.J_total[1], expect_y, 0.02 * fabs(expect_z));
+  /* documented bound (physics.md section 2): the balance holds to 0.1 % of the impact impulse */
+  ENSURE_NEAR(s.J_total[2], expect_z, 0.001 * fabs(expect_z));
+  ENSURE_NEAR(s.J_total[0], expect_x, 0.001 * fabs(expect_z));
+  ENSURE_NEAR(s.J_total[1], expect_y, 0.001 * fabs(expect_z));
   dr_state_free(&s);
   free(m);
 }
@@ -142,8 +148,8 @@ static void halving_dt_converges_at(const char *tilted) {
   }
   double pt_a = a.loads_peak_total_force, pt_b = b.loads_peak_total_force;
   fprintf(stderr, "   total peak %.0f -> %.0f N (%+.1f%%)\n", pt_a, pt_b, 100 * (pt_b / pt_a - 1));
-  /* documented bound (README, contact model): the windowed peak moves < 10% when dt halves */
-  ENSURE(fabs(pt_b / pt_a - 1) < 0.10);
+  /* documented bound (physics.md section 2): the windowed total peak moves < 3 % when dt halves */
+  ENSURE(fabs(pt_b / pt_a - 1) < 0.03);
 }
 
 static void halving_dt_converges(void) {
