@@ -129,7 +129,10 @@ static void rigid_gear_keeps_its_loads(void) {
   fprintf(stderr, "   rigid 15 m: gear peak %.0f N, peak accel %.1f g (force / M: %.1f g), battery %.1f g\n",
           r.loads_gear_peak_force, r.peak_accel_g, a_ref, r.peak_accel_g_battery);
   ENSURE_NEAR(r.peak_accel_g, a_ref, 0.02 * a_ref);
-  ENSURE(r.peak_accel_g_battery > 0.5 * r.peak_accel_g);
+  /* upright and level, nothing turns: the sliders carry the battery with the frame along z, so
+     its centre's acceleration is the CoM's (analytic ratio 1) */
+  fprintf(stderr, "   battery / CoM peak acceleration %.6f\n", r.peak_accel_g_battery / r.peak_accel_g);
+  ENSURE_NEAR(r.peak_accel_g_battery / r.peak_accel_g, 1.0, 1e-3);
 }
 
 /* a leg at gear.fail_force breaks: it carries no more, the next part in line (the under-slung
