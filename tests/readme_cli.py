@@ -4,7 +4,10 @@ campaign key counts with `droprig config --keys`, the dispersion kinds with
 `droprig config --dispersions`, every command row of the command table with the options
 that `droprig COMMAND --help` defines, and the command list with `droprig --help`), and
 `cmake --install` puts a working droprig, its configs, data and a man page made from the
-help texts under a prefix."""
+help texts under a prefix. The README's first-campaign walkthrough is run as written: the
+sample trial output is what `droprig trial` prints, the campaign file it shows is valid and
+runs, and the numbers it quotes from the report and the replay are the ones droprig gives;
+every docs/ page it points to exists and stays short."""
 import os, re, subprocess, sys, shutil
 from drtest import BIN, SRC, check, fails, finish, workdir
 
@@ -76,6 +79,61 @@ for c in cmds:
     got = {alias.get(o, o) for o in re.findall(r"(?<![\w-])--?[a-zA-Z][\w-]*", table.get(c, ""))}
     check(got == want, "README row of %s: missing %s, not in --help %s" % (c, sorted(want - got), sorted(got - want)))
 check("build/src/cli/droprig" in readme, "README says where the binary is")
+
+# the README stays a guide (issue 29: at most ~350 lines), and the pages it points to exist
+nlines = readme.count("\n")
+check(nlines <= 360, "README is %d lines (a guide of at most ~350)" % nlines)
+for page in sorted(set(re.findall(r"\]\((docs/[\w./-]+\.md)\)", readme))):
+    check(os.path.exists(os.path.join(SRC, page)), "README points to %s, which exists" % page)
+for page in ("docs/physics.md", "docs/hdf5.md", "docs/studies.md", "docs/cluster.md", "docs/benchmarks.md"):
+    check("](%s)" % page in readme, "README points to %s" % page)
+
+# the walkthrough, as written: 1. the sample trial output is droprig's
+m = re.search(r"prints what happened:\n```\n(.*?)```", readme, re.S)
+check(m is not None, "README has the sample trial output")
+if m:
+    r = out("trial", "-c", os.path.join(SRC, "config", "freefall-15m.yaml"))
+    check(r.returncode == 0 and r.stdout == m.group(1),
+          "README's sample is `droprig trial -c config/freefall-15m.yaml`'s output; it prints:\n" + r.stdout)
+# 2. the campaign file, next to the repository's config/ as the README says (includes are
+# relative to the including file)
+walk = os.path.join(work, "walk")
+os.makedirs(os.path.join(walk, "out"))
+os.symlink(os.path.join(SRC, "config"), os.path.join(walk, "config"))
+m = re.search(r"Save this as `first\.yaml`.*?```yaml\n(.*?)```", readme, re.S)
+check(m is not None, "README has the first campaign file")
+first = m.group(1) if m else ""
+open(os.path.join(walk, "first.yaml"), "w").write(first)
+wrun = lambda *a: subprocess.run([BIN, *a], capture_output=True, text=True, cwd=walk)
+r = wrun("config", "-c", "first.yaml")
+check(r.returncode == 0 and "p_release_omega_x" in r.stdout, "config -c first.yaml: " + r.stderr[-300:])
+for cmd in re.findall(r"^droprig ((?:campaign|report) [^#\n]*?)\s*(?:#.*)?$", readme, re.M):
+    if "first" not in cmd:
+        continue
+    args = cmd.split() + ["--quiet"] + (["--no-render"] if cmd.startswith("report") else [])
+    r = wrun(*args)
+    check(r.returncode == 0, "README walkthrough: droprig %s: %s" % (cmd, r.stderr[-300:]))
+rep = os.path.join(walk, "out", "first-report", "report.md")
+md = open(rep).read() if os.path.exists(rep) else ""
+check(md != "", "the walkthrough's report exists")
+m = re.search(r"here retention ([0-9.]+) % off against\s+([0-9.]+) % on over (\d+) pairs, p = ([0-9.]+)", readme)
+r_m = re.search(r"retention ([0-9.]+) % off vs ([0-9.]+) % on \([^)]*\) over (\d+) pairs;.*?exact McNemar p = ([0-9.e-]+)\.", md)
+check(m is not None and r_m is not None, "README and report state the paired retention")
+if m and r_m:
+    check(abs(float(m.group(1)) - float(r_m.group(1))) < 0.05 and abs(float(m.group(2)) - float(r_m.group(2))) < 0.05
+          and m.group(3) == r_m.group(3) and abs(float(m.group(4)) - float(r_m.group(4))) < 0.005,
+          "README's paired retention %s vs the report's %s" % (m.groups(), r_m.groups()))
+m = re.search(r"on `out/first\.h5`: trial (\d+), device (\w+), (\d+) m, (\d+) N, the report's\s+first worst case", readme)
+r_m = re.search(r"\| peak force \(N\) \| (\d+) \| device (\w+) \([^)]*\), (\d+) m \| (\d+) \|", md)
+check(m is not None and r_m is not None and m.groups() == r_m.groups(),
+      "README's worst case %s vs the report's %s" % (m and m.groups(), r_m and r_m.groups()))
+# 3. the replay commands of the walkthrough, each as written
+for cmd, note in re.findall(r"^droprig ((?:replay|render) out/first\.h5 [^#\n]*?)\s*(?:#\s*(.*))?$", readme, re.M):
+    r = wrun(*cmd.split())
+    check(r.returncode == 0, "README walkthrough: droprig %s: %s" % (cmd, r.stderr[-300:]))
+    q = re.match(r'"(.*)"$', note.strip())
+    if q:
+        check(q.group(1) in r.stderr + r.stdout, "droprig %s says %s: %s" % (cmd, q.group(1), (r.stderr + r.stdout)[-300:]))
 
 # install under a prefix, then use the installed droprig as the README does
 prefix = os.path.join(work, "prefix")
