@@ -48,7 +48,7 @@ static void part_drag_upright_matches_analytic(void) {
   check_fall("parts", c, 3);
 }
 
-/* The analytic drag of the per-part law (physics.md section 1, README "Drag") for a vehicle in
+/* The analytic drag of the per-part law (physics.md sections 1 and 9, "Drag") for a vehicle in
  * pure translation at velocity v through still air, from the rig's geometry alone: each part k
  * with drag takes F_k = -1/2 rho Cd_k A_k(u) |v| v at its centre, A_k its shape's area projected
  * along u = v / |v| (box: 4 (hy hz |ux| + hx hz |uy| + hx hy |uz|); cylinder of radius r, half
