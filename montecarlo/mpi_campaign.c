@@ -23,7 +23,7 @@ int dr_mpi_built(void) { return 0; }
 dr_rc dr_mpi_campaign_main(const char *cfg, const dr_campaign_overrides *ov, const dr_campaign_run_opts *o) {
   (void)cfg, (void)ov, (void)o;
   fprintf(stderr, "droprig campaign: option '--mpi': this droprig was built without MPI; configure with "
-          "-DDROPRIG_MPI=ON (Debian: libopenmpi-dev openmpi-bin), see README 'Many machines'\n");
+          "-DDROPRIG_MPI=ON (Debian: libopenmpi-dev openmpi-bin), see docs/cluster.md\n");
   return DR_CAMPAIGN_USAGE;
 }
 
