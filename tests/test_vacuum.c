@@ -1,6 +1,6 @@
 /* test_vacuum.c: free fall without ground or air. Moving the battery is an internal
  * force: total angular momentum is conserved and the frame only makes the small,
- * reversible reaction rotation -mu h dy / I (physics.md section 2). No gravity torque. */
+ * reversible reaction rotation -mu h dy / (I + mu y^2) (physics.md section 2). No gravity torque. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <string.h>
@@ -50,8 +50,10 @@ static void angular_momentum_is_conserved(void) {
   free(r);
 }
 
-/* mu h / I from the model: the moving body against the rest, about the system CoM */
-static double reaction_ratio(const dr_model *m, int axis) {
+/* mu h / I from the model: the moving body against the rest, about the system CoM; *second:
+ * mu / I, whose product with the offset squared is the relative change of the inertia the
+ * linear law leaves out */
+static double reaction_ratio(const dr_model *m, int axis, double *second) {
   int moving_first = axis == 1 ? DR_BODY_CARRIAGE_Y : DR_BODY_CARRIAGE_X;
   double ms = 0, mf = 0, zs = 0, zf = 0;
   for (int b = 0; b < DR_NBODY; b++) {
@@ -67,6 +69,7 @@ static double reaction_ratio(const dr_model *m, int axis) {
   zf /= mf;
   double mu = ms * mf / (ms + mf), h = zf - zs; /* moving mass hangs h below the rest */
   double I = axis == 1 ? m->inertia[0] : m->inertia[4];
+  *second = mu / I;
   return mu * h / I;
 }
 
@@ -77,12 +80,15 @@ static void reaction_rotation(int axis) {
                           "stage.sine_period=1"};
   dr_model *m;
   rec *r = record(axis == 1 ? sets_y : sets_x, 5, &m);
-  double k = reaction_ratio(m, axis);
-  /* roll responds to y: L_x = I phidot + mu h ydot = 0 -> phi = -k (y - y0); pitch to x: theta = +k (x - x0) */
-  double amp_meas = 0, amp_pred = 0, worst = 0;
+  double mu_I, k = reaction_ratio(m, axis, &mu_I);
+  /* roll responds to y: L_x = (I + mu y^2) phidot + mu h ydot = 0; pitch to x, with the opposite sign */
+  double amp_meas = 0, amp_pred = 0, worst = 0, lin = 0;
   for (int i = 0; i < r->n; i++) {
     double ang = axis == 1 ? r->roll[i] : r->pitch[i];
-    double pred = axis == 1 ? -k * (r->sy[i] - r->sy[0]) : k * (r->sx[i] - r->sx[0]);
+    /* exact: d phi = -mu h dy / (I + mu y^2), so phi = -(k / s) (atan(s y) - atan(s y0)), s^2 = mu / I */
+    double sq = sqrt(mu_I), u = axis == 1 ? r->sy[i] : r->sx[i], u0 = axis == 1 ? r->sy[0] : r->sx[0];
+    double pred = (axis == 1 ? -1 : 1) * k / sq * (atan(sq * u) - atan(sq * u0));
+    lin = fmax(lin, fabs(k * (u - u0)));
     amp_meas = fmax(amp_meas, fabs(ang));
     amp_pred = fmax(amp_pred, fabs(pred));
     worst = fmax(worst, fabs(ang - pred));
@@ -91,14 +97,20 @@ static void reaction_rotation(int axis) {
   double end_ang = 0;
   for (int i = 0; i < r->n; i++)
     if (fabs(r->t[i] - 3.0) < 1e-9) end_ang = axis == 1 ? r->roll[i] : r->pitch[i];
-  fprintf(stderr, "   %s: mu h / I = %.4f rad/m; amplitude %.4f deg, predicted %.4f deg (%+.2f%%); worst error %.4f deg;"
-                  " after 3 periods %.5f deg\n",
+  /* the linear law phi = -k (y - y0) takes the inertia of the centred stage; at offset A it is
+     mu A^2 larger, and the law's amplitude is off by about mu A^2 / (3 I): 0.7 % here, which the
+     exact law above removes. Bound 0.1 % of the amplitude (physics.md section 2). */
+  const double tol = 1e-3;
+  fprintf(stderr, "   %s: mu h / I = %.4f rad/m; amplitude %.4f deg, exact law %.4f deg (%+.3f%%; linear law %.4f deg, %+.2f%%);"
+                  " worst error %.5f deg (%.3f%% of the amplitude); after 3 periods %.5f deg\n",
           axis == 1 ? "roll from y" : "pitch from x", k, amp_meas / DR_DEG, amp_pred / DR_DEG,
-          100 * (amp_meas / amp_pred - 1), worst / DR_DEG, end_ang / DR_DEG);
+          100 * (amp_meas / amp_pred - 1), lin / DR_DEG, 100 * (amp_meas / lin - 1), worst / DR_DEG,
+          100 * worst / amp_pred, end_ang / DR_DEG);
   ENSURE(amp_pred > 0.5 * DR_DEG); /* the effect is visible, so the comparison means something */
-  ENSURE_NEAR(amp_meas, amp_pred, 0.10 * amp_pred);
-  ENSURE(worst < 0.10 * amp_pred);
-  ENSURE(fabs(end_ang) < 0.02 * amp_pred);
+  ENSURE(fabs(lin / amp_pred - 1) > 3 * tol); /* and fine enough to tell the exact law from the linear one */
+  ENSURE_NEAR(amp_meas, amp_pred, tol * amp_pred);
+  ENSURE(worst < tol * amp_pred);
+  ENSURE(fabs(end_ang) < tol * amp_pred);
   free(r);
   free(m);
 }
@@ -141,7 +153,8 @@ static void far_from_origin_matches_near_origin(void) {
   fprintf(stderr, "   25 m up, re-centred: attitude differs from the origin run by %.2e deg; without re-centring %.3f deg\n",
           worst / DR_DEG, worst_raw / DR_DEG);
   ENSURE(a->n == b->n);
-  ENSURE(worst < 0.05 * DR_DEG);
+  /* bound 0.005 deg (physics.md section 2): a tenth of what the same run without re-centring drifts */
+  ENSURE(worst < 0.005 * DR_DEG);
   free(a);
   free(b);
   free(c);
