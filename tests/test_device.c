@@ -115,7 +115,6 @@ static void test_stage_move(void) {
   dr_spec sp = powered_spec();
   double k = dr_stage_usteps_per_m(SI(&sp));
   double tm = dr_stage_move_time(SI(&sp), 0.020);
-  double ctl = 1.0 / sp.controller_rate;
   const double hs[2] = {1e-3, 1e-4};
   for (int j = 0; j < 2; j++) {
     move_log L = run_move(&sp, hs[j], -0.010, 0.010, 0.5, 0.0, 0.010);
@@ -123,9 +122,13 @@ static void test_stage_move(void) {
             "   20 mm move, h=%g: done at %.5f s, stepping %.5f s, analytic %.5f s; max rate %.1f/s, "
             "max accel %.4f m/s^2, max pulses/h %.0f/s\n",
             hs[j], L.t_done, L.t_moving, tm, L.max_rate, L.max_accel, L.max_pulse_rate);
-    ENSURE(tm >= 0.05 && tm <= 0.20);
-    ENSURE(L.t_done >= 0.05 && L.t_done <= 0.20);
-    ENSURE_NEAR(L.t_done, tm, ctl);
+    /* the acceleration-limited profile (physics.md section 2): n microsteps at amax up to the
+       rate limit vmax, cruise, brake: n / vmax + vmax / amax once n >= vmax^2 / amax */
+    double n = round(0.020 * k), amax = sp.stage_max_accel * k, vmax = sp.stage_max_step_rate;
+    ENSURE(n >= vmax * vmax / amax); /* a 20 mm move reaches the rate limit */
+    ENSURE_NEAR(tm, n / vmax + vmax / amax, 1e-12);
+    /* done = the start of the first idle step: within one step after the profile ends */
+    ENSURE(L.t_done >= tm - 1e-9 && L.t_done < tm + hs[j] + 1e-9);
     ENSURE_NEAR(L.t_moving, tm, 1e-6); /* summed step times: rounding only */
     ENSURE(L.max_rate <= sp.stage_max_step_rate * (1 + 1e-12));
     ENSURE(L.max_accel <= sp.stage_max_accel * (1 + 1e-9));

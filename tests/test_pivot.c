@@ -62,7 +62,9 @@ static void pendulum_swings_to_twice_the_equilibrium(void) {
   fprintf(stderr, "   equilibrium %.3f deg; swing extreme %.3f deg (analytic %.3f, %+.2f%%)\n", phi_eq / DR_DEG,
           extreme / DR_DEG, 2 * phi_eq / DR_DEG, 100 * (extreme / (2 * phi_eq) - 1));
   ENSURE(phi_eq < 0);
-  ENSURE_NEAR(extreme, 2 * phi_eq, 0.02 * fabs(2 * phi_eq));
+  /* bound 0.2 % (physics.md section 2): undamped, the swing keeps its energy but for the
+     integrator's first-order error, and the extreme is read on the 1 ms step grid */
+  ENSURE_NEAR(extreme, 2 * phi_eq, 0.002 * fabs(2 * phi_eq));
   free(rec);
   free(m);
 }
