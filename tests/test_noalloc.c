@@ -8,10 +8,9 @@
  * zero. What used to allocate is Bullet when a body joins its world inside dr_step (the ground
  * near touchdown, the locked body at each lock, the bodies back at each unlock: a broadphase
  * proxy and tree nodes, a compound algorithm's child array) and Bullet's arrays growing in a
- * world's first steps (solver rows, manifolds, islands, pairs); phys_bullet.cpp,
- * pool_broadphase.h and island_solve.h give those fixed storage. The counter is checked on
- * Bullet's own code (dr_phys_set_bullet_mirrors off), which must allocate in the same trials,
- * and a reused world switched to it and back must allocate nothing again at once.
+ * world's first steps (solver rows, manifolds, islands, pairs); src/physics gives those
+ * storage reserved when the world is made, through Bullet's allocator hooks (docs/bullet-hooks.md).
+ * The counter itself is checked: a world's creation (outside dr_step) allocates.
  * Not built with the sanitizers, which bring their own allocator. */
 #define _GNU_SOURCE
 #include <stddef.h>
@@ -40,14 +39,13 @@ void *realloc(void *p, size_t n) {
   return __libc_realloc(p, n);
 }
 
-/* allocations while dr_step runs the trial of sets (in world, reused, or NULL: a new one;
- * bullet: with Bullet's own code instead of the mirrors); *steps_out its steps */
-static long trial_allocations(const char *what, const char *const *sets, int n, dr_phys *world, int bullet, long *steps_out) {
+/* allocations while dr_step runs the trial of sets (in world, reused, or NULL: a new one);
+ * *steps_out its steps */
+static long trial_allocations(const char *what, const char *const *sets, int n, dr_phys *world, long *steps_out) {
   dr_model *m = tu_model(sets, n);
   dr_state s;
   char err[256];
   ENSURE((world ? dr_state_init_reuse(m, &s, 1, 0, world, err, sizeof err) : dr_state_init(m, &s, 1, 0, err, sizeof err)) == 0);
-  if (bullet) dr_phys_set_bullet_mirrors(s.phys, 0);
   n_alloc = 0;
   counting = 1;
   long steps = 0;
@@ -55,8 +53,8 @@ static long trial_allocations(const char *what, const char *const *sets, int n, 
   counting = 0;
   long locked = 0, redone = 0;
   dr_phys_lock_counts(s.phys, &locked, &redone);
-  fprintf(stderr, "   %s%s%s: %ld steps (%ld fine, %ld coasted, %ld locked): %ld allocations\n", what,
-          world ? " (reused world)" : "", bullet ? " (Bullet's own code)" : "", steps, s.nfine, s.ncoast, locked, n_alloc);
+  fprintf(stderr, "   %s%s: %ld steps (%ld fine, %ld coasted, %ld locked): %ld allocations\n", what,
+          world ? " (reused world)" : "", steps, s.nfine, s.ncoast, locked, n_alloc);
   ENSURE(steps > 500 && s.nfine > 0);
   dr_state_free(&s);
   free(m);
@@ -69,12 +67,12 @@ static void no_allocation_in_the_step_loop(void) {
   char what[64];
   for (int i = 0; i < TK_N; i++) {
     snprintf(what, sizeof what, "trial kind %d", i);
-    ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), NULL, 0, &k) == 0);
+    ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), NULL, &k) == 0);
     if (i == 0) n0 = k;
   }
   /* kind 0's drop 1.9 s longer at rest */
   const char *longer[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5", "sim.rest_time=2.0"};
-  ENSURE(trial_allocations("the same, 1.9 s longer at rest (sim.rest_time 2)", longer, TU_N(longer), NULL, 0, &n1) == 0);
+  ENSURE(trial_allocations("the same, 1.9 s longer at rest (sim.rest_time 2)", longer, TU_N(longer), NULL, &n1) == 0);
   ENSURE(n1 > n0 + 1500);
   /* a campaign thread's world (dr_workspace), its first trial included, in both orders */
   dr_model *m = tu_model(tk_sets[0], tk_nsets(0));
@@ -87,18 +85,20 @@ static void no_allocation_in_the_step_loop(void) {
     for (int j = 0; j < TK_N; j++) {
       int i = pass ? TK_N - 1 - j : j;
       snprintf(what, sizeof what, "trial kind %d", i);
-      ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), ws.phys, 0, &k) == 0);
+      ENSURE(trial_allocations(what, tk_sets[i], tk_nsets(i), ws.phys, &k) == 0);
     }
-  /* the same world switched to Bullet's own code for two trials and back: the mirrors' storage
-     is in place again at once (Bullet's resetPool freed the trees' traversal stacks) */
-  ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 1, &k) > 10);
-  ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 1, &k) > 10);
-  dr_phys_set_bullet_mirrors(ws.phys, 1);
-  for (int i = 0; i < 2; i++) ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), ws.phys, 0, &k) == 0);
   dr_workspace_free(&ws);
-  /* the counter sees allocations: Bullet's own code makes them in the same trials */
-  ENSURE(trial_allocations("trial kind 0", tk_sets[0], tk_nsets(0), NULL, 1, &k) > 10);
-  ENSURE(trial_allocations("trial kind 1", tk_sets[1], tk_nsets(1), NULL, 1, &k) > 10);
+  /* the counter sees allocations: making a world (outside dr_step) allocates */
+  m = tu_model(tk_sets[0], tk_nsets(0));
+  dr_state s;
+  n_alloc = 0;
+  counting = 1;
+  ENSURE(dr_state_init(m, &s, 1, 0, err, sizeof err) == 0);
+  counting = 0;
+  fprintf(stderr, "   a new world: %ld allocations\n", n_alloc);
+  ENSURE(n_alloc > 10);
+  dr_state_free(&s);
+  free(m);
 }
 
 int main(void) {

@@ -172,28 +172,6 @@ void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
-/* droprig's mirrors of Bullet code that give Bullet's bits with less work (on, the default) or
- * Bullet's own code (off). The vehicle-against-ground collision algorithm: the same child
- * algorithms, manifolds and contacts as Bullet's compound algorithm, with each child's
- * transform and AABB computed once a step, and children certainly above the ground's AABB
- * skipped before either (it applies to ground pairs made after the call). The solver's
- * iteration: the same rows in the same order without Bullet's pass over the constraints'
- * no-op solveConstraintObsolete, with copies of its row kernels inlined. The world's step: no
- * predicted transform for predictive contacts no body can make (no CCD threshold), no damping
- * where there is none; the constraint solve with its island lists on arrays of its own
- * (island_solve.h). The broadphase on fixed proxies and tree nodes (pool_broadphase.h; it
- * switches when it next holds no body, e.g. at dr_phys_reset). With them nothing allocates in
- * a step (test_noalloc). test_bullet_mirrors checks all give the same bits. Stays across
- * dr_phys_reset. */
-void dr_phys_set_bullet_mirrors(dr_phys *p, int on);
-/* a check of the broadphase on fixed storage (pool_broadphase.h, what the world uses with the
- * mirrors on) against Bullet's own btDbvtBroadphase: ops random operations on up to 12 boxes
- * (made, moved a little, teleported, removed; the pairs computed), the same on both. After each,
- * both trees node by node (shape, volumes to the bit, which box a leaf holds), the stage lists,
- * the counters and the pairs in order must match, and the pools must account for every proxy
- * and node. Returns the number of operations that matched (ops: all), and in msg what
- * differed first. */
-long dr_phys_check_broadphase(uint64_t seed, long ops, char *msg, size_t n);
 /* the box the broadphase holds for vehicle body b now (world, m; Bullet widens it to the pose
  * predicted one step ahead): 0, or -1 while the body is out of the world (locked in) */
 int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]);

@@ -1,15 +1,11 @@
 // phys_bullet.cpp: implementation of phys.h on Bullet 3.24 (Debian, single precision).
 #include "phys.h"
 
-#include <BulletCollision/CollisionDispatch/btCompoundCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
-#include <LinearMath/btAabbUtil2.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
 #include "../dr_assert.h"
-#include "island_solve.h"
-#include "pool_broadphase.h"
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -167,7 +163,6 @@ struct ContactLaw {
 class LawWorld : public btDiscreteDynamicsWorld {
  public:
   ContactLaw law;
-  bool mirror = true;  // the island solve and the two step overrides below (dr_phys_set_bullet_mirrors)
   LawWorld(btDispatcher *d, btBroadphaseInterface *bp, btConstraintSolver *s, btCollisionConfiguration *c)
       : btDiscreteDynamicsWorld(d, bp, s, c) {  // the step's arrays at their size (kMaxManifolds above)
     m_sortedConstraints.reserve(kMaxConstraints);
@@ -179,51 +174,9 @@ class LawWorld : public btDiscreteDynamicsWorld {
   }
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
-    if (mirror)
-      islands_.solve(this, m_islandManager, m_constraintSolver, m_constraints, m_sortedConstraints, info, getDebugDrawer());
-    else
-      btDiscreteDynamicsWorld::solveConstraints(info);
+    btDiscreteDynamicsWorld::solveConstraints(info);
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
-  }
-
- protected:
-  // Bullet's solveConstraints on arrays sized for the rig (island_solve.h), with the mirrors
-  IslandSolve islands_{kMaxBodies + 2, kMaxManifolds, kMaxConstraints};
-
-  // Bullet's (3.24) predictive contacts, once a step: each body's hit fraction is reset, its
-  // transform one step ahead computed, and a sweep made from it where the body has a CCD motion
-  // threshold below that motion. No droprig body has one (threshold 0: never), so the predicted
-  // transform is thrown away; this does the rest, and Bullet's own code runs if one ever has
-  void createPredictiveContacts(btScalar timeStep) override {
-    if (!mirror) {
-      btDiscreteDynamicsWorld::createPredictiveContacts(timeStep);
-      return;
-    }
-    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++)
-      if (m_nonStaticRigidBodies[i]->getCcdSquareMotionThreshold() != btScalar(0)) {
-        btDiscreteDynamicsWorld::createPredictiveContacts(timeStep);
-        return;
-      }
-    releasePredictiveContacts();
-    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++) m_nonStaticRigidBodies[i]->setHitFraction(1.f);
-  }
-  // Bullet's (3.24) prediction of the unconstrained motion (the interpolation transform, which
-  // widens the broadphase box) without the damping where there is none: applyDamping scales
-  // each velocity by powf(1 - damping, dt), which is 1 for no damping (x * 1 = x, two powf calls
-  // per body a step saved). Its "additional damping" acts even then, but only if a body's
-  // construction info asks for it, which no droprig body's does.
-  void predictUnconstraintMotion(btScalar timeStep) override {
-    if (!mirror) {
-      btDiscreteDynamicsWorld::predictUnconstraintMotion(timeStep);
-      return;
-    }
-    for (int i = 0; i < m_nonStaticRigidBodies.size(); i++) {
-      btRigidBody *body = m_nonStaticRigidBodies[i];
-      if (body->isStaticOrKinematicObject()) continue;
-      if (body->getLinearDamping() != btScalar(0) || body->getAngularDamping() != btScalar(0)) body->applyDamping(timeStep);
-      body->predictIntegratedTransform(timeStep, body->getInterpolationWorldTransform());
-    }
   }
 
  private:
@@ -293,159 +246,6 @@ class LawWorld : public btDiscreteDynamicsWorld {
   }
 };
 
-// Bullet's compound-vs-convex algorithm (btCompoundCollisionAlgorithm::processCollision, flat
-// compound, Bullet 3.24) for a vehicle body against the ground plane, step for step: the same
-// child algorithms and manifolds made, refreshed, run and freed in the same order, so the same
-// contacts to the bit. What it saves: Bullet computes each child's world transform and AABB
-// twice a step (once to run the child, once more to free the algorithms of children no longer
-// overlapping) and the plane's AABB twice per child; here each once per step, and not at all
-// for a child whose AABB certainly lies above the plane's (most of the frame's, most steps:
-// -6.9 % instructions a paper-table3 trial, test_bullet_mirrors checks the bits). Anything this
-// mirror does not cover (a compound's AABB tree, closest-point queries, the global child-pair
-// callback, more children than kMaxChildren) goes to Bullet's own code.
-class GroundCompoundAlgorithm : public btCompoundCollisionAlgorithm {
- public:
-  static constexpr int kMaxChildren = 32;  // a rig has at most DR_MAX_PARTS (24) parts in all its bodies
-  // Bullet's constructor sizes the child array to the compound and makes each child's
-  // algorithm (preallocateChildAlgorithms). It is given an empty compound here, so that it
-  // allocates no array; the array then lives in child_buf_ and the same preallocation runs on
-  // the real compound: the same algorithms made in the same order. A compound of more than
-  // kMaxChildren children (or one that changes, Bullet's path) moves the array to the heap.
-  GroundCompoundAlgorithm(const btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
-                          const btCollisionObjectWrapper *b1, bool swapped, const btCompoundShape *empty)
-      : btCompoundCollisionAlgorithm(ci, swapped ? b0 : with_shape(empty_like(b0, empty)), swapped ? with_shape(empty_like(b1, empty)) : b1,
-                                     swapped) {
-    const btCollisionObjectWrapper *colWrap = swapped ? b1 : b0;
-    m_childCollisionAlgorithms.initializeFromBuffer(child_buf_, 0, kMaxChildren);
-    m_compoundShapeRevision = static_cast<const btCompoundShape *>(colWrap->getCollisionShape())->getUpdateRevision();
-    preallocateChildAlgorithms(b0, b1);
-    manifolds_.initializeFromBuffer(manifold_buf_, 0, kManifoldBuf);
-    child_extents(colWrap->getCollisionShape());
-  }
-  void processCollision(const btCollisionObjectWrapper *body0Wrap, const btCollisionObjectWrapper *body1Wrap,
-                        const btDispatcherInfo &dispatchInfo, btManifoldResult *resultOut) override {
-    const btCollisionObjectWrapper *colWrap = m_isSwapped ? body1Wrap : body0Wrap;
-    const btCollisionObjectWrapper *otherWrap = m_isSwapped ? body0Wrap : body1Wrap;
-    const btCompoundShape *cs = static_cast<const btCompoundShape *>(colWrap->getCollisionShape());
-    if (cs->getDynamicAabbTree() || resultOut->m_closestPointDistanceThreshold > 0 || gCompoundChildShapePairCallback ||
-        cs->getUpdateRevision() != m_compoundShapeRevision || m_childCollisionAlgorithms.size() > kMaxChildren) {
-      btCompoundCollisionAlgorithm::processCollision(body0Wrap, body1Wrap, dispatchInfo, resultOut);
-      child_extents(cs);  // the children may have changed with the revision
-      return;
-    }
-    int n = m_childCollisionAlgorithms.size();
-    if (n == 0) return;
-    // the children's manifolds with points are refreshed first (the transforms moved)
-    for (int i = 0; i < n; i++) {
-      if (!m_childCollisionAlgorithms[i]) continue;
-      manifolds_.resize(0);
-      m_childCollisionAlgorithms[i]->getAllContactManifolds(manifolds_);
-      for (int k = 0; k < manifolds_.size(); k++)
-        if (manifolds_[k]->getNumContacts()) {
-          resultOut->setPersistentManifold(manifolds_[k]);
-          resultOut->refreshContactPoints();
-          resultOut->setPersistentManifold(0);
-        }
-    }
-    manifolds_.resize(0);
-    const btTransform &orgTrans = colWrap->getWorldTransform();
-    btVector3 planeMin, planeMax;
-    otherWrap->getCollisionShape()->getAabb(otherWrap->getWorldTransform(), planeMin, planeMax);
-    bool overlap[kMaxChildren];
-    const btVector3 &up = orgTrans.getBasis()[2];
-    for (int i = 0; i < n; i++) {
-      const btCollisionShape *child = cs->getChildShape(i);
-      // a child whose AABB certainly lies above the plane's is not overlapping: the bottom of its
-      // AABB is z - sum_k |B_zk| e_k (B its world basis, e its AABB half extents), here bounded
-      // with 1 mm to spare for rounding, so Bullet's own test would also find it apart
-      // (first against |e|, which bounds that sum: rows of a rotation are unit vectors)
-      const btTransform &ct = cs->getChildTransform(i);
-      btScalar z = up.dot(ct.getOrigin()) + orgTrans.getOrigin().z(), top = planeMax.z() + kCullSpare;
-      if (z - radius_[i] > top) {
-        overlap[i] = false;
-        continue;
-      }
-      const btMatrix3x3 &cb = ct.getBasis();
-      btScalar ez = 0;
-      for (int k = 0; k < 3; k++)
-        ez += btFabs(up.x() * cb[0][k] + up.y() * cb[1][k] + up.z() * cb[2][k]) * extent_[i][k];
-      if (z - ez > top) {
-        overlap[i] = false;
-        continue;
-      }
-      btTransform world = orgTrans * ct;
-      btVector3 aabbMin, aabbMax;
-      child->getAabb(world, aabbMin, aabbMax);
-      overlap[i] = TestAabbAgainstAabb2(aabbMin, aabbMax, planeMin, planeMax);
-      if (!overlap[i]) continue;
-      btCollisionObjectWrapper childWrap(colWrap, child, colWrap->getCollisionObject(), world, -1, i);
-      if (!m_childCollisionAlgorithms[i])
-        m_childCollisionAlgorithms[i] =
-            m_dispatcher->findAlgorithm(&childWrap, otherWrap, m_sharedManifold, BT_CONTACT_POINT_ALGORITHMS);
-      const btCollisionObjectWrapper *saved;
-      bool first = resultOut->getBody0Internal() == colWrap->getCollisionObject();
-      if (first) {
-        saved = resultOut->getBody0Wrap();
-        resultOut->setBody0Wrap(&childWrap);
-        resultOut->setShapeIdentifiersA(-1, i);
-      } else {
-        saved = resultOut->getBody1Wrap();
-        resultOut->setBody1Wrap(&childWrap);
-        resultOut->setShapeIdentifiersB(-1, i);
-      }
-      m_childCollisionAlgorithms[i]->processCollision(&childWrap, otherWrap, dispatchInfo, resultOut);
-      if (first) resultOut->setBody0Wrap(saved);
-      else resultOut->setBody1Wrap(saved);
-    }
-    // the algorithms of children whose AABB no longer meets the plane's are freed
-    for (int i = 0; i < n; i++) {
-      if (!m_childCollisionAlgorithms[i] || overlap[i]) continue;
-      m_childCollisionAlgorithms[i]->~btCollisionAlgorithm();
-      m_dispatcher->freeCollisionAlgorithm(m_childCollisionAlgorithms[i]);
-      m_childCollisionAlgorithms[i] = 0;
-    }
-  }
-  template <bool kSwapped>
-  struct CreateFunc : public btCollisionAlgorithmCreateFunc {
-    btCompoundShape empty{false, 0};  // for Bullet's constructor (above): no AABB tree, no children
-    btCollisionAlgorithm *CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
-                                                   const btCollisionObjectWrapper *b1) override {
-      void *mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(GroundCompoundAlgorithm));
-      return new (mem) GroundCompoundAlgorithm(ci, b0, b1, kSwapped, &empty);
-    }
-  };
-
- private:
-  // the compound's wrapper with the empty compound in place of its shape, for Bullet's
-  // constructor (which reads only the shape: its revision and children); a temporary that
-  // lives until that constructor returns
-  static const btCollisionObjectWrapper *with_shape(const btCollisionObjectWrapper &w) { return &w; }
-  static btCollisionObjectWrapper empty_like(const btCollisionObjectWrapper *c, const btCompoundShape *empty) {
-    return btCollisionObjectWrapper(c->m_parent, empty, c->getCollisionObject(), c->getWorldTransform(), c->m_partId, c->m_index);
-  }
-  btCollisionAlgorithm *child_buf_[kMaxChildren];
-  static constexpr btScalar kCullSpare = btScalar(0.001);  // m
-  // a child's manifolds (a convex-plane child has one): in a buffer of the algorithm's own, so
-  // that a new ground pair allocates no array (more would move to the heap, as Bullet's does)
-  static constexpr int kManifoldBuf = 4;
-  btPersistentManifold *manifold_buf_[kManifoldBuf];
-  btManifoldArray manifolds_;
-  btVector3 extent_[kMaxChildren];   // m, each child's AABB half extents in its own frame
-  btScalar radius_[kMaxChildren];    // m, |extent_|
-  void child_extents(const btCollisionShape *shape) {
-    const btCompoundShape *cs = static_cast<const btCompoundShape *>(shape);
-    btTransform id;
-    id.setIdentity();
-    for (int i = 0; i < cs->getNumChildShapes() && i < kMaxChildren; i++) {
-      btVector3 lo, hi;
-      cs->getChildShape(i)->getAabb(id, lo, hi);
-      extent_[i] = hi.absolute();
-      extent_[i].setMax(lo.absolute());
-      radius_[i] = extent_[i].length();
-    }
-  }
-};
-
 // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms, allocated and
 // threaded into free lists for every world: 8 M instructions, 2 % of a paper-table3 trial. One
 // vehicle against one plane needs a manifold and an algorithm per compound child (about 20)
@@ -454,7 +254,6 @@ static btDefaultCollisionConstructionInfo small_pools() {
   btDefaultCollisionConstructionInfo ci;
   ci.m_defaultMaxPersistentManifoldPoolSize = 128;
   ci.m_defaultMaxCollisionAlgorithmPoolSize = 256;
-  ci.m_customCollisionAlgorithmMaxElementSize = int(sizeof(GroundCompoundAlgorithm));
   return ci;
 }
 
@@ -485,45 +284,6 @@ struct Locked {
   }
 };
 
-namespace {
-// Bullet 3.24's scalar row kernels (gResolveSingleConstraintRowGeneric_scalar_reference and
-// ..LowerLimit_scalar_reference in btSequentialImpulseConstraintSolver.cpp), the ones its solver
-// runs on Linux (no BT_USE_SSE, so no SIMD variants), copied operation for operation: with
-// -ffp-contract=off the same float operations in the same order, so the same bits. Bullet
-// calls them through a member and a function pointer in its library, twice per row; here they
-// inline into the iteration loop. DrSolver uses them only while Bullet's pointers are these
-// kernels (kernels_are_scalar); test_bullet_mirrors compares the results with Bullet's code.
-// kUpper: the generic row (both limits); else the lower-limit row (a contact's normal), whose
-// copy in Bullet is the generic one without the upper-limit branch
-template <bool kUpper>
-inline btScalar row_kernel(btSolverBody &bodyA, btSolverBody &bodyB, const btSolverConstraint &c) {
-  btScalar deltaImpulse = c.m_rhs - btScalar(c.m_appliedImpulse) * c.m_cfm;
-  const btScalar deltaVel1Dotn = c.m_contactNormal1.dot(bodyA.internalGetDeltaLinearVelocity()) +
-                                 c.m_relpos1CrossNormal.dot(bodyA.internalGetDeltaAngularVelocity());
-  const btScalar deltaVel2Dotn = c.m_contactNormal2.dot(bodyB.internalGetDeltaLinearVelocity()) +
-                                 c.m_relpos2CrossNormal.dot(bodyB.internalGetDeltaAngularVelocity());
-  deltaImpulse -= deltaVel1Dotn * c.m_jacDiagABInv;
-  deltaImpulse -= deltaVel2Dotn * c.m_jacDiagABInv;
-  const btScalar sum = btScalar(c.m_appliedImpulse) + deltaImpulse;
-  if (sum < c.m_lowerLimit) {
-    deltaImpulse = c.m_lowerLimit - c.m_appliedImpulse;
-    c.m_appliedImpulse = c.m_lowerLimit;
-  } else if (kUpper && sum > c.m_upperLimit) {
-    deltaImpulse = c.m_upperLimit - c.m_appliedImpulse;
-    c.m_appliedImpulse = c.m_upperLimit;
-  } else {
-    c.m_appliedImpulse = sum;
-  }
-  bodyA.internalApplyImpulse(c.m_contactNormal1 * bodyA.internalGetInvMass(), c.m_angularComponentA, deltaImpulse);
-  bodyB.internalApplyImpulse(c.m_contactNormal2 * bodyB.internalGetInvMass(), c.m_angularComponentB, deltaImpulse);
-  return deltaImpulse * (1. / c.m_jacDiagABInv);
-}
-inline btScalar row_generic(btSolverBody &a, btSolverBody &b, const btSolverConstraint &c) { return row_kernel<true>(a, b, c); }
-inline btScalar row_lower_limit(btSolverBody &a, btSolverBody &b, const btSolverConstraint &c) {
-  return row_kernel<false>(a, b, c);
-}
-}  // namespace
-
 // Bullet's solver with a read-only convergence diagnostic (dr_phys_set_diagnostics, droprig
 // bench): after the last iteration of a step with contacts, how far one more iteration would
 // still move each row, as a velocity (m/s): the row's next update, clamped to its limits as the
@@ -543,23 +303,9 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
     m_tmpConstraintSizesPool.reserve(kMaxConstraints);
   }
   bool diagnose = false;
-  bool mirror = true;        // solveSingleIteration below (dr_phys_set_bullet_mirrors)
   bool locked_step = false;  // set by step_once: which counts the step goes to
   long conv[2][3][DR_PHYS_CONV_BINS] = {};
   long conv_steps[2] = {0, 0};
-  // whether this group's iterations take the mirror below: decided once per group, at its setup
-  btScalar solveGroupCacheFriendlySetup(btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
-                                        int numManifolds, btTypedConstraint **constraints, int numConstraints,
-                                        const btContactSolverInfo &info, btIDebugDraw *debug) override {
-    btScalar r = btSequentialImpulseConstraintSolver::solveGroupCacheFriendlySetup(bodies, numBodies, manifolds, numManifolds,
-                                                                                  constraints, numConstraints, info, debug);
-    group_mirrored_ = mirror && kernels_are_scalar() &&
-                      !(info.m_solverMode & (SOLVER_RANDMIZE_ORDER | SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS));
-    for (int j = 0; j < numConstraints && group_mirrored_; j++)
-      if (constraints[j]->isEnabled() && constraints[j]->getConstraintType() == CONETWIST_CONSTRAINT_TYPE)
-        group_mirrored_ = false;
-    return r;
-  }
   btScalar solveGroupCacheFriendlyFinish(btCollisionObject **bodies, int nb, const btContactSolverInfo &info) override {
     if (diagnose && m_tmpSolverContactConstraintPool.size() > 0) {
       const btConstraintArray *pools[3] = {&m_tmpSolverNonContactConstraintPool, &m_tmpSolverContactFrictionConstraintPool,
@@ -576,64 +322,8 @@ class DrSolver : public btSequentialImpulseConstraintSolver {
     }
     return btSequentialImpulseConstraintSolver::solveGroupCacheFriendlyFinish(bodies, nb, info);
   }
-  // Bullet's solveSingleIteration (3.24, its non-interleaved order) row for row, without its pass
-  // over the constraints' solveConstraintObsolete on every iteration: a no-op for every type of
-  // constraint but the cone twist (the only one that overrides it), yet two getOrInitSolverBody
-  // lookups and a virtual call per constraint per iteration. The same rows in the same order with
-  // copies of the same kernels (row_generic, row_lower_limit, inlined here): the same bits
-  // (test_bullet_mirrors, the campaign table byte for byte).
-  btScalar solveSingleIteration(int iteration, btCollisionObject **bodies, int numBodies, btPersistentManifold **manifolds,
-                                int numManifolds, btTypedConstraint **constraints, int numConstraints,
-                                const btContactSolverInfo &info, btIDebugDraw *debug) override {
-    if (!group_mirrored_)
-      return btSequentialImpulseConstraintSolver::solveSingleIteration(iteration, bodies, numBodies, manifolds, numManifolds,
-                                                                       constraints, numConstraints, info, debug);
-    btScalar residual2 = 0;
-    for (int j = 0; j < m_tmpSolverNonContactConstraintPool.size(); j++) {
-      btSolverConstraint &c = m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]];
-      if (iteration < c.m_overrideNumSolverIterations) {
-        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
-        residual2 = btMax(residual2, r * r);
-      }
-    }
-    if (iteration >= info.m_numIterations) return residual2;
-    for (int j = 0; j < m_tmpSolverContactConstraintPool.size(); j++) {
-      const btSolverConstraint &c = m_tmpSolverContactConstraintPool[m_orderTmpConstraintPool[j]];
-      btScalar r = row_lower_limit(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
-      residual2 = btMax(residual2, r * r);
-    }
-    for (int j = 0; j < m_tmpSolverContactFrictionConstraintPool.size(); j++) {
-      btSolverConstraint &c = m_tmpSolverContactFrictionConstraintPool[m_orderFrictionConstraintPool[j]];
-      btScalar total = m_tmpSolverContactConstraintPool[c.m_frictionIndex].m_appliedImpulse;
-      if (total > btScalar(0)) {
-        c.m_lowerLimit = -(c.m_friction * total);
-        c.m_upperLimit = c.m_friction * total;
-        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
-        residual2 = btMax(residual2, r * r);
-      }
-    }
-    for (int j = 0; j < m_tmpSolverContactRollingFrictionConstraintPool.size(); j++) {
-      btSolverConstraint &c = m_tmpSolverContactRollingFrictionConstraintPool[j];
-      btScalar total = m_tmpSolverContactConstraintPool[c.m_frictionIndex].m_appliedImpulse;
-      if (total > btScalar(0)) {
-        btScalar mag = c.m_friction * total;
-        if (mag > c.m_friction) mag = c.m_friction;
-        c.m_lowerLimit = -mag;
-        c.m_upperLimit = mag;
-        btScalar r = row_generic(m_tmpSolverBodyPool[c.m_solverBodyIdA], m_tmpSolverBodyPool[c.m_solverBodyIdB], c);
-        residual2 = btMax(residual2, r * r);
-      }
-    }
-    return residual2;
-  }
 
  private:
-  bool group_mirrored_ = false;
-  // Bullet's solver runs its scalar kernels (the ones copied above)
-  bool kernels_are_scalar() {
-    return m_resolveSingleConstraintRowGeneric == getScalarConstraintRowSolverGeneric() &&
-           m_resolveSingleConstraintRowLowerLimit == getScalarConstraintRowSolverLowerLimit();
-  }
   double next_change(const btSolverConstraint &c) const {
     const btSolverBody &a = m_tmpSolverBodyPool[c.m_solverBodyIdA], &b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
     double dv = double(c.m_contactNormal1.dot(a.m_deltaLinearVelocity)) + c.m_relpos1CrossNormal.dot(a.m_deltaAngularVelocity) +
@@ -651,11 +341,9 @@ struct DrDispatcher : btCollisionDispatcher {
 };
 
 struct dr_phys {
-  GroundCompoundAlgorithm::CreateFunc<false> compound_ground;  // before the dispatcher: outlives it
-  GroundCompoundAlgorithm::CreateFunc<true> ground_compound;
   btDefaultCollisionConfiguration config{small_pools()};
   DrDispatcher dispatcher{&config};
-  PoolBroadphase broadphase;  // Bullet's btDbvtBroadphase on pools (pool_broadphase.h)
+  btDbvtBroadphase broadphase;
   DrSolver solver;
   LawWorld world{&dispatcher, &broadphase, &solver, &config};
   std::vector<btCollisionShape *> shapes;
@@ -672,15 +360,6 @@ struct dr_phys {
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
-  dr_phys() { set_mirrors(true); }
-  void set_mirrors(bool on) {
-    solver.mirror = on;
-    world.mirror = on;
-    broadphase.set_pooled(on);
-    const int C = COMPOUND_SHAPE_PROXYTYPE, P = STATIC_PLANE_PROXYTYPE;
-    dispatcher.registerCollisionCreateFunc(C, P, on ? &compound_ground : config.getCollisionAlgorithmCreateFunc(C, P));
-    dispatcher.registerCollisionCreateFunc(P, C, on ? &ground_compound : config.getCollisionAlgorithmCreateFunc(P, C));
-  }
   ~dr_phys() { clear(); }
   // takes everything a trial added out of the world and frees it, leaving the world as a new
   // one (dr_phys_reset: a per-thread world reused for the next trial)
@@ -912,8 +591,6 @@ dr_phys *dr_phys_create(const dr_phys_world_def *def) {
 }
 
 void dr_phys_destroy(dr_phys *p) { delete p; }
-
-void dr_phys_set_bullet_mirrors(dr_phys *p, int on) { p->set_mirrors(on != 0); }
 
 // A reused world must step exactly as a new one. With every body and constraint gone the
 // dispatcher holds no manifold and the broadphase no proxy; resetPool then returns the
@@ -1494,125 +1171,3 @@ int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {
 }
 
 }  // extern "C"
-
-// dr_phys_check_broadphase: PoolBroadphase against Bullet's btDbvtBroadphase, operation by
-// operation (see phys.h)
-namespace {
-struct CheckRng {  // splitmix64: the check's own stream
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-  btScalar in(double lo, double hi) { return btScalar(lo + (hi - lo) * uniform()); }
-};
-
-bool same_bits(const btVector3 &a, const btVector3 &b) {
-  for (int k = 0; k < 3; k++)
-    if (std::memcmp(&a[k], &b[k], sizeof(btScalar)) != 0) return false;
-  return true;
-}
-
-int proxy_uid(const btDbvtNode *leaf) { return static_cast<const btBroadphaseProxy *>(leaf->data)->m_uniqueId; }
-
-// the same tree: shape, volumes to the bit, which proxy each leaf holds; and in the first tree
-// (the pooled one) every child pointing back at its parent; counts its nodes into *nodes
-bool same_tree(const btDbvtNode *a, const btDbvtNode *b, int *nodes) {
-  if (!a || !b) return a == b;
-  ++*nodes;
-  if (!same_bits(a->volume.Mins(), b->volume.Mins()) || !same_bits(a->volume.Maxs(), b->volume.Maxs())) return false;
-  if (a->isleaf() != b->isleaf()) return false;
-  if (a->isleaf()) return proxy_uid(a) == proxy_uid(b);
-  if (a->childs[0]->parent != a || a->childs[1]->parent != a) return false;
-  return same_tree(a->childs[0], b->childs[0], nodes) && same_tree(a->childs[1], b->childs[1], nodes);
-}
-
-// what differs between the two broadphases (nullptr: nothing)
-const char *broadphase_difference(const PoolBroadphase &p, const btDbvtBroadphase &b) {
-  int nodes = 0;
-  for (int i = 0; i < 2; i++) {
-    if (!same_tree(p.m_sets[i].m_root, b.m_sets[i].m_root, &nodes)) return i ? "the fixed tree" : "the dynamic tree";
-    if (p.m_sets[i].m_leaves != b.m_sets[i].m_leaves) return "a tree's leaf count";
-  }
-  if (nodes + p.free_nodes() != PoolBroadphase::kNodes) return "the node pool's count";
-  int live = p.m_sets[0].m_leaves + p.m_sets[1].m_leaves;
-  if (live + p.free_proxies() != PoolBroadphase::kProxies) return "the proxy pool's count";
-  for (int k = 0; k <= btDbvtBroadphase::STAGECOUNT; k++) {
-    const btDbvtProxy *x = p.m_stageRoots[k], *y = b.m_stageRoots[k];
-    for (; x && y; x = x->links[1], y = y->links[1])
-      if (x->m_uniqueId != y->m_uniqueId || x->stage != y->stage || !same_bits(x->m_aabbMin, y->m_aabbMin) ||
-          !same_bits(x->m_aabbMax, y->m_aabbMax))
-        return "a stage list";
-    if (x || y) return "a stage list's length";
-  }
-  if (p.m_stageCurrent != b.m_stageCurrent || p.m_fixedleft != b.m_fixedleft || p.m_cid != b.m_cid || p.m_gid != b.m_gid ||
-      p.m_pid != b.m_pid || p.m_newpairs != b.m_newpairs || p.m_needcleanup != b.m_needcleanup ||
-      p.m_updates_call != b.m_updates_call || p.m_updates_done != b.m_updates_done)
-    return "a counter";
-  const btBroadphasePairArray &pp = p.m_paircache->getOverlappingPairArray(), &bp = b.m_paircache->getOverlappingPairArray();
-  if (pp.size() != bp.size()) return "the number of pairs";
-  for (int i = 0; i < pp.size(); i++)
-    if (pp[i].m_pProxy0->m_uniqueId != bp[i].m_pProxy0->m_uniqueId || pp[i].m_pProxy1->m_uniqueId != bp[i].m_pProxy1->m_uniqueId)
-      return "the pairs' order";
-  return nullptr;
-}
-}  // namespace
-
-long dr_phys_check_broadphase(uint64_t seed, long ops, char *msg, size_t n) {
-  PoolBroadphase pool;
-  btDbvtBroadphase bullet;
-  btBroadphaseProxy *pa[PoolBroadphase::kProxies], *pb[PoolBroadphase::kProxies];
-  int live = 0;
-  CheckRng rng{seed};
-  long done = 0;
-  const char *what = nullptr;
-  const char *op = "";
-  for (; done < ops; done++) {
-    double r = rng.uniform();
-    if (live < PoolBroadphase::kProxies && (live == 0 || r < 0.15)) {
-      op = "make";
-      btVector3 c(rng.in(-2, 2), rng.in(-2, 2), rng.in(-2, 2)), e(rng.in(0.05, 0.5), rng.in(0.05, 0.5), rng.in(0.05, 0.5));
-      pa[live] = pool.createProxy(c - e, c + e, 0, nullptr, -1, -1, nullptr);
-      pb[live] = bullet.createProxy(c - e, c + e, 0, nullptr, -1, -1, nullptr);
-      live++;
-    } else if (r < 0.25) {
-      op = "remove";
-      int i = int(rng.next() % uint64_t(live));
-      pool.destroyProxy(pa[i], nullptr);
-      bullet.destroyProxy(pb[i], nullptr);
-      live--;
-      pa[i] = pa[live];
-      pb[i] = pb[live];
-      if (live == 0) {
-        pool.resetPool(nullptr);
-        bullet.resetPool(nullptr);
-      }
-    } else if (r < 0.7) {
-      int i = int(rng.next() % uint64_t(live));
-      bool teleport = rng.uniform() < 0.1;
-      op = teleport ? "teleport" : "move";
-      double a = teleport ? 3 : 0.08;  // m
-      btVector3 d(rng.in(-a, a), rng.in(-a, a), rng.in(-a, a));
-      btVector3 lo = pa[i]->m_aabbMin + d, hi = pa[i]->m_aabbMax + d;
-      pool.setAabb(pa[i], lo, hi, nullptr);
-      bullet.setAabb(pb[i], lo, hi, nullptr);
-    } else {
-      op = "pairs";
-      pool.calculateOverlappingPairs(nullptr);
-      bullet.calculateOverlappingPairs(nullptr);
-    }
-    if ((what = broadphase_difference(pool, bullet))) break;
-  }
-  if (msg && n) {
-    if (what) snprintf(msg, n, "operation %ld (%s): %s differs", done, op, what);
-    else snprintf(msg, n, "%ld operations: the same", done);
-  }
-  for (int i = 0; i < live; i++) {
-    pool.destroyProxy(pa[i], nullptr);
-    bullet.destroyProxy(pb[i], nullptr);
-  }
-  return done;
-}
