@@ -2,8 +2,6 @@
 dr_add_test(test_fast ${CMAKE_CURRENT_SOURCE_DIR}/test_fast.c droprig_core)
 if(NOT DROPRIG_SANITIZE)  # the sanitizers bring their own allocator
   dr_add_test(test_noalloc ${CMAKE_CURRENT_SOURCE_DIR}/test_noalloc.c droprig_core)
-  # off while the copies of Bullet are gone and its allocator hooks are not yet in (issue 28)
-  set_tests_properties(test_noalloc PROPERTIES DISABLED TRUE)
 endif()
 # paired campaign against the fine-stepped reference: retention and tip-over trial by trial
 find_program(DR_FAST_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -56,6 +56,10 @@ static long trial_allocations(const char *what, const char *const *sets, int n, 
   fprintf(stderr, "   %s%s: %ld steps (%ld fine, %ld coasted, %ld locked): %ld allocations\n", what,
           world ? " (reused world)" : "", steps, s.nfine, s.ncoast, locked, n_alloc);
   ENSURE(steps > 500 && s.nfine > 0);
+  /* Bullet's blocks come from this thread's arena (src/physics/phys_alloc.cpp), none from malloc */
+  dr_phys_alloc_info ai;
+  dr_phys_alloc_stats(&ai);
+  ENSURE(ai.in_use > 0 && ai.in_use <= ai.reserved && ai.heap_blocks == 0);
   dr_state_free(&s);
   free(m);
   *steps_out = steps;

@@ -172,6 +172,16 @@ void dr_phys_lock_counts(const dr_phys *p, long *steps, long *redone);
 /* translate every body and the ground by -d (keeps the vehicle near the origin) */
 void dr_phys_shift(dr_phys *p, const double d[3]);
 double dr_phys_ground_z(const dr_phys *p);
+/* Bullet's memory (src/physics/phys_alloc.cpp, docs/bullet-hooks.md): every Bullet allocation
+ * comes from an arena of the calling thread, reserved when a world is made there. The calling
+ * thread's figures: */
+typedef struct dr_phys_alloc_info {
+  double reserved;            /* bytes in the thread's arena chunks */
+  double in_use;              /* bytes in its live blocks */
+  long heap_blocks;           /* Bullet blocks this thread took from malloc instead (arena used up) */
+  long heap_blocks_unowned;   /* the same on threads with no arena (all threads) */
+} dr_phys_alloc_info;
+void dr_phys_alloc_stats(dr_phys_alloc_info *info);
 /* the box the broadphase holds for vehicle body b now (world, m; Bullet widens it to the pose
  * predicted one step ahead): 0, or -1 while the body is out of the world (locked in) */
 int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]);

@@ -36,6 +36,7 @@ extern "C" {
 double dr_phys_bench_bare(const dr_phys_world_def *def, const dr_phys_body_def bodies[3],
                           const double pos_x[3], const double pos_y[3], double travel, double h,
                           double t_total) {
+  dr_phys_alloc_hook();
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher(&config);
   btDbvtBroadphase broadphase;

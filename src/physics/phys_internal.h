@@ -229,6 +229,10 @@ void set_motion(btRigidBody *b, const btTransform &t, const btVector3 &v, const 
 btRigidBody *const *active_bodies(const dr_phys *p, size_t *n);
 // impulse of a ground contact point on the vehicle over the last step (phys_contact.cpp)
 btVector3 vehicle_impulse(const btManifoldPoint &pt, bool veh0);
+// Bullet's allocator hook, installed once (phys_alloc.cpp); _reserve also gives the calling
+// thread its arena with room for a world (at a world's creation or reset, never in a step)
+void dr_phys_alloc_hook();
+void dr_phys_alloc_reserve();
 // Bullet's collision pools sized for one vehicle (phys_world.cpp)
 btDefaultCollisionConstructionInfo small_pools();
 

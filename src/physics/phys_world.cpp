@@ -155,6 +155,7 @@ static void setup_world(dr_phys *p, const dr_phys_world_def *def) {
 }
 
 dr_phys *dr_phys_create(const dr_phys_world_def *def) {
+  dr_phys_alloc_reserve();  // before the world's first Bullet object
   dr_phys *p = new dr_phys();
   setup_world(p, def);
   return p;
@@ -174,6 +175,7 @@ void dr_phys_destroy(dr_phys *p) { delete p; }
 // left over, and still passes without resetPool (one static plane: the broadphase's history
 // does not reach the pairs' order here), which is kept so that no such history can.
 void dr_phys_reset(dr_phys *p, const dr_phys_world_def *def) {
+  dr_phys_alloc_reserve();
   p->clear();
   DR_ASSERT(p->world.getNumCollisionObjects() == 0 && p->world.getNumConstraints() == 0);
   DR_ASSERT(p->dispatcher.getNumManifolds() == 0);
