@@ -236,7 +236,20 @@ void dr_phys_alloc_reserve();
 // Bullet's collision pools sized for one vehicle (phys_world.cpp)
 btDefaultCollisionConstructionInfo small_pools();
 
+// droprig's algorithm for a vehicle body (flat compound) against the ground plane, for the pair
+// in either order (phys_ground.cpp); a compound it does not take goes to Bullet's (fallback)
+struct GroundPairCreateFunc : btCollisionAlgorithmCreateFunc {
+  btCollisionAlgorithmCreateFunc *fallback = nullptr;
+  bool vehicle_first = true;
+  btCollisionAlgorithm *CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo &ci, const btCollisionObjectWrapper *b0,
+                                                 const btCollisionObjectWrapper *b1) override;
+};
+int ground_pair_algorithm_size();  // bytes, for the dispatcher's algorithm pool
+// registers p's ground algorithms with its dispatcher (at creation)
+void register_ground_algorithm(dr_phys *p);
+
 struct dr_phys {
+  GroundPairCreateFunc ground_cp, ground_pc;  // before the dispatcher: they outlive it
   btDefaultCollisionConfiguration config{small_pools()};
   DrDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -256,6 +269,7 @@ struct dr_phys {
   bool timing = false;
   double step_h = 0.001;  // the step being taken (the callback needs it for ERP/CFM)
   double bullet_seconds = 0;
+  dr_phys() { register_ground_algorithm(this); }
   ~dr_phys() { clear(); }
   // takes everything a trial added out of the world and frees it, leaving the world as a new
   // one (dr_phys_reset: a per-thread world reused for the next trial)

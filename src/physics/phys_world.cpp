@@ -13,6 +13,7 @@ btDefaultCollisionConstructionInfo small_pools() {
   btDefaultCollisionConstructionInfo ci;
   ci.m_defaultMaxPersistentManifoldPoolSize = 128;
   ci.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+  ci.m_customCollisionAlgorithmMaxElementSize = ground_pair_algorithm_size();  // phys_ground.cpp's in the pool
   return ci;
 }
 
