@@ -10,3 +10,9 @@ add_test(NAME fast_paired COMMAND ${DR_FAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}
 set_tests_properties(fast_paired PROPERTIES TIMEOUT 300 ENVIRONMENT
   "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
 dr_add_test(test_reuse ${CMAKE_CURRENT_SOURCE_DIR}/test_reuse.c droprig_core)
+# the oracle for the physics (issue 28): results against tests/golden/trial_kinds.csv
+dr_add_test(test_golden ${CMAKE_CURRENT_SOURCE_DIR}/test_golden.c droprig_core)
+add_test(NAME golden_campaign COMMAND ${DR_FAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/golden_campaign.py
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(golden_campaign PROPERTIES TIMEOUT 120 ENVIRONMENT
+  "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")

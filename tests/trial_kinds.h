@@ -2,7 +2,7 @@
  * (device off and on, a side landing from 60 deg roll, an inverted release, compliant gear that
  * breaks, Hunt-Crossley ground, the stage lock off, fine sub-steps throughout, a 2 m drop), and
  * a bitwise comparison of two results, for tests that must give the same bits two ways
- * (test_reuse, test_bullet_mirrors). */
+ * (test_reuse; test_golden runs them against its golden table). */
 #ifndef DR_TRIAL_KINDS_H
 #define DR_TRIAL_KINDS_H
 #include <stdio.h>
