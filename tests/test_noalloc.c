@@ -59,6 +59,8 @@ static long trial_allocations(const char *what, const char *const *sets, int n, 
   /* Bullet's blocks come from this thread's arena (src/physics/phys_alloc.cpp), none from malloc */
   dr_phys_alloc_info ai;
   dr_phys_alloc_stats(&ai);
+  fprintf(stderr, "      Bullet's arena: %.0f kB in use of %.0f kB reserved, %ld blocks from malloc\n", ai.in_use / 1024,
+          ai.reserved / 1024, ai.heap_blocks);
   ENSURE(ai.in_use > 0 && ai.in_use <= ai.reserved && ai.heap_blocks == 0);
   dr_state_free(&s);
   free(m);
