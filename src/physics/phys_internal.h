@@ -125,6 +125,10 @@ class LawWorld : public btDiscreteDynamicsWorld {
     m_collisionObjects.reserve(kMaxBodies + 2);  // the bodies, the locked body, the ground
     m_nonStaticRigidBodies.reserve(kMaxBodies + 1);
     getSimulationIslandManager()->getUnionFind().allocate(kMaxBodies + 2);
+    // only moving bodies' AABBs are updated each step: the static ground's changes only when
+    // dr_phys_shift moves it, which updates it there (else Bullet recomputes it and hands it to
+    // the broadphase every step: -0.36 M instructions a trial, bit-identical)
+    setForceUpdateAllAabbs(false);
     law.moved.reserve(kMaxContacts);
   }
   void solveConstraints(btContactSolverInfo &info) override {
