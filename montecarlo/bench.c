@@ -19,6 +19,7 @@
 
 #include "campaign.h"
 #include "config.h"
+#include "fit.h"
 #include "sim.h"
 #include "trial.h"
 
@@ -462,6 +463,14 @@ dr_rc dr_bench_run(int trials, FILE *out, dr_bench_data *data, char *err, size_t
           us_bare, us_drive, us_full);
   fflush(out);
   if (bench_convergence(out, err, errlen) != 0) return DR_FAIL;
+  { /* droprig fit (src/fit/fit.h): a two-key fit of one 2 m drop, each residual a trial */
+    double fcpu;
+    int ftrials, fiter;
+    if (dr_fit_bench(&fcpu, &ftrials, &fiter, err, errlen) != DR_OK) return DR_FAIL;
+    fprintf(out, "  fit, 2 keys, one 2 m drop %8.2f s     thread CPU (ground.stiffness, ground.damping; 2 kHz force trace: "
+                 "%d trials, %d iterations; target: seconds)\n", fcpu, ftrials, fiter);
+    fflush(out);
+  }
 
   /* 2) campaign scaling and logging share */
   const char *tmp = getenv("TMPDIR");

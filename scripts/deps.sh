@@ -11,6 +11,7 @@ PKGS=(
   strace                 # tests: kill-at-every-write fault injection
   chromium               # tests: report.html checked in a headless browser
   python3-h5py python3-pandas  # tests: the HDF5 file read with no droprig code (README snippet)
+  libgsl-dev             # droprig fit: Levenberg-Marquardt (gsl_multifit_nlinear)
   libopenmpi-dev openmpi-bin   # campaign --mpi: the second, -DDROPRIG_MPI=ON build of test.sh
 )
 missing=()

@@ -62,5 +62,6 @@ int dr_cli_is_campaign_file(const char *path);
 /* `droprig config -c CAMPAIGN.yaml`: validates and prints its resolved keys and dispersions */
 int dr_cmd_config_campaign(const dr_cli_scenario *sc);
 int dr_cmd_contrast(int argc, char **argv);
+int dr_cmd_fit(int argc, char **argv); /* cmd_fit.c */
 
 #endif

@@ -29,6 +29,7 @@ static const dr_command commands[] = {
     {"compare", dr_cmd_compare, "two campaigns side by side (rates, load shifts, matched trials)"},
     {"bench", dr_cmd_bench, "measure stepping cost, thread scaling and logging share"},
     {"contrast", dr_cmd_contrast, "the paper's reduced model beside the full one (two campaign files)"},
+    {"fit", dr_cmd_fit, "calibrate contact and gear keys to a measured drop (force plate, accelerometer)"},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
