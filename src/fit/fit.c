@@ -102,7 +102,7 @@ static int run_drop(fit_ctx *c, int d, const double *x, dr_fit_history *h) {
   if (dr_model_build(&s, c->model, err, sizeof err) != DR_OK) return 1;
   c->trials++;
   if (dr_fit_history_run(c->model, c->drops[d].trace.kind, c->part[d], &c->ws, h, err, sizeof err) != DR_OK) {
-    snprintf(c->err, sizeof c->err, "%s: %s", c->drops[d].trace.path, err);
+    snprintf(c->err, sizeof c->err, "%.400s: %.500s", c->drops[d].trace.path, err);
     c->fatal = 1;
     return -1;
   }
@@ -250,7 +250,7 @@ static void uncertainty(fit_ctx *c, const double *x, const gsl_matrix *J, double
     res->why[j][0] = '\0';
     if (!isfinite(lo) || !isfinite(hi) || !isfinite(sdx[j])) {
       res->poor[j] = 1;
-      snprintf(res->why[j], sizeof res->why[j], "interval unbounded (the data do not constrain it)");
+      snprintf(res->why[j], sizeof res->why[j], "interval unbounded: J^T J is singular (the data fix fewer combinations than there are parameters, the contact times included)");
     } else if (lo < pp->key->lo || hi > pp->key->hi) {
       res->poor[j] = 1;
       snprintf(res->why[j], sizeof res->why[j], "interval reaches past the key's range [%g, %g]", pp->key->lo,
@@ -274,6 +274,30 @@ static void uncertainty(fit_ctx *c, const double *x, const gsl_matrix *J, double
     res->t_contact[d] = t0_of(c, d, x);
     res->t_contact_sd[d] = sdx[c->np + d] * DR_FIT_T_UNIT;
   }
+}
+
+/* the contact time of drop d for the start values: the found onset is only good to a sample, and
+ * a jump at touch (c v) misplaced by a sample is a local minimum LM would not leave; the shift of
+ * the start history that fits best, over +-3 sample intervals in steps of 1/40 of one (no trial),
+ * becomes the start (x[np + d]); r is refreshed */
+static void align_contact(fit_ctx *c, int d, double *x, double *r) {
+  const dr_trace *tr = &c->drops[d].trace;
+  double dtm = (tr->t[tr->n - 1] - tr->t[0]) / (tr->n - 1);
+  int off = 0;
+  for (int e = 0; e < d; e++) off += c->count[e];
+  double best = INFINITY, best_x = x[c->np + d];
+  for (int k = -120; k <= 120; k++) {
+    double xs = (k * dtm / 40) / DR_FIT_T_UNIT, ss = 0;
+    drop_residuals(c, d, &c->hist[d], 1, c->t0_init[d] + xs * DR_FIT_T_UNIT, c->rp);
+    for (int i = 0; i < c->count[d]; i++) ss += c->rp[i] * c->rp[i];
+    if (ss < best) {
+      best = ss;
+      best_x = xs;
+    }
+  }
+  x[c->np + d] = best_x;
+  drop_residuals(c, d, &c->hist[d], 1, t0_of(c, d, x), r + off);
+  memcpy(c->xcache, x, (size_t)c->p * sizeof *x);
 }
 
 static double rms_of(const double *r, int n, double w) {
@@ -377,6 +401,8 @@ dr_rc dr_fit_run(const dr_spec *base, const dr_fit_drop *drops, int ndrops, cons
     }
   }
   for (int d = 0; d < ndrops && rc == DR_OK; d++)
+    if (c->hist[d].contact) align_contact(c, d, x, r0);
+  for (int d = 0; d < ndrops && rc == DR_OK; d++)
     if (!c->hist[d].contact) {
       snprintf(err, errlen, "%s: the model at the start values does not touch the ground within sim.duration "
                "(%g s): check release.height and the drop's --set", drops[d].trace.path, c->spec[d].sim_duration);
@@ -468,6 +494,10 @@ dr_rc dr_fit_run(const dr_spec *base, const dr_fit_drop *drops, int ndrops, cons
       res->count[d] = c->count[d];
     }
     res->trials = c->trials;
+    for (int d = 0; d < ndrops; d++) {
+      res->noise[d] = drops[d].trace.noise;
+      res->misfit[d] = res->noise[d] > 0 && res->drop_rms[d] > DR_FIT_MISFIT * res->noise[d];
+    }
   } else {
     dr_fit_result_free(res);
   }

@@ -37,6 +37,7 @@
 #define DR_FIT_MAX_DROPS 16
 #define DR_FIT_MAX_SETS 64
 #define DR_FIT_CORR_LIMIT 0.95
+#define DR_FIT_MISFIT 2.0
 
 typedef enum { DR_TRACE_FORCE = 0, DR_TRACE_ACCEL = 1 } dr_trace_kind;
 
@@ -109,6 +110,9 @@ typedef struct dr_fit_result {
   double t_contact_sd[DR_FIT_MAX_DROPS];
   double rms, rms_start;                /* data units (several drops: pooled) */
   double drop_rms[DR_FIT_MAX_DROPS];
+  double noise[DR_FIT_MAX_DROPS];       /* the trace's own noise before contact (sd; 0 unknown) */
+  int misfit[DR_FIT_MAX_DROPS];         /* drop_rms above DR_FIT_MISFIT x noise: a local minimum or a
+                                           model that cannot follow the data */
   int n;                                /* samples fitted */
   int dof;                              /* n - parameters (keys + one t_contact per drop) */
   double tq;                            /* t quantile used */

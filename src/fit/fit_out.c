@@ -74,7 +74,9 @@ void dr_fit_write_json(const dr_fit_result *r, FILE *f) {
     json_num(f, r->t_contact_sd[d]);
     fputs(", \"rms\": ", f);
     json_num(f, r->drop_rms[d]);
-    fprintf(f, ", \"samples\": %d}", r->count[d]);
+    fputs(", \"noise\": ", f);
+    json_num(f, r->noise[d]);
+    fprintf(f, ", \"misfit\": %s, \"samples\": %d}", r->misfit[d] ? "true" : "false", r->count[d]);
   }
   fputs("]}\n", f);
 }
@@ -106,10 +108,18 @@ void dr_fit_write_text(const dr_fit_result *r, const dr_fit_drop *drops, FILE *f
     fprintf(f, "  correlation\n");
     for (int i = 0; i < r->np; i++) {
       fprintf(f, "    %-24s", r->param[i].name);
-      for (int j = 0; j < r->np; j++) fprintf(f, " %7.3f", r->corr[i][j]);
+      for (int j = 0; j < r->np; j++) {
+        if (isfinite(r->corr[i][j])) fprintf(f, " %7.3f", r->corr[i][j]);
+        else fprintf(f, " %7s", "-");
+      }
       fputc('\n', f);
     }
   }
+  for (int d = 0; d < r->ndrops; d++)
+    if (r->misfit[d])
+      fprintf(f, "  ** drop %d: residual RMS %.4g is %.1f times the trace's own noise before contact (%.3g): a local "
+              "minimum or a model that cannot follow the data; try other start values (--set) **\n", d + 1,
+              r->drop_rms[d], r->drop_rms[d] / r->noise[d], r->noise[d]);
   for (int j = 0; j < r->np; j++)
     if (r->poor[j])
       fprintf(f, "  poorly identified: %s: %s; see docs/calibration.md for the drops and sample rate that "

@@ -1,0 +1,304 @@
+/* test_fit.c: droprig fit (src/fit/fit.h) recovers parameters that droprig itself put into
+ * synthetic traces, its 95 % intervals cover the truth at their rate, parameters a slow force
+ * trace cannot separate are flagged, and bad data exits 2 naming the file and line, with
+ * nothing written.
+ *
+ * The synthetic force traces are made without the fit's own forward model: a trial's contact
+ * log (src/series.h dr_contact_log, the rows of `droprig trial --impact`) is averaged over each
+ * sample interval here, then noise is added and the trace goes through the CSV reader. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "dr_test.h"
+#include "fit.h"
+#include "rig.h"
+#include "rng.h"
+#include "series.h"
+#include "trial.h"
+
+#define K_TRUE 5.0e4
+#define C_TRUE 200.0
+
+static void rec_substep(void *user, const dr_model *m, const dr_state *s, double h) {
+  (void)m;
+  dr_contact_log_substep(user, s, h);
+}
+
+/* the vertical ground force of spec's trial averaged over the sample intervals of t[0..n)
+ * (model time), from the contact log rows (t, h, fz) */
+static int clean_force(const dr_spec *spec, const double *t, int n, double *y) {
+  dr_model *m = malloc(sizeof *m);
+  char err[1024];
+  dr_spec s = *spec;
+  s.sim_after_contact = 0.3;
+  if (!m || dr_model_build(&s, m, err, sizeof err) != DR_OK) {
+    free(m);
+    return -1;
+  }
+  dr_contact_log log;
+  dr_contact_log_init(&log);
+  dr_observer obs = {&log, NULL, rec_substep};
+  dr_result r;
+  int rc = dr_trial_run(m, 1, 0, &r, &obs, err, sizeof err) == DR_OK ? 0 : -1;
+  for (int i = 0; i < n && rc == 0; i++) {
+    double a = t[i] - 0.5 * (i > 0 ? t[i] - t[i - 1] : t[1] - t[0]);
+    double b = t[i] + 0.5 * (i < n - 1 ? t[i + 1] - t[i] : t[n - 1] - t[n - 2]);
+    double J = 0;
+    for (int k = 0; k < log.n; k++) {
+      const double *row = &log.data[(size_t)k * DR_CONTACT_LOG_NCOL];
+      double lo = fmax(a, row[0]), hi = fmin(b, row[0] + row[1]);
+      if (hi > lo) J += row[4] * (hi - lo);
+    }
+    y[i] = J / (b - a);
+  }
+  dr_contact_log_free(&log);
+  free(m);
+  return rc;
+}
+
+/* writes t + shift, y + noise as a trace CSV */
+static void write_trace(const char *path, const char *col, const double *t, const double *y, int n, double shift,
+                        double noise, uint64_t seed) {
+  FILE *f = fopen(path, "w");
+  dr_rng g = dr_rng_make(seed, 0, 0);
+  fprintf(f, "t_s,%s\n", col);
+  for (int i = 0; i < n; i++) fprintf(f, "%.9f,%.9g\n", t[i] + shift, y[i] + noise * dr_rng_normal(&g));
+  fclose(f);
+}
+
+static int fit_file(const char *path, const dr_spec *start, const char *const *keys, int np, dr_fit_result *r) {
+  dr_fit_drop *d = calloc(1, sizeof *d);
+  char err[2048];
+  int rc = dr_trace_read(path, &d->trace, err, sizeof err);
+  dr_fit_param p[DR_FIT_MAX_KEYS];
+  for (int j = 0; j < np && rc == DR_OK; j++) rc = dr_fit_param_lookup(keys[j], &p[j], err, sizeof err);
+  dr_fit_options o = dr_fit_default_options();
+  if (rc == DR_OK) rc = dr_fit_run(start, d, 1, p, np, &o, r, err, sizeof err);
+  if (rc != DR_OK) fprintf(stderr, "fit of %s: %s\n", path, err);
+  dr_trace_free(&d->trace);
+  free(d);
+  return rc;
+}
+
+static dr_spec drop_spec(double height) {
+  dr_spec s = dr_default_spec();
+  s.release_height = height;
+  return s;
+}
+
+/* samples at rate (Hz) from t0 (model time) for dur seconds */
+static int grid(double *t, double t0, double rate, double dur) {
+  int n = (int)(dur * rate);
+  for (int i = 0; i < n; i++) t[i] = t0 + i / rate;
+  return n;
+}
+
+static const char *const KC[2] = {"ground.stiffness", "ground.damping"};
+
+/* a 2 m drop, 2 kHz force plate, 10 N noise, clock offset 12.3 ms: both keys back within
+ * their intervals from 1.5x / 0.7x, the contact time found, nothing flagged */
+static void test_recovers_force(void) {
+  static double t[1000], y[1000];
+  dr_spec truth = drop_spec(2.0);
+  int n = grid(t, 0.56, 2000, 0.2);
+  ENSURE(clean_force(&truth, t, n, y) == 0);
+  write_trace("fit_force.csv", "force_N", t, y, n, 0.0123, 10, 7);
+  dr_spec start = truth;
+  start.ground_stiffness = 1.5 * K_TRUE;
+  start.ground_damping = 0.7 * C_TRUE;
+  dr_fit_result r;
+  ENSURE(fit_file("fit_force.csv", &start, KC, 2, &r) == DR_OK);
+  fprintf(stderr, "  k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], rms %.2f N, %d trials, corr %.3f\n", r.value[0],
+          r.lo[0], r.hi[0], r.value[1], r.lo[1], r.hi[1], r.rms, r.trials, r.corr[0][1]);
+  ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
+  ENSURE(r.lo[1] <= C_TRUE && C_TRUE <= r.hi[1]);
+  ENSURE(r.hi[0] / r.lo[0] < 1.2); /* a real measurement, not a wide interval */
+  ENSURE(!r.poor[0] && !r.poor[1]);
+  ENSURE(r.rms > 8 && r.rms < 12);  /* the noise, 10 N */
+  ENSURE(r.rms_start > 5 * r.rms);
+  ENSURE(fabs(r.sd[0] / r.value[0]) < 0.05);
+  /* the model's first contact is at 0.6443-0.6444 s of model time: + 12.3 ms in the data */
+  ENSURE(fabs(r.t_contact[0] - (0.6444 + 0.0123)) < 3e-4);
+  ENSURE(!r.misfit[0]);
+  dr_fit_result_free(&r);
+  /* 1 kHz: the found onset is off by up to a sample, and the damper's jump at touch misplaced by
+     a sample is a local minimum (k 71000, c 64, RMS 170 N) unless the start is aligned first */
+  n = grid(t, 0.56, 1000, 0.2);
+  ENSURE(clean_force(&truth, t, n, y) == 0);
+  write_trace("fit_force_1k.csv", "force_N", t, y, n, 0.0123, 10, 2);
+  ENSURE(fit_file("fit_force_1k.csv", &start, KC, 2, &r) == DR_OK);
+  fprintf(stderr, "  1 kHz: k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], rms %.2f N\n", r.value[0], r.lo[0], r.hi[0],
+          r.value[1], r.lo[1], r.hi[1], r.rms);
+  ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
+  ENSURE(r.lo[1] <= C_TRUE && C_TRUE <= r.hi[1]);
+  ENSURE(r.rms < 12 && !r.misfit[0]);
+  dr_fit_result_free(&r);
+}
+
+/* an accelerometer on the CoM (accel_g, 5 kHz, 2 g noise, its specific force with gravity: 1 g
+ * at rest): the stiffness back within its interval from 2x */
+static void test_recovers_accel(void) {
+  static double t[2000], y[2000];
+  dr_spec truth = drop_spec(1.0);
+  int n = grid(t, 0.40, 5000, 0.12);
+  char err[1024];
+  ENSURE(dr_fit_simulate(&truth, DR_TRACE_ACCEL, "", t, n, 0.45, 0.2, y, err, sizeof err) == DR_OK);
+  write_trace("fit_accel.csv", "accel_g", t, y, n, 0.0, 2.0, 3);
+  dr_spec start = truth;
+  start.ground_stiffness = 2 * K_TRUE;
+  const char *keys[1] = {"ground.stiffness"};
+  dr_fit_result r;
+  ENSURE(fit_file("fit_accel.csv", &start, keys, 1, &r) == DR_OK);
+  fprintf(stderr, "  accel: k %.1f [%.1f, %.1f], rms %.3f g\n", r.value[0], r.lo[0], r.hi[0], r.rms);
+  ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
+  ENSURE(r.rms > 1.6 && r.rms < 2.4);
+  ENSURE(!r.poor[0]);
+  dr_fit_result_free(&r);
+}
+
+/* over 50 noise seeds, the 95 % intervals of both keys hold the truth in 90-99 of the 100
+ * intervals (Bin(100, 0.95): outside that range with probability 0.035) */
+static void test_coverage(void) {
+  static double t[600], y[600];
+  dr_spec truth = drop_spec(2.0);
+  int n = grid(t, 0.60, 2000, 0.12);
+  ENSURE(clean_force(&truth, t, n, y) == 0);
+  dr_spec start = truth;
+  start.ground_stiffness = 1.3 * K_TRUE;
+  start.ground_damping = 0.8 * C_TRUE;
+  int held = 0, total = 0, trials = 0;
+  for (uint64_t seed = 1; seed <= 50; seed++) {
+    write_trace("fit_coverage.csv", "force_N", t, y, n, 0.0, 20, 100 + seed);
+    dr_fit_result r;
+    if (fit_file("fit_coverage.csv", &start, KC, 2, &r) != DR_OK) {
+      ENSURE(0);
+      continue;
+    }
+    held += r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0];
+    held += r.lo[1] <= C_TRUE && C_TRUE <= r.hi[1];
+    total += 2;
+    trials += r.trials;
+    dr_fit_result_free(&r);
+  }
+  fprintf(stderr, "  coverage: %d of %d intervals hold the truth (%d trials in all)\n", held, total, trials);
+  ENSURE(total == 100);
+  ENSURE(held >= 90 && held <= 99);
+}
+
+/* a force plate at 200 Hz sees the 5 ms impact in one or two samples: their means fix the impulse,
+ * not how stiffness and damping share it; both are flagged */
+static void test_slow_sampling_flagged(void) {
+  static double t[200], y[200];
+  dr_spec truth = drop_spec(2.0);
+  int n = grid(t, 0.56, 200, 0.2);
+  ENSURE(clean_force(&truth, t, n, y) == 0);
+  write_trace("fit_slow.csv", "force_N", t, y, n, 0.0031, 10, 11);
+  dr_spec start = truth;
+  start.ground_stiffness = 1.5 * K_TRUE;
+  start.ground_damping = 0.7 * C_TRUE;
+  dr_fit_result r;
+  ENSURE(fit_file("fit_slow.csv", &start, KC, 2, &r) == DR_OK);
+  fprintf(stderr, "  200 Hz: k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], corr %.4f; %s / %s\n", r.value[0], r.lo[0],
+          r.hi[0], r.value[1], r.lo[1], r.hi[1], r.corr[0][1], r.why[0], r.why[1]);
+  ENSURE(r.poor[0] && r.poor[1]);
+  dr_fit_result_free(&r);
+}
+
+/* runs droprig with args; returns its exit status, stderr+stdout into out */
+static int run_droprig(const char *args, char *out, size_t len) {
+  const char *bin = getenv("DROPRIG_BIN");
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s %s 2>&1", bin ? bin : "droprig", args);
+  FILE *p = popen(cmd, "r");
+  size_t n = p ? fread(out, 1, len - 1, p) : 0;
+  out[n] = '\0';
+  int st = p ? pclose(p) : -1;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int exists(const char *path) {
+  struct stat st;
+  return stat(path, &st) == 0;
+}
+
+/* each bad input: exit 2, the message names the file and line (or the key), no -o DIR made */
+static void test_bad_data(void) {
+  const char *src = getenv("DROPRIG_SOURCE_DIR");
+  char dir[1024];
+  snprintf(dir, sizeof dir, "%s/tests/data/fit", src ? src : "..");
+  struct {
+    const char *file, *keys, *expect;
+  } cases[] = {
+      {"bad_time.csv", "ground.stiffness", "bad_time.csv:5: t_s 0.002 does not increase"},
+      {"bad_nan.csv", "ground.stiffness", "bad_nan.csv:5: column 'force_N': 'nan' is not a finite number"},
+      {"no_contact.csv", "ground.stiffness", "no_contact.csv: no contact in the trace"},
+      {"both_columns.csv", "ground.stiffness", "both_columns.csv:1: the header must have exactly one of"},
+      {"neither_column.csv", "ground.stiffness", "neither_column.csv:1: the header must have exactly one of"},
+      {"drop2m_2k.csv", "ground.stifness", "--fit: unknown key 'ground.stifness'"},
+      {"drop2m_2k.csv", "sim.contact_substeps", "key 'sim.contact_substeps' is not a real number"},
+  };
+  rmdir("fit_bad_out");
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    char args[2048], out[8192];
+    snprintf(args, sizeof args, "fit --data %s/%s --set release.height=2 --fit %s -o fit_bad_out", dir, cases[i].file,
+             cases[i].keys);
+    int st = run_droprig(args, out, sizeof out);
+    int named = strstr(out, cases[i].expect) != NULL;
+    if (st != 2 || !named) fprintf(stderr, "  %s: exit %d, said: %s", cases[i].file, st, out);
+    ENSURE(st == 2);
+    ENSURE(named);
+    ENSURE(!exists("fit_bad_out"));
+  }
+  /* a manifest line that is not key=value names the manifest's line */
+  FILE *f = fopen("fit_manifest_bad.txt", "w");
+  fprintf(f, "# drops\n%s/drop2m_2k.csv release.height=2\n%s/drop2m_2k.csv release.height\n", dir, dir);
+  fclose(f);
+  char out[8192];
+  int st = run_droprig("fit --manifest fit_manifest_bad.txt --fit ground.stiffness -o fit_bad_out", out, sizeof out);
+  ENSURE(st == 2);
+  ENSURE(strstr(out, "fit_manifest_bad.txt:3: 'release.height': expected key=value") != NULL);
+  ENSURE(!exists("fit_bad_out"));
+}
+
+/* the CLI end to end on the stored trace: JSON fields, the files of -o DIR, and fit.yaml read
+ * back as a campaign include with the dispersions */
+static void test_cli_outputs(void) {
+  const char *src = getenv("DROPRIG_SOURCE_DIR");
+  char args[2048], out[16384];
+  snprintf(args, sizeof args,
+           "fit --data %s/tests/data/fit/drop2m_2k.csv --set release.height=2 --set ground.stiffness=8e4 "
+           "--fit ground.stiffness,ground.damping --json -o fit_cli_out", src ? src : "..");
+  int st = run_droprig(args, out, sizeof out);
+  ENSURE(st == 0);
+  double k = 0, lo = 0, hi = 0;
+  const char *p = strstr(out, "\"ground.stiffness\": {\"value\": ");
+  ENSURE(p && sscanf(p, "\"ground.stiffness\": {\"value\": %lf, \"ci95\": [%lf, %lf]", &k, &lo, &hi) == 3);
+  ENSURE(lo <= K_TRUE && K_TRUE <= hi && lo < k && k < hi);
+  ENSURE(strstr(out, "\"rms\": ") && strstr(out, "\"n\": ") && strstr(out, "\"correlation\": [[1, "));
+  ENSURE(exists("fit_cli_out/fit.yaml") && exists("fit_cli_out/fit-values.yaml") && exists("fit_cli_out/fit.png") &&
+         exists("fit_cli_out/fit.json") && exists("fit_cli_out/fit.csv"));
+  FILE *f = fopen("fit_cli_campaign.yaml", "w");
+  fprintf(f, "include: fit_cli_out/fit.yaml\nrelease.height: 2\ncampaign:\n  trials: 3\n");
+  fclose(f);
+  st = run_droprig("config -c fit_cli_campaign.yaml", out, sizeof out);
+  ENSURE(st == 0);
+  ENSURE(strstr(out, "2 dispersed dimensions") != NULL);
+  ENSURE(strstr(out, "dispersions.ground.stiffness: normal(") != NULL || strstr(out, "ground.stiffness: normal(") != NULL);
+  if (st != 0 || !strstr(out, "normal(")) fprintf(stderr, "%s", out);
+}
+
+int main(void) {
+  RUN_TEST(test_recovers_force);
+  RUN_TEST(test_recovers_accel);
+  RUN_TEST(test_slow_sampling_flagged);
+  RUN_TEST(test_bad_data);
+  RUN_TEST(test_cli_outputs);
+  RUN_TEST(test_coverage);
+  return TEST_SUMMARY();
+}
