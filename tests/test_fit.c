@@ -210,6 +210,69 @@ static void test_slow_sampling_flagged(void) {
   dr_fit_result_free(&r);
 }
 
+/* compliant legs (gear.model compliant) in series with the ground: a level drop lands on the legs
+ * alone and cannot tell the two springs apart (correlation -1), an inverted drop lands on the
+ * props, ground only; the two drops together (a manifest, each with its own --set) identify all
+ * four keys */
+static void test_manifest_identifies_gear(void) {
+  static double t[1000], y[1000];
+  const char *dir_sets[2] = {"", "release.roll=180"};
+  const char *files[2] = {"fit_gear_level.csv", "fit_gear_inverted.csv"};
+  for (int d = 0; d < 2; d++) {
+    dr_spec truth = drop_spec(1.0);
+    truth.gear_model = DR_GEAR_COMPLIANT;
+    if (d == 1) truth.release_roll = 180;
+    int n = grid(t, 0.40, 5000, 0.15);
+    ENSURE(clean_force(&truth, t, n, y) == 0);
+    write_trace(files[d], "force_N", t, y, n, 0.0, 10, 20 + d);
+  }
+  FILE *f = fopen("fit_gear_manifest.txt", "w");
+  fprintf(f, "# level, then inverted\n%s\n%s %s\n", files[0], files[1], dir_sets[1]);
+  fclose(f);
+  const char *keys[4] = {"ground.stiffness", "ground.damping", "gear.stiffness", "gear.damping"};
+  const double truth_v[4] = {5e4, 200, 2e4, 40};
+  dr_fit_param p[4];
+  char err[2048];
+  for (int j = 0; j < 4; j++) ENSURE(dr_fit_param_lookup(keys[j], &p[j], err, sizeof err) == DR_OK);
+  dr_spec start = drop_spec(1.0);
+  start.gear_model = DR_GEAR_COMPLIANT;
+  start.ground_stiffness = 8e4;
+  start.ground_damping = 150;
+  start.gear_stiffness = 3e4;
+  start.gear_damping = 60;
+  dr_fit_options o = dr_fit_default_options();
+  for (int both = 0; both < 2; both++) {
+    dr_fit_drop *drops = calloc(2, sizeof *drops);
+    int nd = 0;
+    if (both) ENSURE(dr_fit_read_manifest("fit_gear_manifest.txt", drops, &nd, 2, err, sizeof err) == DR_OK);
+    else ENSURE(dr_trace_read(files[0], &drops[nd++].trace, err, sizeof err) == DR_OK);
+    ENSURE(nd == both + 1);
+    ENSURE(!both || (drops[1].nsets == 1 && !strcmp(drops[1].sets[0], "release.roll=180")));
+    dr_fit_result r;
+    ENSURE(dr_fit_run(&start, drops, nd, p, 4, &o, &r, err, sizeof err) == DR_OK);
+    fprintf(stderr, "  %s: k %.0f [%.0f, %.0f] %d, gear k %.0f [%.0f, %.0f] %d, corr %.3f\n",
+            both ? "level + inverted" : "level alone", r.value[0], r.lo[0], r.hi[0], r.poor[0], r.value[2], r.lo[2],
+            r.hi[2], r.poor[2], r.corr[0][2]);
+    if (!both) {
+      ENSURE(r.poor[0] && r.poor[2]);
+      ENSURE(fabs(r.corr[0][2]) > 0.95);
+    } else {
+      /* four intervals at once: each within 4 sd of the truth (one 95 % interval in five misses at
+         random; the coverage itself is test_coverage's) */
+      for (int j = 0; j < 4; j++) {
+        fprintf(stderr, "    %s %.6g [%.6g, %.6g] sd %.3g: truth at %.2f sd\n", keys[j], r.value[j], r.lo[j], r.hi[j],
+                r.sd[j], (truth_v[j] - r.value[j]) / r.sd[j]);
+        ENSURE(!r.poor[j]);
+        ENSURE(fabs(truth_v[j] - r.value[j]) < 4 * r.sd[j]);
+        ENSURE(r.sd[j] < 0.03 * truth_v[j]);
+      }
+    }
+    dr_fit_result_free(&r);
+    for (int d = 0; d < nd; d++) dr_trace_free(&drops[d].trace);
+    free(drops);
+  }
+}
+
 /* runs droprig with args; returns its exit status, stderr+stdout into out */
 static int run_droprig(const char *args, char *out, size_t len) {
   const char *bin = getenv("DROPRIG_BIN");
@@ -242,6 +305,7 @@ static void test_bad_data(void) {
       {"neither_column.csv", "ground.stiffness", "neither_column.csv:1: the header must have exactly one of"},
       {"drop2m_2k.csv", "ground.stifness", "--fit: unknown key 'ground.stifness'"},
       {"drop2m_2k.csv", "sim.contact_substeps", "key 'sim.contact_substeps' is not a real number"},
+      {"drop2m_2k.csv", "ground.stiffness --sensor nopart", "--sensor: no part 'nopart'"},
   };
   rmdir("fit_bad_out");
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -297,6 +361,7 @@ int main(void) {
   RUN_TEST(test_recovers_force);
   RUN_TEST(test_recovers_accel);
   RUN_TEST(test_slow_sampling_flagged);
+  RUN_TEST(test_manifest_identifies_gear);
   RUN_TEST(test_bad_data);
   RUN_TEST(test_cli_outputs);
   RUN_TEST(test_coverage);
