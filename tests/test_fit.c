@@ -357,6 +357,17 @@ static void test_cli_outputs(void) {
   if (st != 0 || !strstr(out, "normal(")) fprintf(stderr, "%s", out);
 }
 
+/* droprig bench's fit row: the two-key fit of a 2 m drop runs and meets the truth (5 %) in well
+ * under 200 trials (a count, not a timing: the cores are shared) */
+static void test_bench_row(void) {
+  double cpu;
+  int trials, iter;
+  char err[1024];
+  ENSURE(dr_fit_bench(&cpu, &trials, &iter, err, sizeof err) == DR_OK);
+  fprintf(stderr, "  bench: %.3f s thread CPU, %d trials, %d iterations\n", cpu, trials, iter);
+  ENSURE(trials > 5 && trials < 200);
+}
+
 int main(void) {
   RUN_TEST(test_recovers_force);
   RUN_TEST(test_recovers_accel);
@@ -364,6 +375,7 @@ int main(void) {
   RUN_TEST(test_manifest_identifies_gear);
   RUN_TEST(test_bad_data);
   RUN_TEST(test_cli_outputs);
+  RUN_TEST(test_bench_row);
   RUN_TEST(test_coverage);
   return TEST_SUMMARY();
 }

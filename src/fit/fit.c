@@ -220,22 +220,35 @@ static void uncertainty(fit_ctx *c, const double *x, const gsl_matrix *J, double
   int p = c->p;
   gsl_matrix *A = gsl_matrix_alloc((size_t)p, (size_t)p);
   gsl_blas_dgemm(CblasTrans, CblasNoTrans, 1.0, J, J, 0.0, A);
-  int singular = 0;
-  for (int j = 0; j < p; j++)
-    if (!(gsl_matrix_get(A, (size_t)j, (size_t)j) > 0)) singular = 1;
-  if (!singular && gsl_linalg_cholesky_decomp1(A) != GSL_SUCCESS) singular = 1;
-  if (!singular && gsl_linalg_cholesky_invert(A) != GSL_SUCCESS) singular = 1;
+  /* a parameter the samples do not depend on (a zero column: gear.stroke in a drop that never
+     bottoms) is unbounded alone; the others are inverted without it */
+  double dmax = 0;
+  for (int j = 0; j < p; j++) dmax = fmax(dmax, gsl_matrix_get(A, (size_t)j, (size_t)j));
+  int dead[DR_FIT_MAX_P], live[DR_FIT_MAX_P], nl = 0;
+  for (int j = 0; j < p; j++) {
+    dead[j] = !(gsl_matrix_get(A, (size_t)j, (size_t)j) > 1e-20 * dmax);
+    if (!dead[j]) live[nl++] = j;
+  }
+  int singular = nl == 0;
+  gsl_matrix *B = nl ? gsl_matrix_alloc((size_t)nl, (size_t)nl) : NULL;
+  for (int a = 0; a < nl; a++)
+    for (int b = 0; b < nl; b++) gsl_matrix_set(B, (size_t)a, (size_t)b, gsl_matrix_get(A, (size_t)live[a], (size_t)live[b]));
+  if (!singular && gsl_linalg_cholesky_decomp1(B) != GSL_SUCCESS) singular = 1;
+  if (!singular && gsl_linalg_cholesky_invert(B) != GSL_SUCCESS) singular = 1;
   double s2 = res->dof > 0 ? ss / res->dof : NAN;
   res->tq = res->dof > 0 ? gsl_cdf_tdist_Pinv(0.975, res->dof) : NAN;
-  double sdx[DR_FIT_MAX_P];
-  for (int j = 0; j < p; j++) sdx[j] = singular ? INFINITY : sqrt(s2 * gsl_matrix_get(A, (size_t)j, (size_t)j));
-  double corr[DR_FIT_MAX_P][DR_FIT_MAX_P];
-  for (int i = 0; i < p; i++)
-    for (int j = 0; j < p; j++) {
-      if (singular) corr[i][j] = i == j ? 1.0 : NAN;
-      else corr[i][j] = gsl_matrix_get(A, (size_t)i, (size_t)j) /
-                        sqrt(gsl_matrix_get(A, (size_t)i, (size_t)i) * gsl_matrix_get(A, (size_t)j, (size_t)j));
-    }
+  double sdx[DR_FIT_MAX_P], corr[DR_FIT_MAX_P][DR_FIT_MAX_P];
+  for (int i = 0; i < p; i++) {
+    sdx[i] = INFINITY;
+    for (int j = 0; j < p; j++) corr[i][j] = i == j ? 1.0 : NAN;
+  }
+  for (int a = 0; a < nl && !singular; a++) {
+    sdx[live[a]] = sqrt(s2 * gsl_matrix_get(B, (size_t)a, (size_t)a));
+    for (int b = 0; b < nl; b++)
+      corr[live[a]][live[b]] = gsl_matrix_get(B, (size_t)a, (size_t)b) /
+                               sqrt(gsl_matrix_get(B, (size_t)a, (size_t)a) * gsl_matrix_get(B, (size_t)b, (size_t)b));
+  }
+  if (B) gsl_matrix_free(B);
   gsl_matrix_free(A);
   for (int i = 0; i < c->np; i++)
     for (int j = 0; j < c->np; j++) res->corr[i][j] = corr[i][j];
@@ -250,7 +263,11 @@ static void uncertainty(fit_ctx *c, const double *x, const gsl_matrix *J, double
     res->why[j][0] = '\0';
     if (!isfinite(lo) || !isfinite(hi) || !isfinite(sdx[j])) {
       res->poor[j] = 1;
-      snprintf(res->why[j], sizeof res->why[j], "interval unbounded: J^T J is singular (the data fix fewer combinations than there are parameters, the contact times included)");
+      if (dead[j])
+        snprintf(res->why[j], sizeof res->why[j], "interval unbounded: the fitted samples do not depend on it");
+      else
+        snprintf(res->why[j], sizeof res->why[j], "interval unbounded: J^T J is singular (the data fix fewer "
+                 "combinations than there are parameters, the contact times included)");
     } else if (lo < pp->key->lo || hi > pp->key->hi) {
       res->poor[j] = 1;
       snprintf(res->why[j], sizeof res->why[j], "interval reaches past the key's range [%g, %g]", pp->key->lo,
