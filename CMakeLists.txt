@@ -55,8 +55,7 @@ enable_testing()
 add_subdirectory(src)          # droprig_core (model, rig, physics shim, trial)
 add_subdirectory(src/render)   # droprig_render (EGL headless renderer)
 add_subdirectory(montecarlo)   # droprig_mc (campaign driver, HDF5 log)
-add_subdirectory(src/fit)      # droprig_fit (droprig fit: calibration to measured drops)
-target_link_libraries(droprig_mc PRIVATE droprig_fit)  # droprig bench's fit row
+target_link_libraries(droprig_mc PRIVATE PkgConfig::GSL)  # montecarlo/fit*.c: droprig fit (Levenberg-Marquardt)
 add_subdirectory(analysis)     # droprig_report (report, plots)
 add_subdirectory(src/cli)      # the droprig executable
 add_subdirectory(tests)

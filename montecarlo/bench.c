@@ -463,7 +463,7 @@ dr_rc dr_bench_run(int trials, FILE *out, dr_bench_data *data, char *err, size_t
           us_bare, us_drive, us_full);
   fflush(out);
   if (bench_convergence(out, err, errlen) != 0) return DR_FAIL;
-  { /* droprig fit (src/fit/fit.h): a two-key fit of one 2 m drop, each residual a trial */
+  { /* droprig fit (montecarlo/fit.h): a two-key fit of one 2 m drop, each residual a trial */
     double fcpu;
     int ftrials, fiter;
     if (dr_fit_bench(&fcpu, &ftrials, &fiter, err, errlen) != DR_OK) return DR_FAIL;

@@ -1,4 +1,4 @@
-/* test_fit.c: droprig fit (src/fit/fit.h) recovers parameters that droprig itself put into
+/* test_fit.c: droprig fit (montecarlo/fit.h) recovers parameters that droprig itself put into
  * synthetic traces, its 95 % intervals cover the truth at their rate, parameters a slow force
  * trace cannot separate are flagged, and bad data exits 2 naming the file and line, with
  * nothing written.
@@ -138,6 +138,13 @@ static void test_recovers_force(void) {
   ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
   ENSURE(r.lo[1] <= C_TRUE && C_TRUE <= r.hi[1]);
   ENSURE(r.rms < 12 && !r.misfit[0]);
+  dr_fit_result_free(&r);
+  /* gear.stroke with rigid legs changes nothing: unbounded alone, the other two keep their intervals */
+  const char *k3[3] = {"ground.stiffness", "gear.stroke", "ground.damping"};
+  ENSURE(fit_file("fit_force.csv", &start, k3, 3, &r) == DR_OK);
+  ENSURE(r.poor[1] && !isfinite(r.sd[1]) && strstr(r.why[1], "do not depend on it"));
+  ENSURE(!r.poor[0] && !r.poor[2]);
+  ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0] && r.hi[0] / r.lo[0] < 1.2);
   dr_fit_result_free(&r);
 }
 

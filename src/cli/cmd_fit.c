@@ -1,5 +1,5 @@
 /* cmd_fit.c: `droprig fit`, calibration of scenario keys to measured drop traces
- * (src/fit/fit.h), and its overlay figure (analysis/plot.h). */
+ * (montecarlo/fit.h), and its overlay figure (analysis/plot.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <getopt.h>
@@ -41,7 +41,7 @@ static void fit_help(void) {
   {                                                                                       \
     char left[48];                                                                        \
     if (pub) snprintf(left, sizeof left, "-%c, --%s %s", (char)(code), name, meta);       \
-    else snprintf(left, sizeof left, "    --%s %s", name, meta);                          \
+    else snprintf(left, sizeof left, "--%s %s", name, meta);                              \
     printf("  %-28s %s\n", left, doc);                                                    \
   }
   DR_FIT_OPTIONS(DR_FIT_HELP)

@@ -1,6 +1,6 @@
 /* fit_model.h: the forward model of `droprig fit`: one trial's force or specific-force
  * history, per physics sub-step, and its mean over a measured sample's interval. Internal to
- * src/fit (fit.h is the public side). */
+ * montecarlo/fit*.c (fit.h is the public side). */
 #ifndef DR_FIT_MODEL_H
 #define DR_FIT_MODEL_H
 #include <stddef.h>

@@ -1,5 +1,0 @@
-# droprig_fit: `droprig fit`, calibration to measured drop traces (GSL Levenberg-Marquardt)
-file(GLOB DR_FIT_C CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-add_library(droprig_fit STATIC ${DR_FIT_C})
-target_include_directories(droprig_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(droprig_fit PUBLIC droprig_core PRIVATE PkgConfig::GSL ${MATH_LIB})
