@@ -467,6 +467,7 @@ dr_rc dr_fit_run(const dr_spec *base, const dr_fit_drop *drops, int ndrops, cons
       rc = DR_FAIL;
     } else {
       res->status = st;
+      snprintf(res->stop, sizeof res->stop, "%s", st == GSL_SUCCESS ? "converged" : gsl_strerror(st));
       res->iterations = (int)gsl_multifit_nlinear_niter(w);
       gsl_vector *xf = gsl_multifit_nlinear_position(w);
       for (int j = 0; j < c->p; j++) x[j] = gsl_vector_get(xf, (size_t)j);

@@ -119,6 +119,7 @@ typedef struct dr_fit_result {
   int trials;                           /* droprig trials run */
   int iterations;
   int status;                           /* GSL status of the driver (0 converged) */
+  char stop[96];                        /* why the iterations stopped (GSL's words) */
   /* per drop, for the figure: samples fitted and the model at start and end */
   int first[DR_FIT_MAX_DROPS], count[DR_FIT_MAX_DROPS];
   double *y_start[DR_FIT_MAX_DROPS], *y_fit[DR_FIT_MAX_DROPS];

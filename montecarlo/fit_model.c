@@ -35,12 +35,12 @@ static void on_step(void *user, const dr_model *m, const dr_state *s) {
   h->have_v = 1;
 }
 
-static int push(dr_fit_history *h, double T, double C) {
+static int push(dr_fit_history *h, double T, const double C[3]) {
   if (h->n == h->cap) {
     int cap = h->cap ? 2 * h->cap : 2048;
     double *t = realloc(h->T, (size_t)cap * sizeof *t);
     if (t) h->T = t;
-    double *c = realloc(h->C, (size_t)cap * sizeof *c);
+    double *c = realloc(h->C, (size_t)cap * 3 * sizeof *c);
     if (c) h->C = c;
     if (!t || !c) {
       h->oom = 1;
@@ -49,31 +49,34 @@ static int push(dr_fit_history *h, double T, double C) {
     h->cap = cap;
   }
   h->T[h->n] = T;
-  h->C[h->n] = C;
+  v3_copy(&h->C[3 * h->n], C);
   h->n++;
   return 0;
 }
 
 static void on_substep(void *user, const dr_model *m, const dr_state *s, double dt) {
   dr_fit_history *h = user;
-  double v;
+  double v[3] = {0, 0, 0};
   if (h->kind == DR_TRACE_FORCE) {
-    v = s->ground_force; /* N, vertical ground force over this sub-step */
+    v[2] = s->ground_force; /* N, vertical ground force over this sub-step */
   } else {
-    /* specific force of the sensor, a - g (what an accelerometer reads), in units of g */
-    double vel[3], a[3];
+    /* specific force of the sensor, a - g (what an accelerometer reads), m/s^2 */
+    double vel[3];
     sensor_velocity(m, s, h->part, vel);
-    for (int i = 0; i < 3; i++) a[i] = (vel[i] - h->v_prev[i]) / dt;
-    a[2] += m->si.sim_gravity;
+    for (int i = 0; i < 3; i++) v[i] = (vel[i] - h->v_prev[i]) / dt;
+    v[2] += m->si.sim_gravity;
     v3_copy(h->v_prev, vel);
-    v = m->si.sim_gravity > 0 ? v3_norm(a) / m->si.sim_gravity : v3_norm(a);
   }
   if (h->n == 0) {
-    if (push(h, s->t, 0) != 0) return;
-    h->v_first = v;
+    const double zero[3] = {0, 0, 0};
+    if (push(h, s->t, zero) != 0) return;
+    v3_copy(h->v_first, v);
   }
-  if (push(h, s->t + dt, h->C[h->n - 1] + v * dt) != 0) return;
-  h->v_last = v;
+  double C[3];
+  v3_copy(C, &h->C[3 * (h->n - 1)]);
+  v3_axpy(C, dt, v);
+  if (push(h, s->t + dt, C) != 0) return;
+  v3_copy(h->v_last, v);
   if (s->contact_seen && !h->contact) {
     h->contact = 1;
     h->t_contact = s->t_first;
@@ -88,7 +91,9 @@ dr_rc dr_fit_history_run(const dr_model *m, int kind, int part, dr_workspace *ws
   h->oom = 0;
   h->kind = kind;
   h->part = part;
-  h->v_first = h->v_last = 0;
+  memset(h->v_first, 0, sizeof h->v_first);
+  memset(h->v_last, 0, sizeof h->v_last);
+  h->g = m->si.sim_gravity;
   dr_observer obs = {h, on_step, on_substep};
   dr_result r;
   dr_rc rc = dr_trial_run_ws(m, 1, 0, &r, &obs, ws, err, errlen);
@@ -101,10 +106,16 @@ dr_rc dr_fit_history_run(const dr_model *m, int kind, int part, dr_workspace *ws
   return DR_OK;
 }
 
-/* integral of the signal from model time 0-ish to t */
-static double cumulative(const dr_fit_history *h, double t) {
-  if (t <= h->T[0]) return h->C[0] + h->v_first * (t - h->T[0]);
-  if (t >= h->T[h->n - 1]) return h->C[h->n - 1] + h->v_last * (t - h->T[h->n - 1]);
+/* integral of the signal from the start of the trial to model time t */
+static void cumulative(const dr_fit_history *h, double t, double C[3]) {
+  if (t <= h->T[0]) {
+    for (int i = 0; i < 3; i++) C[i] = h->C[i] + h->v_first[i] * (t - h->T[0]);
+    return;
+  }
+  if (t >= h->T[h->n - 1]) {
+    for (int i = 0; i < 3; i++) C[i] = h->C[3 * (h->n - 1) + i] + h->v_last[i] * (t - h->T[h->n - 1]);
+    return;
+  }
   int lo = 0, hi = h->n - 1; /* T[lo] <= t < T[hi] */
   while (hi - lo > 1) {
     int mid = (lo + hi) / 2;
@@ -112,12 +123,16 @@ static double cumulative(const dr_fit_history *h, double t) {
     else hi = mid;
   }
   double f = (t - h->T[lo]) / (h->T[hi] - h->T[lo]);
-  return h->C[lo] + f * (h->C[hi] - h->C[lo]);
+  for (int i = 0; i < 3; i++) C[i] = h->C[3 * lo + i] + f * (h->C[3 * hi + i] - h->C[3 * lo + i]);
 }
 
 double dr_fit_history_mean(const dr_fit_history *h, double a, double b, double t0) {
-  double shift = h->t_contact - t0;
-  return (cumulative(h, b + shift) - cumulative(h, a + shift)) / (b - a);
+  double shift = h->t_contact - t0, ca[3], cb[3], m[3];
+  cumulative(h, a + shift, ca);
+  cumulative(h, b + shift, cb);
+  for (int i = 0; i < 3; i++) m[i] = (cb[i] - ca[i]) / (b - a);
+  if (h->kind == DR_TRACE_FORCE) return m[2];
+  return h->g > 0 ? v3_norm(m) / h->g : v3_norm(m);
 }
 
 void dr_fit_sample_interval(const double *t, int n, int i, double *a, double *b) {

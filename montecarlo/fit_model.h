@@ -9,12 +9,18 @@
 #include "sim.h"
 #include "trial.h"
 
-/* the signal of one trial, piecewise constant over its sub-steps: cumulative integral C at
- * the sub-step boundaries T (model time since release) */
+/* the signal of one trial, piecewise constant over its sub-steps: the cumulative integral C
+ * (3 components) at the sub-step boundaries T (model time since release). force: (0, 0, vertical
+ * ground force); accel: the sensor's specific force a - g (m/s^2, world). A sample's mean is the
+ * mean vector over its interval: force its z, accel its magnitude / g (an accelerometer filters
+ * each axis, then the magnitude is taken; the mean of a magnitude would depend on how the trial
+ * splits its sub-steps) */
 typedef struct dr_fit_history {
   int n, cap;             /* boundaries */
-  double *T, *C;          /* s, signal x s */
-  double v_first, v_last; /* the signal over the first and the last sub-step */
+  double *T;              /* s */
+  double *C;              /* 3 per boundary: signal x s */
+  double v_first[3], v_last[3]; /* the signal over the first and the last sub-step */
+  double g;               /* m/s^2, the trial's gravity (accel: the unit g) */
   int contact;            /* the model touched the ground */
   double t_contact;       /* s, model time of first contact (dr_state.t_first) */
   int status;             /* DR_STATUS_* of the trial */

@@ -65,8 +65,11 @@ void dr_fit_write_json(const dr_fit_result *r, FILE *f) {
   json_num(f, r->rms_start);
   fprintf(f, ", \"dof\": %d, \"t_quantile\": ", r->dof);
   json_num(f, r->tq);
-  fprintf(f, ", \"trials\": %d, \"iterations\": %d, \"converged\": %s, \"drops\": [", r->trials, r->iterations,
+  fprintf(f, ", \"trials\": %d, \"iterations\": %d, \"converged\": %s, ", r->trials, r->iterations,
           r->status == 0 ? "true" : "false");
+  fputs("\"stop\": ", f);
+  json_str(f, r->stop);
+  fputs(", \"drops\": [", f);
   for (int d = 0; d < r->ndrops; d++) {
     fprintf(f, "%s{\"t_contact\": ", d ? ", " : "");
     json_num(f, r->t_contact[d]);
@@ -82,9 +85,9 @@ void dr_fit_write_json(const dr_fit_result *r, FILE *f) {
 }
 
 void dr_fit_write_text(const dr_fit_result *r, const dr_fit_drop *drops, FILE *f) {
-  fprintf(f, "droprig fit: %d drop%s, %d samples fitted, %d trials, %d iterations%s\n", r->ndrops,
-          r->ndrops > 1 ? "s" : "", r->n, r->trials, r->iterations,
-          r->status == 0 ? "" : " (stopped at the iteration limit)");
+  fprintf(f, "droprig fit: %d drop%s, %d samples fitted, %d trials, %d iterations%s%s%s\n", r->ndrops,
+          r->ndrops > 1 ? "s" : "", r->n, r->trials, r->iterations, r->status == 0 ? "" : " (not converged: ",
+          r->status == 0 ? "" : r->stop, r->status == 0 ? "" : ")");
   for (int d = 0; d < r->ndrops; d++) {
     const dr_trace *tr = &drops[d].trace;
     double rate = (tr->n - 1) / (tr->t[tr->n - 1] - tr->t[0]);

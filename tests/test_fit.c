@@ -167,6 +167,34 @@ static void test_recovers_accel(void) {
   ENSURE(r.rms > 1.6 && r.rms < 2.4);
   ENSURE(!r.poor[0]);
   dr_fit_result_free(&r);
+  /* on a motor of a drop tilted 15 deg (--sensor motor_0): one leg lands first and the frame
+     turns, so the motor's specific force is not the CoM's (in a level drop every point of the
+     translating vehicle reads the same); the same key back */
+  truth.release_roll = 15;
+  start.release_roll = 15;
+  ENSURE(dr_fit_simulate(&truth, DR_TRACE_ACCEL, "motor_0", t, n, 0.45, 0.2, y, err, sizeof err) == DR_OK);
+  double ycom[2000];
+  ENSURE(dr_fit_simulate(&truth, DR_TRACE_ACCEL, "", t, n, 0.45, 0.2, ycom, err, sizeof err) == DR_OK);
+  double diff = 0;
+  for (int i = 0; i < n; i++) diff = fmax(diff, fabs(y[i] - ycom[i]));
+  ENSURE(diff > 1.0); /* the carriage's own motion: not the CoM's signal */
+  write_trace("fit_accel_motor.csv", "accel_g", t, y, n, 0.0, 2.0, 4);
+  dr_fit_drop *d = calloc(1, sizeof *d);
+  dr_fit_param p;
+  dr_fit_options o = dr_fit_default_options();
+  snprintf(o.sensor, sizeof o.sensor, "motor_0");
+  ENSURE(dr_trace_read("fit_accel_motor.csv", &d->trace, err, sizeof err) == DR_OK);
+  ENSURE(dr_fit_param_lookup("ground.stiffness", &p, err, sizeof err) == DR_OK);
+  ENSURE(dr_fit_run(&start, d, 1, &p, 1, &o, &r, err, sizeof err) == DR_OK);
+  fprintf(stderr, "  accel on motor_0, 15 deg roll: k %.1f [%.1f, %.1f], rms %.3f g (largest difference from the CoM's %.1f g)\n",
+          r.value[0], r.lo[0], r.hi[0], r.rms, diff);
+  /* within 2 %, not within the interval: a frame point's motion in a tilted drop is not
+     continuous in the keys (docs/calibration.md, section 8), its intervals are too narrow */
+  ENSURE(fabs(r.value[0] / K_TRUE - 1) < 0.02);
+  ENSURE(r.rms < 2.4);
+  dr_fit_result_free(&r);
+  dr_trace_free(&d->trace);
+  free(d);
 }
 
 /* over 50 noise seeds, the 95 % intervals of both keys hold the truth in 90-99 of the 100
