@@ -20,7 +20,10 @@ dr_rc dr_fit_bench(double *cpu, int *trials, int *iterations, char *err, size_t 
   double *t = malloc(N * sizeof *t), *y = malloc(N * sizeof *y);
   int *line = malloc(N * sizeof *line);
   if (!drop || !t || !y || !line) {
-    free(drop), free(t), free(y), free(line);
+    free(drop);
+    free(t);
+    free(y);
+    free(line);
     snprintf(err, errlen, "fit bench: out of memory");
     return DR_FAIL;
   }
