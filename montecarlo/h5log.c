@@ -1334,7 +1334,7 @@ static int finish_impl(dr_h5 *h, char *err, size_t errlen) {
   size_t n = 0;
   int changed = 0;
   /* rows appended in order need no re-sort: reading them all back would make the memory of
-     finishing grow with the table (campaign.c streams 100,000s of rows) */
+     finishing grow with the table (campaign_run.c streams 100,000s of rows) */
   if (!h->in_order && read_all_impl(h, &rows, &n, &changed, err, errlen) < 0) return -1;
   int rc = 0;
   if (changed) {

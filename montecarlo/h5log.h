@@ -40,7 +40,7 @@
  * not atomic (a kill inside a flush or the final close can leave a file that does not
  * open). Campaigns and merge therefore never write their output path with it: they write
  * PATH.tmp and move it into place with dr_h5_commit (fsync + rename), and a campaign keeps
- * its finished rows in an fsync'ed journal meanwhile (journal.h, campaign.c). The writer
+ * its finished rows in an fsync'ed journal meanwhile (journal.h, campaign_run.c). The writer
  * still disables metadata-cache evictions, so a file killed between flushes usually
  * reopens with the flushed rows, but nothing relies on that.
  *

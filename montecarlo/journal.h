@@ -4,7 +4,7 @@
  * packed /trials row and stored time series is appended as a checksummed record and the
  * journal is fsync'ed at each flush (campaign.flush_every rows). The HDF5 file is only ever
  * a product of the journal, written under a temporary name and renamed into place
- * (campaign.c), so a kill at any write leaves the journal's fsync'ed records intact and
+ * (campaign_run.c), so a kill at any write leaves the journal's fsync'ed records intact and
  * the output path either absent or a complete HDF5 file.
  *
  * Layout (little-endian host order; the journal is not meant to move between machines):
@@ -25,7 +25,7 @@
 #include <stdint.h>
 
 enum {
-  DR_JREC_META = 1,   /* campaign identity, see campaign.c (first record) */
+  DR_JREC_META = 1,   /* campaign identity, see campaign_resume.c (first record) */
   DR_JREC_ROW = 2,    /* one packed /trials row; index = trial index */
   DR_JREC_SERIES = 3  /* i32 nsamples, i32 nchan, then nsamples * nchan doubles; index = trial */
 };

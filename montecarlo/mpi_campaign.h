@@ -1,7 +1,7 @@
 /* mpi_campaign.h: `droprig campaign ... --mpi`, one campaign over the ranks of an MPI job
  * (mpirun, srun), built with -DDROPRIG_MPI=ON (without it --mpi is refused, exit 2).
  *
- * Rank 0 is the single-process campaign of campaign.c (dr_campaign_execute_remote): it
+ * Rank 0 is the single-process campaign of campaign_run.c (dr_campaign_execute_remote): it
  * holds the lock, the journal and OUT.h5, prints progress and messages, and runs trials on
  * --threads threads beside one service thread. Ranks 1..N-1 hold no file: each runs
  * --threads trial threads and one service thread that asks rank 0 for trial indices

@@ -1,6 +1,6 @@
 /* progress.h: what a campaign tells a person or a CI log while and after it runs:
  * plain progress lines every few seconds when stderr is not a terminal (a terminal gets
- * the one-line \r display of campaign.c), and a final line with the retention per
+ * the one-line \r display of campaign_run.c), and a final line with the retention per
  * controller mode and the `droprig report` command that comes next. */
 #ifndef DR_PROGRESS_H
 #define DR_PROGRESS_H

@@ -11,7 +11,7 @@
  * levels (k / (n2 n3 ...)) % n1, ... A design key may not also be dispersed, nor be
  * controller.mode in a paired study (the pairing sets it).
  *
- * Each design point runs as an ordinary campaign (campaign.c) of the study's scenario with
+ * Each design point runs as an ordinary campaign (campaign_run.c) of the study's scenario with
  * the design keys set to the point's levels, with the same seed: point k's trial i uses the
  * same dispersion draw and random streams for every k (common random numbers), so design
  * points compare pairwise. The points run one after another into OUT.h5.parts/point_K.h5
