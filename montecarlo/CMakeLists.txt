@@ -2,7 +2,8 @@
 file(GLOB DR_MC_C CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(droprig_mc STATIC ${DR_MC_C})
 target_include_directories(droprig_mc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# HDF5 is PRIVATE: its headers reach montecarlo/ only (h5log.c writes, h5read.c reads), so an
+# HDF5 is PRIVATE: its headers reach montecarlo/ only (h5util.c helpers, h5log.c writes, h5read.c
+# reads; tests/mc_layer.sh checks no other file there uses it), so an
 # include of hdf5.h anywhere else fails to compile; the two tests that craft foreign files
 # with the raw API link it themselves
 target_link_libraries(droprig_mc PUBLIC droprig_core OpenMP::OpenMP_C ${MATH_LIB} PRIVATE PkgConfig::HDF5)

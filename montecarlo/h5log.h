@@ -1,4 +1,6 @@
-/* h5log.h: the campaign HDF5 file (writer, resume, readers; the readers live in h5read.c).
+/* h5log.h: the campaign HDF5 file and its writer (h5log.c): layout, create, resume, append,
+ * finish, commit. The row schema is schema.h; reading is h5read.h (h5read.c); the HDF5
+ * helpers both share are h5util.c.
  *
  * File layout, format_version 1 (HDF5 default file format: no SWMR, no LIBVER_LATEST,
  * readable by h5dump, h5py and HDF5 >= 1.8):
@@ -54,59 +56,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "schema.h"
+
 #define DR_H5_FORMAT_VERSION 1
-#define DR_SCHEMA_MAX_COLS 256
-
-/* ---- schema: run-time description of one packed row ---- */
-
-typedef enum { DR_COL_F64 = 0, DR_COL_I32 = 1 } dr_col_type;
-
-typedef struct dr_col {
-  char name[64];  /* member name, unique in the schema */
-  int type;       /* dr_col_type */
-  int count;      /* 1 scalar, > 1 fixed array (e.g. 9 for a row-major 3x3) */
-  char unit[16];  /* e.g. "m/s", "" for none */
-  char doc[96];   /* one-line description (truncated to fit) */
-  size_t offset;  /* byte offset in a packed row, filled by dr_schema_finish */
-} dr_col;
-
-typedef struct dr_schema {
-  int ncols;
-  dr_col cols[DR_SCHEMA_MAX_COLS];
-  size_t row_size; /* bytes per packed row, a multiple of 8; 0 until dr_schema_finish */
-} dr_schema;
-
-void dr_schema_init(dr_schema *s);
-/* appends a column and returns its index, or -1 if the schema is full, name is empty,
- * longer than 63 bytes or already used, unit is longer than 15 bytes, type is unknown or
- * count < 1. unit and doc may be NULL. Invalidates a previous dr_schema_finish. */
-int dr_schema_add(dr_schema *s, const char *name, int type, int count, const char *unit,
-                  const char *doc);
-/* computes offsets (each column aligned to 8 bytes) and row_size */
-void dr_schema_finish(dr_schema *s);
-/* index of the column called name, or -1 */
-int dr_schema_find(const dr_schema *s, const char *name);
-/* for every array column (count > 1) adds its elements as scalar columns of the same
- * type, unit and doc, so that pandas and other readers of plain tables need no
- * flattening: count 3 -> NAME_x, NAME_y, NAME_z; 9 (row-major 3x3) -> NAME_xx, NAME_xy,
- * ..., NAME_zz; else NAME_0, NAME_1, ... Columns that exist already are kept. DR_OK,
- * DR_FAIL when the schema is full or a name too long. Call before dr_schema_finish. */
-dr_rc dr_schema_add_split(dr_schema *s);
-/* copies each array element of n packed rows into its split column (when present) */
-void dr_schema_fill_split(const dr_schema *s, void *rows, size_t n);
-/* 1 when both have the same column names, types and counts in the same order
- * (units, docs and offsets are not compared) */
-int dr_schema_equal(const dr_schema *a, const dr_schema *b);
-
-/* pointers to column col of row i in a packed row buffer (finished schema; the column
- * type must match, asserted); arrays: element k is ptr[k] */
-double *dr_row_f64(const dr_schema *s, void *rows, size_t i, int col);
-int *dr_row_i32(const dr_schema *s, void *rows, size_t i, int col);
-
-/* sorts packed rows by their `index` column (column 0) keeping, for a repeated index, the
- * row that came first, and drops rows with index < 0 (unwritten fill rows). In place;
- * *nrows becomes the kept count. Returns DR_OK, or DR_FAIL when out of memory (rows untouched). */
-dr_rc dr_rows_sort_dedupe(const dr_schema *s, void *rows, size_t *nrows);
 
 /* ---- writer ---- */
 
@@ -170,6 +122,13 @@ dr_rc dr_h5_read_all(dr_h5 *h, void **rows, size_t *nrows, char *err, size_t err
 dr_rc dr_h5_write_summary_table(dr_h5 *h, const char *name, const dr_schema *schema,
                                 const void *rows, size_t n, char *err, size_t errlen);
 
+/* writes (or replaces) the dataset /<name> at the root (not trials, columns, summary or
+ * timeseries) from n >= 1 packed rows of a finished schema: a fixed-size contiguous compound
+ * of native members at the schema's offsets, without the units/docs attributes (sweep's
+ * /designs) */
+dr_rc dr_h5_write_table(dr_h5 *h, const char *name, const dr_schema *schema, const void *rows, size_t n, char *err,
+                        size_t errlen);
+
 /* writes (or replaces) attribute attr on the object at obj_path ("/", "/summary",
  * "/summary/retention", ...; the object must exist) */
 dr_rc dr_h5_write_attr_str(dr_h5 *h, const char *obj_path, const char *attr, const char *value,
@@ -201,63 +160,7 @@ void dr_h5_no_atexit(void);
  * (the message names both). */
 dr_rc dr_h5_commit(const char *tmp, const char *path, char *err, size_t errlen);
 
-/* ---- readers (replay, merge, report), defined in h5read.c, the reading layer (which also
- * reads by column: h5read.h); each opens and closes path itself and fails unless path is a
- * campaign file (has /trials) ---- */
-
-typedef struct dr_h5_meta_read {
-  char *version;     /* malloc'd strings, "" when the attribute is absent */
-  char *config_yaml;
-  char *created;
-  char *shard;
-  uint64_t seed;
-  int n_trials;
-  int format_version;
-} dr_h5_meta_read;
-
-dr_rc dr_h5_read_meta(const char *path, dr_h5_meta_read *out, char *err, size_t errlen);
-void dr_h5_meta_read_free(dr_h5_meta_read *m); /* frees the strings; NULL-safe */
-
-/* reads the compound dataset dset ("/trials", "/summary/retention", ...) in file order:
- * *schema_out is rebuilt from the stored type (with units/docs) and finished, *rows is
- * malloc'd packed per it with padding bytes zeroed (NULL when *nrows == 0). */
-dr_rc dr_h5_read_table(const char *path, const char *dset, dr_schema *schema_out, void **rows,
-                       size_t *nrows, char *err, size_t errlen);
-/* dr_h5_read_table(path, "/trials", ...); additionally fails with "PATH: not a droprig
- * campaign file (no /trials dataset)" */
-dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, size_t *nrows,
-                        char *err, size_t errlen);
-
-/* /trials of a file read a block of rows at a time, in file order, packed per the stored
- * type as dr_h5_read_trials (the whole table never in memory): open rebuilds *schema_out
- * and gives the row count; read fills rows [start, start + n) into rows (n * row_size
- * bytes, padding zeroed). DR_OK, or the errors of dr_h5_read_trials / rows past the end. */
-typedef struct dr_h5_trials_reader dr_h5_trials_reader;
-dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
-                        char *err, size_t errlen);
-dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen);
-void dr_h5_trials_close(dr_h5_trials_reader *r); /* NULL-safe */
-
-typedef struct dr_h5_timeseries {
-  int index;      /* trial index */
-  int nsamples;
-  int nchan;
-  double *data;   /* [nsamples * nchan], row-major */
-  char **names;   /* nchan strings */
-  char **units;   /* nchan strings ("" when unknown) */
-} dr_h5_timeseries;
-
-dr_rc dr_h5_read_timeseries(const char *path, int index, dr_h5_timeseries *out, char *err,
-                            size_t errlen);
-void dr_h5_timeseries_free(dr_h5_timeseries *ts); /* NULL-safe */
-
-/* *indices: malloc'd ascending trial indices under /timeseries (NULL when *n == 0) */
-dr_rc dr_h5_list_timeseries(const char *path, int **indices, int *n, char *err, size_t errlen);
-
-/* attribute readers for the report: *value malloc'd for strings */
-dr_rc dr_h5_read_attr_str(const char *path, const char *obj_path, const char *attr, char **value,
-                          char *err, size_t errlen);
-dr_rc dr_h5_read_attr_f64(const char *path, const char *obj_path, const char *attr, double *value,
-                          char *err, size_t errlen);
+/* ---- readers: h5read.h (by rows packed per a schema, and by column) ---- */
+#include "h5read.h"
 
 #endif

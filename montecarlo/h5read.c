@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "dr_assert.h"
-#include "h5log_impl.h"
+#include "h5util.h"
 #include "result.h" /* dr_contact_part_names: first_contact_part matched by name */
 
 struct dr_h5r {
@@ -371,7 +371,7 @@ dr_rc dr_h5r_column_int(dr_h5r_table *t, const char *name, int *out, char *err, 
   return dr_h5i_rc(rc);
 }
 
-/* ------------------------------------------------------------ h5log.h's readers */
+/* ------------------------------------------------------------ by rows (packed per a schema) */
 
 /* reads the whole table into a malloc'd buffer packed per s (NULL when empty) */
 int dr_h5i_table_read(hid_t dset, hid_t mtype, const dr_schema *s, void **rows, size_t *nrows) {
@@ -386,7 +386,7 @@ int dr_h5i_table_read(hid_t dset, hid_t mtype, const dr_schema *s, void **rows, 
     free(buf);
     return -1;
   }
-  dr_h5i_zero_padding(s, buf, (size_t)n);
+  dr_schema_zero_padding(s, buf, (size_t)n);
   *rows = buf;
   *nrows = (size_t)n;
   return 0;
@@ -437,36 +437,38 @@ void dr_h5_meta_read_free(dr_h5_meta_read *m) {
   m->version = m->config_yaml = m->created = m->shard = NULL;
 }
 
+/* the one way a table is opened for packed rows: the campaign file checked, dataset dset,
+ * its schema rebuilt from the stored type, the memory type, the row count. On error the ids
+ * opened so far are left in *f, *d, *mt for the caller to close. */
+static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f, hid_t *d, hid_t *mt, hsize_t *n,
+                     char *err, size_t errlen) {
+  *f = *d = *mt = H5I_INVALID_HID;
+  *n = 0;
+  int orc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, f, err, errlen);
+  if (orc < 0) return orc;
+  if (dr_h5i_is_dataset(*f, dset) <= 0) return dr_h5i_fail(err, errlen, "%s: no dataset %s", path, dset);
+  if ((*d = H5Dopen2(*f, dset, H5P_DEFAULT)) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, dset);
+  if (dr_h5i_schema_from_dataset(*d, s, path, dset, err, errlen) < 0) return -1;
+  hid_t ft = H5Dget_type(*d);
+  *mt = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
+  dr_h5i_close_id(&ft, H5Tclose);
+  if (*mt < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of %s", path, dset);
+  if (dr_h5i_table_nrows(*d, n) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, dset);
+  return 0;
+}
+
 static int read_table_impl(const char *path, const char *dset, dr_schema *s, void **rows,
                            size_t *nrows, char *err, size_t errlen) {
   *rows = NULL;
   *nrows = 0;
-  hid_t f, d = H5I_INVALID_HID, mt = H5I_INVALID_HID;
-  int orc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &f, err, errlen);
-  if (orc < 0) return orc;
-  int rc = -1;
-  int ds = dr_h5i_is_dataset(f, dset);
-  if (ds <= 0) {
-    dr_h5i_fail(err, errlen, "%s: no dataset %s", path, dset);
-    goto done;
+  hid_t f, d, mt;
+  hsize_t n;
+  int rc = open_rows(path, dset, s, &f, &d, &mt, &n, err, errlen);
+  if (rc == 0) {
+    int r = dr_h5i_table_read(d, mt, s, rows, nrows);
+    if (r == -2) rc = dr_h5i_fail(err, errlen, "%s: out of memory reading %s", path, dset);
+    else if (r < 0) rc = dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, dset);
   }
-  if ((d = H5Dopen2(f, dset, H5P_DEFAULT)) < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, dset);
-    goto done;
-  }
-  if (dr_h5i_schema_from_dataset(d, s, path, dset, err, errlen) < 0) goto done;
-  hid_t ft = H5Dget_type(d);
-  mt = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
-  dr_h5i_close_id(&ft, H5Tclose);
-  if (mt < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of %s", path, dset);
-    goto done;
-  }
-  int r = dr_h5i_table_read(d, mt, s, rows, nrows);
-  if (r == -2) dr_h5i_fail(err, errlen, "%s: out of memory reading %s", path, dset);
-  else if (r < 0) dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, dset);
-  else rc = 0;
-done:
   dr_h5i_close_id(&mt, H5Tclose);
   dr_h5i_close_id(&d, H5Dclose);
   dr_h5i_close_id(&f, H5Fclose);
@@ -508,19 +510,9 @@ void dr_h5_trials_close(dr_h5_trials_reader *r) {
 }
 
 static int trials_open_impl(const char *path, dr_schema *s, dr_h5_trials_reader *r, char *err, size_t errlen) {
-  int orc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &r->file, err, errlen);
-  if (orc < 0) return orc;
-  if (dr_h5i_is_dataset(r->file, DR_TRIALS) <= 0) return dr_h5i_fail(err, errlen, "%s: no dataset %s", path, DR_TRIALS);
-  if ((r->dset = H5Dopen2(r->file, DR_TRIALS, H5P_DEFAULT)) < 0)
-    return dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, DR_TRIALS);
-  if (dr_h5i_schema_from_dataset(r->dset, s, path, DR_TRIALS, err, errlen) < 0) return -1;
-  hid_t ft = H5Dget_type(r->dset);
-  r->mtype = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
-  dr_h5i_close_id(&ft, H5Tclose);
-  if (r->mtype < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of %s", path, DR_TRIALS);
-  if (dr_h5i_table_nrows(r->dset, &r->nrows) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, DR_TRIALS);
-  r->schema = *s;
-  return 0;
+  int rc = open_rows(path, DR_TRIALS, s, &r->file, &r->dset, &r->mtype, &r->nrows, err, errlen);
+  if (rc == 0) r->schema = *s;
+  return rc;
 }
 
 dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
@@ -566,7 +558,7 @@ dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *ro
   dr_h5i_close_id(&mspace, H5Sclose);
   dr_h5i_close_id(&fspace, H5Sclose);
   dr_h5i_quiet_end(&q);
-  if (rc == 0) dr_h5i_zero_padding(&r->schema, rows, n);
+  if (rc == 0) dr_schema_zero_padding(&r->schema, rows, n);
   return dr_h5i_rc(rc);
 }
 

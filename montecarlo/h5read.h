@@ -1,6 +1,11 @@
-/* h5read.h: reading campaign HDF5 files by column, the one reading layer outside h5log.c
- * (the report, its CSV and `droprig export` read through it; no file outside montecarlo/
- * includes hdf5.h).
+/* h5read.h: reading campaign HDF5 files, the one reading layer (h5read.c; no file outside
+ * montecarlo/ includes hdf5.h). Two views of the same files, both opened through the same
+ * campaign-file checks (dr_h5i_open_campaign):
+ *  - by rows packed per a dr_schema rebuilt from the stored type (replay, merge, resume,
+ *    sweep, compare): dr_h5_read_meta, dr_h5_read_table / dr_h5_read_trials, the block
+ *    reader dr_h5_trials_*, time series and root attributes; each call opens and closes
+ *    the file itself;
+ *  - by column as doubles (the report, its CSV and `droprig export`): dr_h5r_* below.
  *
  * A file is opened once (dr_h5r_open), a 1-D compound table in it (/trials,
  * /summary/<name>) is opened by path (dr_h5r_table_open), its members are listed with their
@@ -10,8 +15,71 @@
  * automatic error printing. One thread only (HDF5 serial build), like h5log.h. */
 #ifndef DR_H5READ_H
 #define DR_H5READ_H
-#include "dr_rc.h"
 #include <stddef.h>
+#include <stdint.h>
+
+#include "dr_rc.h"
+#include "schema.h"
+
+/* ---- by rows: each opens and closes path itself and fails unless path is a campaign file
+ * (has /trials) ---- */
+
+typedef struct dr_h5_meta_read {
+  char *version;     /* malloc'd strings, "" when the attribute is absent */
+  char *config_yaml;
+  char *created;
+  char *shard;
+  uint64_t seed;
+  int n_trials;
+  int format_version;
+} dr_h5_meta_read;
+
+dr_rc dr_h5_read_meta(const char *path, dr_h5_meta_read *out, char *err, size_t errlen);
+void dr_h5_meta_read_free(dr_h5_meta_read *m); /* frees the strings; NULL-safe */
+
+/* reads the compound dataset dset ("/trials", "/summary/retention", ...) in file order:
+ * *schema_out is rebuilt from the stored type (with units/docs) and finished, *rows is
+ * malloc'd packed per it with padding bytes zeroed (NULL when *nrows == 0). */
+dr_rc dr_h5_read_table(const char *path, const char *dset, dr_schema *schema_out, void **rows,
+                       size_t *nrows, char *err, size_t errlen);
+/* dr_h5_read_table(path, "/trials", ...); additionally fails with "PATH: not a droprig
+ * campaign file (no /trials dataset)" */
+dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, size_t *nrows,
+                        char *err, size_t errlen);
+
+/* /trials of a file read a block of rows at a time, in file order, packed per the stored
+ * type as dr_h5_read_trials (the whole table never in memory): open rebuilds *schema_out
+ * and gives the row count; read fills rows [start, start + n) into rows (n * row_size
+ * bytes, padding zeroed). DR_OK, or the errors of dr_h5_read_trials / rows past the end. */
+typedef struct dr_h5_trials_reader dr_h5_trials_reader;
+dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_reader **out, size_t *nrows,
+                        char *err, size_t errlen);
+dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen);
+void dr_h5_trials_close(dr_h5_trials_reader *r); /* NULL-safe */
+
+typedef struct dr_h5_timeseries {
+  int index;      /* trial index */
+  int nsamples;
+  int nchan;
+  double *data;   /* [nsamples * nchan], row-major */
+  char **names;   /* nchan strings */
+  char **units;   /* nchan strings ("" when unknown) */
+} dr_h5_timeseries;
+
+dr_rc dr_h5_read_timeseries(const char *path, int index, dr_h5_timeseries *out, char *err,
+                            size_t errlen);
+void dr_h5_timeseries_free(dr_h5_timeseries *ts); /* NULL-safe */
+
+/* *indices: malloc'd ascending trial indices under /timeseries (NULL when *n == 0) */
+dr_rc dr_h5_list_timeseries(const char *path, int **indices, int *n, char *err, size_t errlen);
+
+/* attribute readers for the report: *value malloc'd for strings */
+dr_rc dr_h5_read_attr_str(const char *path, const char *obj_path, const char *attr, char **value,
+                          char *err, size_t errlen);
+dr_rc dr_h5_read_attr_f64(const char *path, const char *obj_path, const char *attr, double *value,
+                          char *err, size_t errlen);
+
+/* ---- by column ---- */
 
 #define DR_H5R_MAX_ARRAY 64 /* longest 1-D array member read (elements) */
 

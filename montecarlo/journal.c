@@ -49,20 +49,6 @@ static dr_rc jrc(int rc) {
   return rc == 0 ? DR_OK : rc == DR_JLOCKED ? DR_BAD_INPUT : rc > 0 ? (dr_rc)rc : DR_FAIL;
 }
 
-dr_rc dr_fsync_dir_of(const char *path) {
-  char dir[4096];
-  snprintf(dir, sizeof dir, "%s", path);
-  char *slash = strrchr(dir, '/');
-  if (slash == dir) dir[1] = '\0';
-  else if (slash) *slash = '\0';
-  else snprintf(dir, sizeof dir, ".");
-  int fd = open(dir, O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return DR_FAIL;
-  int rc = fsync(fd);
-  close(fd);
-  return jrc(rc);
-}
-
 dr_rc dr_journal_open(const char *path, int create, dr_journal **out, int *created, char *err,
                       size_t errlen) {
   *out = NULL;

@@ -21,6 +21,7 @@
 #ifndef DR_JOURNAL_H
 #define DR_JOURNAL_H
 #include "dr_rc.h"
+#include "fsutil.h" /* dr_fsync_dir_of */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -74,8 +75,5 @@ const char *dr_journal_path(const dr_journal *j);
 /* unlocks and closes; remove: unlink the file first (the campaign is finished). NULL ok. */
 void dr_journal_close(dr_journal *j, int remove);
 
-/* fsync of the folder holding path (a rename or unlink in it becomes durable); DR_OK, or
- * DR_FAIL with errno */
-dr_rc dr_fsync_dir_of(const char *path);
 
 #endif

@@ -5,7 +5,6 @@
 #include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
-#include <hdf5.h>
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -508,43 +507,39 @@ static int design_summary(const dr_schema *s, const void *rows, size_t n, int k,
 
 /* ------------------------------------------------------------------ /designs */
 
-static herr_t write_vlen_attr(hid_t obj, const char *name, const char *value) {
-  hid_t st = H5Tcopy(H5T_C_S1);
-  H5Tset_size(st, H5T_VARIABLE);
-  H5Tset_cset(st, H5T_CSET_UTF8);
-  hid_t sp = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(obj, name, st, sp, H5P_DEFAULT, H5P_DEFAULT);
-  herr_t rc = a < 0 ? -1 : H5Awrite(a, st, &value);
-  if (a >= 0) H5Aclose(a);
-  H5Sclose(sp);
-  H5Tclose(st);
-  return rc;
-}
-
-static int write_designs(const char *path, const dr_study *s, char *err, size_t errlen) {
-  H5E_auto2_t old;
-  void *old_data;
-  H5Eget_auto2(H5E_DEFAULT, &old, &old_data);
-  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+/* /designs: one row per design point (design, one column per study variable with its
+ * value, n_trials) with the attributes variables, labels and levels */
+static int write_designs(dr_h5 *h, const dr_study *s, char *err, size_t errlen) {
   int rc = -1;
-  size_t rsz = 16 + 8 * (size_t)s->nvars;
-  char *buf = calloc((size_t)s->npoints, rsz);
-  char *labels = NULL, *vars = NULL, *levels = NULL;
+  dr_schema *ds = malloc(sizeof *ds);
+  char *buf = NULL, *labels = NULL, *vars = NULL, *levels = NULL;
   size_t ll = 0, lv = 0, lz = 0;
   FILE *fl = open_memstream(&labels, &ll), *fv = open_memstream(&vars, &lv), *fz = open_memstream(&levels, &lz);
-  hid_t f = -1, t = -1, sp = -1, ds = -1;
-  if (!buf || !fl || !fv || !fz) goto done;
+  if (!ds || !fl || !fv || !fz) goto oom;
+  dr_schema_init(ds);
+  int ok = dr_schema_add(ds, "design", DR_COL_I32, 1, "-", "design point") == 0;
+  for (int j = 0; j < s->nvars && ok; j++) {
+    char name[160];
+    snprintf(name, sizeof name, "%s", s->v[j].key);
+    for (char *p = name; *p; p++)
+      if (*p == '.') *p = '_';
+    ok = dr_schema_add(ds, name, DR_COL_F64, 1, NULL, s->v[j].key) >= 0;
+  }
+  if (!ok || dr_schema_add(ds, "n_trials", DR_COL_I32, 1, "-", "trials of the design point") < 0) {
+    snprintf(err, errlen, "%s: cannot lay out the /designs table (a study variable name too long?)", s->source);
+    goto done;
+  }
+  dr_schema_finish(ds);
+  if (!(buf = calloc((size_t)s->npoints, ds->row_size))) goto oom;
   for (int k = 0; k < s->npoints; k++) {
     int lvl[DR_STUDY_MAX_VARS];
     char lab[1024];
     dr_study_point_levels(s, k, lvl);
     dr_study_point_label(s, k, lab, sizeof lab);
     fprintf(fl, "%s%s", k ? "\n" : "", lab);
-    char *r = buf + (size_t)k * rsz;
-    int32_t d = k, nt = s->n_per_point;
-    memcpy(r, &d, 4);
-    for (int j = 0; j < s->nvars; j++) memcpy(r + 8 + 8 * j, &s->v[j].value[lvl[j]], 8);
-    memcpy(r + 8 + 8 * (size_t)s->nvars, &nt, 4);
+    *dr_row_i32(ds, buf, (size_t)k, 0) = k;
+    for (int j = 0; j < s->nvars; j++) *dr_row_f64(ds, buf, (size_t)k, 1 + j) = s->v[j].value[lvl[j]];
+    *dr_row_i32(ds, buf, (size_t)k, 1 + s->nvars) = s->n_per_point;
   }
   for (int j = 0; j < s->nvars; j++) {
     fprintf(fv, "%s%s", j ? "\n" : "", s->v[j].key);
@@ -553,36 +548,19 @@ static int write_designs(const char *path, const dr_study *s, char *err, size_t 
   }
   fclose(fl), fclose(fv), fclose(fz);
   fl = fv = fz = NULL;
-  if ((f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT)) < 0) goto done;
-  t = H5Tcreate(H5T_COMPOUND, rsz);
-  H5Tinsert(t, "design", 0, H5T_NATIVE_INT32);
-  for (int j = 0; j < s->nvars; j++) {
-    char name[160];
-    snprintf(name, sizeof name, "%s", s->v[j].key);
-    for (char *p = name; *p; p++)
-      if (*p == '.') *p = '_';
-    H5Tinsert(t, name, 8 + 8 * (size_t)j, H5T_NATIVE_DOUBLE);
-  }
-  H5Tinsert(t, "n_trials", 8 + 8 * (size_t)s->nvars, H5T_NATIVE_INT32);
-  hsize_t dim = (hsize_t)s->npoints;
-  sp = H5Screate_simple(1, &dim, NULL);
-  if ((ds = H5Dcreate2(f, "/designs", t, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) < 0) goto done;
-  if (H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) goto done;
-  if (write_vlen_attr(ds, "variables", vars) < 0 || write_vlen_attr(ds, "labels", labels) < 0 ||
-      write_vlen_attr(ds, "levels", levels) < 0)
-    goto done;
-  rc = 0;
+  if (dr_h5_write_table(h, "designs", ds, buf, (size_t)s->npoints, err, errlen) == 0 &&
+      dr_h5_write_attr_str(h, "/designs", "variables", vars, err, errlen) == 0 &&
+      dr_h5_write_attr_str(h, "/designs", "labels", labels, err, errlen) == 0 &&
+      dr_h5_write_attr_str(h, "/designs", "levels", levels, err, errlen) == 0)
+    rc = 0;
+  goto done;
+oom:
+  snprintf(err, errlen, "%s: out of memory for the /designs table", s->source);
 done:
   if (fl) fclose(fl);
   if (fv) fclose(fv);
   if (fz) fclose(fz);
-  if (ds >= 0) H5Dclose(ds);
-  if (sp >= 0) H5Sclose(sp);
-  if (t >= 0) H5Tclose(t);
-  if (f >= 0 && H5Fclose(f) < 0) rc = -1;
-  H5Eset_auto2(H5E_DEFAULT, old, old_data);
-  free(buf), free(labels), free(vars), free(levels);
-  if (rc) snprintf(err, errlen, "%s: cannot write the /designs table", path);
+  free(ds), free(buf), free(labels), free(vars), free(levels);
   return rc;
 }
 
@@ -688,14 +666,14 @@ static int combine(const dr_study *s, const dr_study_run_opts *o, const dr_campa
   if (dr_h5_read_all(h, &rows, &n, err, errlen) != 0 || dr_summary_write(h, cs, rows, n, s->paired, err, errlen) != 0 ||
       dr_h5_write_summary_table(h, "design_retention", rs, rbuf, (size_t)nr, err, errlen) != 0 ||
       (s->paired && dr_h5_write_summary_table(h, "design_paired", pps, pbuf, (size_t)npair, err, errlen) != 0) ||
-      dr_h5_write_attr_f64(h, "/", "run_time_s", run_time, err, errlen) != 0)
+      dr_h5_write_attr_f64(h, "/", "run_time_s", run_time, err, errlen) != 0 ||
+      write_designs(h, s, err, errlen) != 0)
     goto fail;
   {
     dr_h5 *hh = h;
     h = NULL;
     if (dr_h5_finish(hh, err, errlen) != 0) goto fail;
   }
-  if (write_designs(tmp, s, err, errlen) != 0) goto fail;
   if (rename(tmp, o->out_path) != 0) {
     snprintf(err, errlen, "%s: cannot rename into place: %s", o->out_path, strerror(errno));
     goto fail;

@@ -1,8 +1,8 @@
-/* h5log_impl.h: HDF5 helpers shared by the campaign-file writer (h5log.c) and the reading
- * layer (h5read.c). Private to montecarlo/: the only header besides them that includes
- * hdf5.h (HDF5 is a PRIVATE dependency of droprig_mc). Defined in h5log.c unless noted. */
-#ifndef DR_H5LOG_IMPL_H
-#define DR_H5LOG_IMPL_H
+/* h5util.h: HDF5 helpers shared by the campaign-file writer (h5log.c) and the reading
+ * layer (h5read.c). Private to montecarlo/: the only header that includes hdf5.h (HDF5 is a
+ * PRIVATE dependency of droprig_mc). Defined in h5util.c unless noted. */
+#ifndef DR_H5UTIL_H
+#define DR_H5UTIL_H
 #include <stddef.h>
 
 #include <hdf5.h>
@@ -63,6 +63,21 @@ int dr_h5i_read_attr_string(hid_t obj, const char *name, char **out);
 /* scalar numeric attribute converted to mtype; 1 when absent */
 int dr_h5i_read_attr_num(hid_t obj, const char *name, hid_t mtype, void *value);
 
+/* string attributes written (replacing one of that name): a variable-length string type of
+ * cset; `name` of `count` elements (count 0: scalar) in ftype from mtype; one scalar UTF-8
+ * string (NULL: ""); n UTF-8 strings. 0 ok, -1 HDF5 error */
+hid_t dr_h5i_vlen_str_type(H5T_cset_t cset);
+int dr_h5i_write_attr_raw(hid_t obj, const char *name, hid_t ftype, hid_t mtype, hsize_t count, const void *value);
+int dr_h5i_write_attr_string(hid_t obj, const char *name, const char *value);
+int dr_h5i_write_attr_strings(hid_t obj, const char *name, const char *const *v, size_t n);
+
+/* creates the group at path unless it exists; 0 ok, -1 HDF5 error */
+int dr_h5i_ensure_group(hid_t file, const char *path);
+/* file access: file locking on (not fatal where flock is missing); the writer's also keeps
+ * metadata in the cache until a flush or close (no evictions) */
+hid_t dr_h5i_reader_fapl(void);
+hid_t dr_h5i_writer_fapl(void);
+
 /* 1 when every component of the absolute path exists, 0 if not, -1 on error */
 int dr_h5i_path_exists(hid_t file, const char *path);
 /* 1 when path names a dataset, 0 if absent or another kind of object, -1 on error */
@@ -80,8 +95,6 @@ int dr_h5i_schema_from_dataset(hid_t dset, dr_schema *s, const char *path, const
 hid_t dr_h5i_schema_mtype_for(const dr_schema *s, hid_t ftype);
 /* rows of a 1-D dataset; 0 ok, -1 not 1-D or HDF5 error */
 int dr_h5i_table_nrows(hid_t dset, hsize_t *n);
-/* zeroes the padding bytes of n packed rows (stored reads leave conversion junk there) */
-void dr_h5i_zero_padding(const dr_schema *s, void *rows, size_t n);
 /* the whole table packed per s (*rows malloc'd, NULL when empty); 0 ok, -1 HDF5, -2 memory.
  * Defined in h5read.c (the writer's resume reads its rows through it too). */
 int dr_h5i_table_read(hid_t dset, hid_t mtype, const dr_schema *s, void **rows, size_t *nrows);
