@@ -1,5 +1,7 @@
 /* campaign_util.h: helpers for the campaign tests: run the droprig binary (DROPRIG_BIN)
- * as a child process, temporary directories, small files, /trials comparison. */
+ * as a child process (the tests' one fork/exec: cu_spawn_argv, also under strace and with a
+ * file-size limit), the test's temporary directory (cu_setup / cu_teardown), small files,
+ * /trials comparison. */
 #ifndef DR_CAMPAIGN_UTIL_H
 #define DR_CAMPAIGN_UTIL_H
 #define _POSIX_C_SOURCE 200809L
@@ -9,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -33,13 +36,25 @@ static inline double cu_now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* starts `droprig ARGS...` (NULL-terminated) with stdout+stderr into log; returns the pid */
-static inline pid_t cu_spawnv(const char *log, const char *const *args) {
-  const char *argv[CU_MAX_ARGS + 2];
-  int n = 0;
-  argv[n++] = cu_bin();
-  for (; args[n - 1] && n < CU_MAX_ARGS; n++) argv[n] = args[n - 1];
-  argv[n] = NULL;
+/* in a child before exec (or a test main whose children fontconfig's caches outlive):
+ * LeakSanitizer off. It cannot run under ptrace (strace) and would turn the caches kept
+ * until exit into a non-zero exit status of a sanitizer build. */
+static inline void cu_no_leak_check(void) {
+  const char *asan = getenv("ASAN_OPTIONS");
+  char opts[1024];
+  snprintf(opts, sizeof opts, "%s%sdetect_leaks=0", asan ? asan : "", asan && asan[0] ? ":" : "");
+  setenv("ASAN_OPTIONS", opts, 1);
+}
+
+/* how a child runs (cu_spawn_argv); NULL: as the test itself */
+typedef struct cu_child {
+  long fsize_limit;  /* > 0: RLIMIT_FSIZE in bytes, SIGXFSZ ignored (writes past it fail with EFBIG) */
+  int no_leak_check; /* cu_no_leak_check() in the child */
+} cu_child;
+
+/* the tests' one fork / dup2 / exec: starts argv[0] with argv (NULL-terminated), stdout and
+ * stderr into log; returns the pid (cu_wait) */
+static inline pid_t cu_spawn_argv(const char *log, const char *const *argv, const cu_child *opt) {
   fflush(NULL);
   pid_t pid = fork();
   if (pid == 0) {
@@ -49,11 +64,30 @@ static inline pid_t cu_spawnv(const char *log, const char *const *args) {
       dup2(fd, 2);
       close(fd);
     }
+    if (opt && opt->fsize_limit > 0) {
+      struct rlimit rl = {(rlim_t)opt->fsize_limit, (rlim_t)opt->fsize_limit};
+      setrlimit(RLIMIT_FSIZE, &rl);
+      signal(SIGXFSZ, SIG_IGN); /* inherited */
+    }
+    if (opt && opt->no_leak_check) cu_no_leak_check();
     execv(argv[0], (char *const *)argv);
     _exit(127);
   }
   return pid;
 }
+
+/* starts `droprig ARGS...` (NULL-terminated) with stdout+stderr into log, as opt says;
+ * returns the pid */
+static inline pid_t cu_spawn_opt(const char *log, const char *const *args, const cu_child *opt) {
+  const char *argv[CU_MAX_ARGS + 2];
+  int n = 0;
+  argv[n++] = cu_bin();
+  for (; args[n - 1] && n < CU_MAX_ARGS; n++) argv[n] = args[n - 1];
+  argv[n] = NULL;
+  return cu_spawn_argv(log, argv, opt);
+}
+
+static inline pid_t cu_spawnv(const char *log, const char *const *args) { return cu_spawn_opt(log, args, NULL); }
 
 static inline int cu_wait(pid_t pid) {
   int st;
@@ -71,6 +105,12 @@ static inline int cu_run(const char *log, ...) {
   va_end(ap);
   args[n] = NULL;
   return cu_wait(cu_spawnv(log, args));
+}
+
+/* runs `droprig ARGS...` with a file-size limit of limit bytes (a full disk); the exit status */
+static inline int cu_run_limited(const char *log, long limit, const char *const *args) {
+  cu_child opt = {limit, 0};
+  return cu_wait(cu_spawn_opt(log, args, &opt));
 }
 
 static inline char *cu_read_text(const char *path) {
@@ -117,6 +157,25 @@ static inline void cu_rmdir(const char *dir) {
   char cmd[1200];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+}
+
+/* a test's scaffolding: dir = a fresh tmp_NAME_XXXXXX, then for each (char out[CU_PATH],
+ * const char *file) pair of the NULL-terminated list out = dir/file */
+#define CU_PATH 512
+static inline void cu_setup(char *dir, size_t n, const char *name, ...) {
+  cu_tmpdir(dir, n, name);
+  va_list ap;
+  va_start(ap, name);
+  for (char *out; (out = va_arg(ap, char *));) cu_path(out, CU_PATH, dir, va_arg(ap, const char *));
+  va_end(ap);
+}
+
+/* the end of a test main: dir removed when rc says every test passed, kept (and said)
+ * otherwise; returns rc */
+static inline int cu_teardown(const char *dir, int rc) {
+  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
+  else fprintf(stderr, "files kept in %s\n", dir);
+  return rc;
 }
 
 typedef struct cu_table {

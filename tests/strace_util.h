@@ -6,6 +6,7 @@
 #include "campaign_util.h"
 
 static char su_strace[512];
+static const cu_child su_child = {0, 1}; /* LeakSanitizer cannot run under ptrace */
 
 /* 1 when strace is installed (scripts/deps.sh installs it) */
 static inline int su_find(void) {
@@ -16,15 +17,6 @@ static inline int su_find(void) {
       return 1;
     }
   return 0;
-}
-
-/* in the child, before exec: LeakSanitizer cannot run under ptrace (it would fail the
- * exit status of a sanitizer build) */
-static inline void su_child_env(void) {
-  const char *asan = getenv("ASAN_OPTIONS");
-  char opts[1024];
-  snprintf(opts, sizeof opts, "%s%sdetect_leaks=0", asan ? asan : "", asan && asan[0] ? ":" : "");
-  setenv("ASAN_OPTIONS", opts, 1);
 }
 
 /* strace -f -qq -o TRACE [-P PATH] -e trace=TRACED [-e inject=CALL:signal=SIG:when=N] droprig ARGS...
@@ -55,20 +47,7 @@ static inline int su_run_path(const char *log, const char *trace_out, const char
   argv[n++] = cu_bin();
   for (int i = 0; args[i] && n < 46; i++) argv[n++] = args[i];
   argv[n] = NULL;
-  fflush(NULL);
-  pid_t pid = fork();
-  if (pid == 0) {
-    int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    su_child_env();
-    execv(argv[0], (char *const *)argv);
-    _exit(127);
-  }
-  return cu_wait(pid);
+  return cu_wait(cu_spawn_argv(log, argv, &su_child));
 }
 
 static inline int su_run(const char *log, const char *trace_out, const char *traced, const char *call, const char *sig,

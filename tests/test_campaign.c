@@ -302,10 +302,7 @@ static void test_lhs_strata(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "campaign");
-  cu_path(cfg, sizeof cfg, dir, "small.yaml");
-  cu_path(lhs_cfg, sizeof lhs_cfg, dir, "lhs.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
+  cu_setup(dir, sizeof dir, "campaign", cfg, "small.yaml", lhs_cfg, "lhs.yaml", log_path, "droprig.log", NULL);
   cu_write_text(cfg, cfg_text);
   cu_write_text(lhs_cfg, lhs_text);
   double t0 = cu_now();
@@ -316,8 +313,5 @@ int main(void) {
   RUN_TEST(test_summary);
   RUN_TEST(test_lhs_strata);
   fprintf(stderr, "campaign tests took %.1f s\n", cu_now() - t0);
-  int rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

@@ -132,16 +132,10 @@ static void test_return_codes(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "errors");
-  cu_path(cfg, sizeof cfg, dir, "bad.yaml");
-  cu_path(out, sizeof out, dir, "out.h5");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
+  cu_setup(dir, sizeof dir, "errors", cfg, "bad.yaml", out, "out.h5", log_path, "droprig.log", NULL);
   RUN_TEST(test_bad_dispersions);
   RUN_TEST(test_bad_settings);
   RUN_TEST(test_existing_output);
   RUN_TEST(test_return_codes);
-  int rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

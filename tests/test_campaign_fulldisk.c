@@ -10,8 +10,6 @@
  * ALL.h5. */
 #include "strace_util.h"
 
-#include <sys/resource.h>
-
 #include "dr_test.h"
 
 static char dir[256], cfg[512], log_path[512], ref[512], out[512], journal[600];
@@ -28,30 +26,6 @@ static const char *cfg_text =
     "  flush_every: 1\n"
     "dispersions:\n"
     "  release.roll: uniform(-10, 10)\n";
-
-/* droprig ARGS with RLIMIT_FSIZE = limit bytes */
-static int run_limited(long limit, const char *const *args) {
-  const char *argv[CU_MAX_ARGS + 2];
-  int n = 0;
-  argv[n++] = cu_bin();
-  for (int i = 0; args[i] && n < CU_MAX_ARGS; i++) argv[n++] = args[i];
-  argv[n] = NULL;
-  fflush(NULL);
-  pid_t pid = fork();
-  if (pid == 0) {
-    int fd = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    struct rlimit rl = {(rlim_t)limit, (rlim_t)limit};
-    setrlimit(RLIMIT_FSIZE, &rl);
-    execv(argv[0], (char *const *)argv);
-    _exit(127);
-  }
-  return cu_wait(pid);
-}
 
 static long file_size(const char *p) {
   struct stat st;
@@ -86,7 +60,7 @@ static long limited_campaign(long limit, int expect_all_journalled) {
   remove(journal);
   fprintf(stderr, "  limit %ld bytes\n", limit);
   const char *args[] = {"campaign", "-c", cfg, "-o", out, "--threads", "2", "--quiet", NULL};
-  int st = run_limited(limit, args);
+  int st = cu_run_limited(log_path, limit, args);
   ENSURE(st == 1);
   ENSURE(log_has(out));
   ENSURE(log_has("File too large"));
@@ -128,7 +102,7 @@ static void test_full_disk_merge(void) {
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", s0, "--shard", "0/2", "--quiet", NULL) == 0);
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", s1, "--shard", "1/2", "--quiet", NULL) == 0);
   const char *args[] = {"merge", s0, s1, "-o", all, NULL};
-  ENSURE(run_limited(file_size(ref) / 2, args) == 1);
+  ENSURE(cu_run_limited(log_path, file_size(ref) / 2, args) == 1);
   ENSURE(log_has(all) && log_has("File too large"));
   ENSURE(!cu_exists(all));
   /* no temporary left either */
@@ -179,11 +153,8 @@ static void test_merge_killed(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "fulldisk");
-  cu_path(cfg, sizeof cfg, dir, "disk.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
-  cu_path(ref, sizeof ref, dir, "reference.h5");
-  cu_path(out, sizeof out, dir, "out.h5");
+  cu_setup(dir, sizeof dir, "fulldisk", cfg, "disk.yaml", log_path, "droprig.log", ref, "reference.h5", out, "out.h5",
+           NULL);
   snprintf(journal, sizeof journal, "%s.journal", out);
   cu_write_text(cfg, cfg_text);
   double t0 = cu_now();
@@ -195,8 +166,5 @@ int main(void) {
     RUN_TEST(test_merge_killed);
   }
   fprintf(stderr, "full-disk tests took %.1f s\n", cu_now() - t0);
-  rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

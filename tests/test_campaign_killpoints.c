@@ -188,11 +188,8 @@ int main(void) {
     fprintf(stderr, "strace not installed (scripts/deps.sh installs it): skipped\n");
     return 77;
   }
-  cu_tmpdir(dir, sizeof dir, "killpoints");
-  cu_path(cfg, sizeof cfg, dir, "kill.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
-  cu_path(ref, sizeof ref, dir, "reference.h5");
-  cu_path(out, sizeof out, dir, "out.h5");
+  cu_setup(dir, sizeof dir, "killpoints", cfg, "kill.yaml", log_path, "droprig.log", ref, "reference.h5",
+           out, "out.h5", NULL);
   snprintf(journal, sizeof journal, "%s.journal", out);
   snprintf(tmp, sizeof tmp, "%s.tmp", out);
   cu_write_text(cfg, cfg_text);
@@ -204,8 +201,5 @@ int main(void) {
     RUN_TEST(test_kill_resume);
   }
   fprintf(stderr, "kill-point tests took %.1f s\n", cu_now() - t0);
-  rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

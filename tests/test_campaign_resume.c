@@ -89,10 +89,7 @@ static void test_sigint_resume(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "resume");
-  cu_path(cfg, sizeof cfg, dir, "resume.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
-  cu_path(ref, sizeof ref, dir, "reference.h5");
+  cu_setup(dir, sizeof dir, "resume", cfg, "resume.yaml", log_path, "droprig.log", ref, "reference.h5", NULL);
   cu_write_text(cfg, cfg_text);
   double t0 = cu_now();
   int rc = cu_run(log_path, "campaign", "-c", cfg, "-o", ref, "--threads", "2", "--quiet", NULL);
@@ -104,8 +101,5 @@ int main(void) {
     RUN_TEST(test_sigint_resume);
   }
   fprintf(stderr, "resume tests took %.1f s\n", cu_now() - t0);
-  rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

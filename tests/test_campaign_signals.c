@@ -133,19 +133,7 @@ static void test_force_takes_the_lock_first(void) {
   snprintf(inject, sizeof inject, "inject=fsync:delay_enter=2000000:when=3");
   const char *argv[] = {su_strace, "-f", "-qq", "-o", "/dev/null", "-e", "trace=fsync", "-e", inject, cu_bin(),
                         "campaign", "-c", cfg, "-o", out, "--threads", "1", "--quiet", NULL};
-  fflush(NULL);
-  pid_t pid = fork();
-  if (pid == 0) {
-    int fd = open(log2, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    su_child_env();
-    execv(argv[0], (char *const *)argv);
-    _exit(127);
-  }
+  pid_t pid = cu_spawn_argv(log2, argv, &su_child);
   for (int i = 0; i < 200 && !cu_exists(journal); i++) {
     struct timespec ts = {0, 10000000};
     nanosleep(&ts, NULL);
@@ -188,12 +176,8 @@ int main(void) {
     fprintf(stderr, "strace not installed (scripts/deps.sh installs it): skipped\n");
     return 77;
   }
-  cu_tmpdir(dir, sizeof dir, "signals");
-  cu_path(cfg, sizeof cfg, dir, "sig.yaml");
-  cu_path(mf_cfg, sizeof mf_cfg, dir, "maxfailed.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
-  cu_path(ref, sizeof ref, dir, "reference.h5");
-  cu_path(out, sizeof out, dir, "out.h5");
+  cu_setup(dir, sizeof dir, "signals", cfg, "sig.yaml", mf_cfg, "maxfailed.yaml", log_path, "droprig.log",
+           ref, "reference.h5", out, "out.h5", NULL);
   snprintf(journal, sizeof journal, "%s.journal", out);
   cu_write_text(cfg, cfg_text);
   cu_write_text(mf_cfg, mf_text);
@@ -207,8 +191,5 @@ int main(void) {
     RUN_TEST(test_max_failed);
   }
   fprintf(stderr, "signal tests took %.1f s\n", cu_now() - t0);
-  rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

@@ -373,16 +373,12 @@ static void test_stored_errors(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "stored");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
+  cu_setup(dir, sizeof dir, "stored", log_path, "droprig.log", NULL);
   dr_h5_no_atexit();
   RUN_TEST(test_writer_matches_main);
   RUN_TEST(test_stored_reads_back);
   RUN_TEST(test_main_file_resumes_and_merges);
   RUN_TEST(test_older_file_lacking_keys);
   RUN_TEST(test_stored_errors);
-  int rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

@@ -5,8 +5,6 @@
  * first lines. */
 #include "campaign_util.h"
 
-#include <sys/resource.h>
-
 #include "dr_test.h"
 
 static char dir[256], cfg[512], log_path[512], full[512], shard[512], rep[512];
@@ -23,29 +21,6 @@ static const char *cfg_text =
     "dispersions:\n"
     "  release.roll: uniform(-10, 10)\n";
 
-static int run_limited(long limit, const char *const *args) {
-  const char *argv[CU_MAX_ARGS + 2];
-  int n = 0;
-  argv[n++] = cu_bin();
-  for (int i = 0; args[i] && n < CU_MAX_ARGS; i++) argv[n++] = args[i];
-  argv[n] = NULL;
-  fflush(NULL);
-  pid_t pid = fork();
-  if (pid == 0) {
-    int fd = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    struct rlimit rl = {(rlim_t)limit, (rlim_t)limit};
-    setrlimit(RLIMIT_FSIZE, &rl);
-    signal(SIGXFSZ, SIG_IGN); /* inherited: the write fails with EFBIG */
-    execv(argv[0], (char *const *)argv);
-    _exit(127);
-  }
-  return cu_wait(pid);
-}
 
 static int sh(const char *fmt, const char *a, const char *b) {
   char cmd[2048];
@@ -60,7 +35,7 @@ static void test_failed_report_keeps_the_old_one(void) {
   ENSURE(sh("cp -r %s %s", rep, saved) == 0);
   /* 20 kB per file: the report's first PNG figure cannot be written */
   const char *args[] = {"report", shard, "-o", rep, "--force", "--no-render", "-q", NULL};
-  int rc = run_limited(20000, args);
+  int rc = cu_run_limited(log_path, 20000, args);
   char *msg = cu_read_text(log_path);
   fprintf(stderr, "  limited report: exit %d: %s", rc, msg);
   ENSURE(rc == 1);
@@ -101,16 +76,9 @@ static void test_partial_file_says_so(void) {
 int main(void) {
   /* sanitizer builds: the droprig children keep fontconfig's caches until exit, which
    * LeakSanitizer would turn into a non-zero exit status (as in test_report) */
-  const char *asan = getenv("ASAN_OPTIONS");
-  char opts[1024];
-  snprintf(opts, sizeof opts, "%s%sdetect_leaks=0", asan ? asan : "", asan && asan[0] ? ":" : "");
-  setenv("ASAN_OPTIONS", opts, 1);
-  cu_tmpdir(dir, sizeof dir, "repstage");
-  cu_path(cfg, sizeof cfg, dir, "c.yaml");
-  cu_path(log_path, sizeof log_path, dir, "droprig.log");
-  cu_path(full, sizeof full, dir, "full.h5");
-  cu_path(shard, sizeof shard, dir, "shard.h5");
-  cu_path(rep, sizeof rep, dir, "report");
+  cu_no_leak_check();
+  cu_setup(dir, sizeof dir, "repstage", cfg, "c.yaml", log_path, "droprig.log", full, "full.h5", shard, "shard.h5",
+           rep, "report", NULL);
   cu_write_text(cfg, cfg_text);
   int rc = cu_run(log_path, "campaign", "-c", cfg, "-o", full, "--quiet", NULL);
   ENSURE(rc == 0);
@@ -119,8 +87,5 @@ int main(void) {
     RUN_TEST(test_failed_report_keeps_the_old_one);
     RUN_TEST(test_partial_file_says_so);
   }
-  rc = TEST_SUMMARY();
-  if (rc == EXIT_SUCCESS) cu_rmdir(dir);
-  else fprintf(stderr, "files kept in %s\n", dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }

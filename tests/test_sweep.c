@@ -192,14 +192,9 @@ static void test_kill_and_resume(void) {
 }
 
 int main(void) {
-  cu_tmpdir(dir, sizeof dir, "sweep");
-  cu_path(study, sizeof study, dir, "study.yaml");
-  cu_path(out, sizeof out, dir, "out.h5");
-  cu_path(log_, sizeof log_, dir, "log.txt");
+  cu_setup(dir, sizeof dir, "sweep", study, "study.yaml", out, "out.h5", log_, "log.txt", NULL);
   RUN_TEST(test_points_are_campaigns);
   RUN_TEST(test_refusals);
   RUN_TEST(test_kill_and_resume);
-  int rc = TEST_SUMMARY();
-  if (rc == 0) cu_rmdir(dir);
-  return rc;
+  return cu_teardown(dir, TEST_SUMMARY());
 }
