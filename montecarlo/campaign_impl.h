@@ -43,6 +43,11 @@ int dr_campaign_same_resolved(const dr_campaign *c, const char *where, const cha
                               const char **which, char *err, size_t errlen);
 
 /* ---- campaign_run.c */
+/* NULL when the packed row is one this campaign writes for its trial index (in range): its
+ * status a DR_STATUS_*, draw, device, cfg_* and p_* the trial's own inputs bit for bit, an ok
+ * trial's fall_time and impact_speed finite; else the name of the first column that is not
+ * (what journal rows get from their checksum, for rows read from a file) */
+const char *dr_campaign_row_check(const dr_campaign *c, const void *row);
 /* the root attributes config_resolved and campaign_resolved of c */
 int dr_campaign_write_root_attrs(dr_h5 *h, const dr_campaign *c, char *err, size_t errlen);
 
@@ -50,8 +55,9 @@ int dr_campaign_write_root_attrs(dr_h5 *h, const dr_campaign *c, char *err, size
 /* dr_campaign_same_resolved over the config_resolved and campaign_resolved attributes of path */
 int dr_campaign_file_same_resolved(const dr_campaign *c, const char *path, const char **which, char *err,
                                    size_t errlen);
-/* distinct trial indices in /trials of path (a finished file); 0 when unreadable */
-int dr_campaign_file_distinct_rows(const dr_campaign *c, const char *path);
+/* distinct trial indices in /trials of path (a finished file); -1 when it does not read as
+ * this campaign's table (err) */
+int dr_campaign_file_distinct_rows(const dr_campaign *c, const char *path, char *err, size_t errlen);
 /* opens (or starts) the journal of o->out_path into rs (rs->c, out, shard set); returns
  * DR_CAMPAIGN_OK, or a code with err when the run must not start. *noop = 1: --resume of a
  * finished file, nothing to do. */

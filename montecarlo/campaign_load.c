@@ -369,6 +369,13 @@ static int finish_load(dr_campaign *c, const load_ctx *lc, int validate, char *e
     c->draws = (int)nd;
   }
   c->n_trials = c->paired ? 2 * c->draws : c->draws;
+  if (c->ts_n > 0 && c->ts_list[c->ts_n - 1] >= c->n_trials) { /* sorted: the last is the largest */
+    snprintf(err, errlen, "%s: campaign.store_timeseries: trial index %d is not a trial of this campaign "
+             "(indices 0 to %d: %d draws%s)",
+             lc->src[DR_CAMPAIGN_KEY_store_timeseries][0] ? lc->src[DR_CAMPAIGN_KEY_store_timeseries] : c->source,
+             c->ts_list[c->ts_n - 1], c->n_trials - 1, c->draws, c->paired ? " x 2, paired" : "");
+    return -1;
+  }
   if (!(c->config_resolved = dump_spec(&c->base)) || !(c->campaign_resolved = resolved_campaign_text(c))) {
     snprintf(err, errlen, "%s: out of memory", c->source);
     return -1;

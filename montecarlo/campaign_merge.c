@@ -31,6 +31,8 @@ dr_rc dr_campaign_merge(const char *const *inputs, int n, const char *out, int f
     snprintf(err, errlen, "merge: no input files");
     return DR_CAMPAIGN_USAGE;
   }
+  if (dr_output_check(out, 0, err, errlen) != DR_OK) return DR_CAMPAIGN_USAGE; /* "", a device, a FIFO */
+  dr_remove_stale_tmps(out, ".tmp."); /* a killed merge's ALL.h5.tmp.PID */
   struct stat so;
   int out_exists = stat(out, &so) == 0;
   if (out_exists && !force) {

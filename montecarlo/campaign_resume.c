@@ -191,8 +191,10 @@ static int scan_record(void *user, const dr_jrec *r) {
     return 0;
   }
   if (!rs->have_meta) {
-    snprintf(sc->err, sc->errlen, "%s: damaged campaign journal (rows before its META record)",
-             dr_journal_path(rs->j));
+    snprintf(sc->err, sc->errlen, "%s: damaged campaign journal: its first record (the campaign's identity) does "
+             "not read, so the trials after it cannot be checked against this campaign; nothing was changed. Move "
+             "the journal away: --resume then continues from %s's last checkpoint (if any), --force starts over",
+             dr_journal_path(rs->j), rs->out);
     return 2;
   }
   if (r->index < 0 || r->index >= c->n_trials) {
@@ -320,19 +322,24 @@ static int mark_file_indices(dr_h5_trials_reader *rd, const dr_schema *fs, size_
 }
 
 /* distinct trial indices in /trials of path (a finished file: its rows), read a block at a
- * time; 0 when unreadable */
-int dr_campaign_file_distinct_rows(const dr_campaign *c, const char *path) {
+ * time; -1 when it does not read as a campaign table (err) */
+int dr_campaign_file_distinct_rows(const dr_campaign *c, const char *path, char *err, size_t errlen) {
   dr_schema *fs = malloc(sizeof *fs);
   dr_h5_trials_reader *rd = NULL;
   unsigned char *has = calloc((size_t)(c->n_trials ? c->n_trials : 1), 1);
-  char *rows = NULL, e[1024];
+  char *rows = NULL;
   size_t n = 0;
-  int count = 0;
-  if (fs && has && dr_h5_trials_open(path, fs, &rd, &n, e, sizeof e) == 0 && fs->ncols > 0 &&
-      !strcmp(fs->cols[0].name, "index") && fs->cols[0].type == DR_COL_I32 && fs->row_size > 0) {
-    size_t blk = DR_WRITE_BLOCK / fs->row_size > 0 ? DR_WRITE_BLOCK / fs->row_size : 1;
-    if ((rows = malloc(blk * fs->row_size)))
-      mark_file_indices(rd, fs, n, blk, rows, has, c->n_trials, &count, e, sizeof e);
+  int count = -1;
+  if (!fs || !has) {
+    snprintf(err, errlen, "%s: out of memory", path);
+  } else if (dr_h5_trials_open(path, fs, &rd, &n, err, errlen) == 0) {
+    { /* an older droprig's finished file may have fewer columns: its own schema reads it */
+      size_t blk = DR_WRITE_BLOCK / fs->row_size > 0 ? DR_WRITE_BLOCK / fs->row_size : 1;
+      count = 0;
+      if (!(rows = malloc(blk * fs->row_size)) ||
+          mark_file_indices(rd, fs, n, blk, rows, has, c->n_trials, &count, err, errlen) != 0)
+        count = -1;
+    }
   }
   dr_h5_trials_close(rd);
   free(rows);
@@ -354,7 +361,8 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
   char *rows = NULL;
   unsigned char *has = NULL;
   size_t n = 0, rsz = c->schema.row_size, blk = DR_WRITE_BLOCK / rsz > 0 ? DR_WRITE_BLOCK / rsz : 1;
-  int *idx = NULL, nts = 0, rc = DR_CAMPAIGN_USAGE;
+  int *idx = NULL, nts = 0, rc = DR_CAMPAIGN_USAGE, nbad = 0;
+  char first_bad[160] = "";
   if (!fs) {
     snprintf(err, errlen, "%s: out of memory", rs->out);
     return DR_CAMPAIGN_FAIL;
@@ -384,7 +392,14 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
       rc = DR_CAMPAIGN_USAGE;
       goto done;
     }
-    int bad = ts.nchan != DR_SERIES_NCHAN || dr_run_journal_series(rs, idx[k], ts.nsamples, ts.data, err, errlen) != 0;
+    if (ts.nchan != DR_SERIES_NCHAN) {
+      snprintf(err, errlen, "%s: --resume: /timeseries/%d has %d columns, this droprig stores %d (another droprig "
+               "version, or not its file?); start a new file instead", rs->out, idx[k], ts.nchan, DR_SERIES_NCHAN);
+      dr_h5_timeseries_free(&ts);
+      rc = DR_CAMPAIGN_USAGE;
+      goto done;
+    }
+    int bad = dr_run_journal_series(rs, idx[k], ts.nsamples, ts.data, err, errlen) != 0;
     dr_h5_timeseries_free(&ts);
     if (bad) goto done;
   }
@@ -398,11 +413,20 @@ static int seed_from_file(run_state *rs, char *err, size_t errlen) {
     for (size_t i = 0; i < m; i++) {
       int ix = *dr_row_i32(&c->schema, rows, i, 0);
       if (ix < 0 || ix >= c->n_trials || rs->row_off[ix]) continue; /* fill row, or a later copy */
+      const char *col = dr_campaign_row_check(c, rows + i * rsz);
+      if (col) { /* not what this campaign wrote for trial ix: dropped, the trial runs again */
+        if (!nbad++) snprintf(first_bad, sizeof first_bad, "row %zu, trial %d: column %s", at + i, ix, col);
+        continue;
+      }
       if (dr_run_journal_row(rs, rows + i * rsz, err, errlen) != 0) goto done;
     }
     if (dr_journal_sync(rs->j, err, errlen) != 0) goto done;
   }
   rc = dr_journal_sync(rs->j, err, errlen) == 0 ? DR_CAMPAIGN_OK : DR_CAMPAIGN_FAIL;
+  if (nbad)
+    fprintf(stderr, "droprig campaign: warning: %s: %d rows of /trials are not what this campaign writes for their "
+            "trial (first: %s): dropped, those trials run again. The file was altered or damaged\n", rs->out, nbad,
+            first_bad);
 done:
   dr_h5_trials_close(rd);
   free(has);
@@ -479,6 +503,7 @@ int dr_run_open(run_state *rs, const dr_campaign_run_opts *o, int *noop, char *e
     snprintf(err, errlen, "%s is a directory, not a campaign file", path);
     return DR_CAMPAIGN_USAGE;
   }
+  if (dr_output_check(path, 0, err, errlen) != DR_OK) return DR_CAMPAIGN_USAGE; /* a device, a FIFO */
   if (!(rs->row_off = calloc((size_t)(c->n_trials ? c->n_trials : 1), sizeof *rs->row_off))) {
     snprintf(err, errlen, "%s: out of memory for %d trials", path, c->n_trials);
     return DR_CAMPAIGN_FAIL;
@@ -562,6 +587,14 @@ int dr_run_open(run_state *rs, const dr_campaign_run_opts *o, int *noop, char *e
                                                                                           : DR_CAMPAIGN_FAIL);
     return rc;
   }
+  int kept, damaged;
+  uint64_t bytes;
+  dr_journal_damage(rs->j, &kept, &damaged, &bytes);
+  if (damaged)
+    fprintf(stderr, "droprig campaign: warning: %s: %d damaged stretch%s (%llu bytes) skipped: kept %d whole "
+            "records (%d trials), the trials of the damaged records run again. A record damaged after it was "
+            "synced points to a disk or memory fault: check the disk\n", dr_journal_path(rs->j), damaged,
+            damaged == 1 ? "" : "es", (unsigned long long)bytes, kept, rs->n_distinct);
   if (torn && dr_journal_truncate_tail(rs->j, err, errlen) != 0) return DR_CAMPAIGN_FAIL;
   unlink(rs->tmp);
   return DR_CAMPAIGN_OK;

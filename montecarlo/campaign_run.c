@@ -76,6 +76,32 @@ static void pack_row(const dr_campaign *c, int index, const dr_spec *sp, const d
   dr_schema_fill_split(s, row, 1); /* com_x, ... (h5log.h) */
 }
 
+const char *dr_campaign_row_check(const dr_campaign *c, const void *row) {
+  const dr_schema *s = &c->schema;
+  void *r = (void *)row;
+  int index = *dr_row_i32(s, r, 0, 0), status = *dr_row_i32(s, r, 0, 1);
+  if (index < 0 || index >= c->n_trials) return "index";
+  if (status < DR_STATUS_OK || status > DR_STATUS_ERROR) return "status";
+  double values[DR_DISP_MAX * 3];
+  dr_spec sp;
+  char e[512];
+  dr_campaign_trial_spec(c, index, &sp, values, e, sizeof e); /* a spec that does not validate: status 3 */
+  if (*dr_row_i32(s, r, 0, c->col_draw) != dr_campaign_draw_of(c, index, NULL)) return "draw";
+  if (*dr_row_i32(s, r, 0, c->col_device) != (sp.controller_mode != DR_MODE_OFF)) return "device";
+  if (memcmp(dr_row_f64(s, r, 0, c->col_height), &sp.release_height, sizeof(double))) return "cfg_release_height";
+  if (*dr_row_i32(s, r, 0, c->col_mode) != sp.controller_mode) return "cfg_controller_mode";
+  for (int d = 0; d < c->disp.ndims; d++)
+    if (memcmp(dr_row_f64(s, r, 0, c->col_p0 + d), &values[d], sizeof(double))) return s->cols[c->col_p0 + d].name;
+  if (status == DR_STATUS_OK) {
+    static const char *const finite[] = {"fall_time", "impact_speed"};
+    for (int k = 0; k < 2; k++) {
+      int col = dr_schema_find(s, finite[k]);
+      if (col >= 0 && s->cols[col].type == DR_COL_F64 && !isfinite(*dr_row_f64(s, r, 0, col))) return finite[k];
+    }
+  }
+  return NULL;
+}
+
 dr_rc dr_campaign_run_trial(const dr_campaign *c, int index, void *row, dr_result *res,
                             dr_series *series, char *err, size_t errlen) {
   return dr_campaign_run_trial_ws(c, index, row, res, series, NULL, err, errlen);
@@ -517,7 +543,11 @@ dr_rc dr_campaign_execute_remote(const dr_campaign *c, const dr_campaign_run_opt
   rc = dr_run_open(&rs, o, &noop, err, errlen);
   if (rc != DR_CAMPAIGN_OK) goto out;
   if (noop) {
-    st.n_rows = dr_campaign_file_distinct_rows(c, path);
+    if ((st.n_rows = dr_campaign_file_distinct_rows(c, path, err, errlen)) < 0) {
+      st.n_rows = 0;
+      rc = DR_CAMPAIGN_USAGE; /* "complete" says the file, but its table is not this campaign's */
+      goto out;
+    }
     if (!o->quiet) fprintf(stderr, "droprig campaign: %s is already complete; nothing to resume\n", path);
     goto out;
   }

@@ -202,6 +202,8 @@ dr_rc dr_h5r_table_open(dr_h5r *r, const char *dset, dr_h5r_table **out, char *e
     dr_h5i_fail(err, errlen, "%s: %s is not a 1-D table", r->path, dset);
   } else if ((t->nm = H5Tget_nmembers(t->ftype)) < 0 || !(t->m = calloc((size_t)t->nm + 1, sizeof *t->m))) {
     dr_h5i_fail(err, errlen, "%s: cannot list the members of %s", r->path, dset);
+  } else if (!strcmp(dset, DR_TRIALS) && dr_h5i_check_trials(r->file, t->dset, r->path, n, err, errlen) < 0) {
+    rc = DR_H5I_BAD; /* the campaign table: its contract checked before a row is read */
   } else {
     for (int i = 0; i < t->nm; i++) describe(t->ftype, (unsigned)i, &t->m[i]);
     t->nrows = (size_t)n;
@@ -210,7 +212,7 @@ dr_rc dr_h5r_table_open(dr_h5r *r, const char *dset, dr_h5r_table **out, char *e
   dr_h5i_quiet_end(&q);
   if (rc != 0) {
     dr_h5r_table_close(t);
-    return DR_FAIL;
+    return rc == DR_H5I_BAD || !strcmp(dset, DR_TRIALS) ? DR_BAD_INPUT : DR_FAIL;
   }
   *out = t;
   return DR_OK;
@@ -448,7 +450,12 @@ static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f,
   if (orc < 0) return orc;
   if (dr_h5i_is_dataset(*f, dset) <= 0) return dr_h5i_fail(err, errlen, "%s: no dataset %s", path, dset);
   if ((*d = H5Dopen2(*f, dset, H5P_DEFAULT)) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, dset);
-  if (dr_h5i_schema_from_dataset(*d, s, path, dset, err, errlen) < 0) return -1;
+  int trials = !strcmp(dset, DR_TRIALS);
+  if (trials) { /* the campaign table: its contract checked before a row is read */
+    if (dr_h5i_table_nrows(*d, n) < 0) return dr_h5i_bad(err, errlen, "%s: /trials is not a 1-D table", path);
+    if ((orc = dr_h5i_check_trials(*f, *d, path, *n, err, errlen)) < 0) return orc;
+  }
+  if (dr_h5i_schema_from_dataset(*d, s, path, dset, err, errlen) < 0) return trials ? DR_H5I_BAD : -1;
   hid_t ft = H5Dget_type(*d);
   *mt = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
   dr_h5i_close_id(&ft, H5Tclose);

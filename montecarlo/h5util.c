@@ -542,3 +542,64 @@ int dr_h5i_open_campaign(const char *path, unsigned flags, hid_t *file, char *er
   return 0;
 }
 
+
+/* a /trials member the contract stores as a 32-bit integer: the campaign's own integer columns
+ * and the result fields of kinds I and N (campaign.h) */
+static int contract_int_column(const char *name) {
+  static const char *const fixed[] = {"index", "status", "draw", "device", "cfg_controller_mode", "design"};
+  for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+    if (!strcmp(name, fixed[i])) return 1;
+  int nf;
+  const dr_result_field *f = dr_result_fields(&nf);
+  for (int i = 0; i < nf; i++) {
+    if (f[i].kind != DR_RES_I && f[i].kind != DR_RES_N) continue;
+    char col[64];
+    snprintf(col, sizeof col, "%s", f[i].path);
+    for (char *p = col; *p; p++)
+      if (*p == '.') *p = '_';
+    if (!strcmp(col, name)) return 1;
+  }
+  return 0;
+}
+
+int dr_h5i_check_trials(hid_t file, hid_t dset, const char *path, hsize_t nrows, char *err, size_t errlen) {
+  hid_t ft = H5Dget_type(dset);
+  if (ft < 0) return dr_h5i_bad(err, errlen, "%s: cannot read the type of /trials", path);
+  int rc = 0, nm = H5Tget_class(ft) == H5T_COMPOUND ? H5Tget_nmembers(ft) : -1;
+  if (nm < 2) rc = dr_h5i_bad(err, errlen, "%s: /trials is not a table of trials (a compound dataset)", path);
+  for (int i = 0; i < nm && rc == 0; i++) {
+    char *name = H5Tget_member_name(ft, (unsigned)i);
+    if (!name) continue;
+    if ((i == 0 && strcmp(name, "index")) || (i == 1 && strcmp(name, "status")))
+      rc = dr_h5i_bad(err, errlen, "%s: /trials member %d is '%s', a campaign file's is '%s'", path, i, name,
+                      i ? "status" : "index");
+    else if (contract_int_column(name)) {
+      hid_t mt = H5Tget_member_type(ft, (unsigned)i);
+      H5T_class_t cls = mt >= 0 ? H5Tget_class(mt) : H5T_NO_CLASS;
+      if (!((cls == H5T_INTEGER || cls == H5T_ENUM) && H5Tget_size(mt) == 4))
+        rc = dr_h5i_bad(err, errlen, "%s: /trials column '%s' is stored as %s, a campaign file stores it as a "
+                        "32-bit integer (a foreign file?)", path, name,
+                        cls == H5T_FLOAT ? "a float" : cls == H5T_ARRAY ? "an array" : "another type");
+      dr_h5i_close_id(&mt, H5Tclose);
+    }
+    H5free_memory(name);
+  }
+  /* every stored row takes its bytes in the file (droprig never compresses /trials): a row
+     count beyond the file size is forged (an extent over fill values) and would be read for
+     ever; a finished file holds each trial at most once */
+  size_t rb = H5Tget_size(ft);
+  hsize_t fsize = 0;
+  int nt = -1;
+  double complete = 0;
+  if (dr_h5i_read_attr_num(file, "n_trials", H5T_NATIVE_INT, &nt) != 0) nt = -1;
+  if (dr_h5i_read_attr_num(file, "complete", H5T_NATIVE_DOUBLE, &complete) != 0) complete = 0;
+  if (rc == 0 && rb > 0 && H5Fget_filesize(file, &fsize) >= 0 && nrows > fsize / rb)
+    rc = dr_h5i_bad(err, errlen, "%s: /trials declares %llu rows of %zu bytes, more than the file's %llu bytes can "
+                    "hold (n_trials %d): a forged or damaged file", path, (unsigned long long)nrows, rb,
+                    (unsigned long long)fsize, nt);
+  else if (rc == 0 && complete == 1 && nt >= 0 && nrows > (hsize_t)nt)
+    rc = dr_h5i_bad(err, errlen, "%s: /trials has %llu rows, more than the %d trials of the finished campaign "
+                    "(n_trials): a forged or damaged file", path, (unsigned long long)nrows, nt);
+  dr_h5i_close_id(&ft, H5Tclose);
+  return rc;
+}

@@ -87,6 +87,14 @@ int dr_h5i_is_dataset(hid_t file, const char *path);
  * HDF5, no /trials */
 int dr_h5i_open_campaign(const char *path, unsigned flags, hid_t *file, char *err, size_t errlen);
 
+/* /trials (dset of file, nrows rows) is a campaign table as droprig writes it: a compound whose
+ * members 0 and 1 are index and status, whose integer columns of the contract (index, status,
+ * draw, device, cfg_controller_mode, design, result fields of kinds I and N) are 32-bit
+ * integers or enums, with no more rows than the file's bytes can hold (and, finished, than
+ * n_trials). 0, or DR_H5I_BAD with err naming the file and what is wrong. Checked before any
+ * row is read, by every reader of /trials. */
+int dr_h5i_check_trials(hid_t file, hid_t dset, const char *path, hsize_t nrows, char *err, size_t errlen);
+
 /* a finished schema from the stored compound type of dset (plus its units/docs) */
 int dr_h5i_schema_from_dataset(hid_t dset, dr_schema *s, const char *path, const char *dpath, char *err,
                                size_t errlen);

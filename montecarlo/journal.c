@@ -25,6 +25,8 @@ struct dr_journal {
   char *buf;          /* queued records */
   size_t nbuf, cap;
   int failed;         /* a write failed: no more appends */
+  int kept, damaged;  /* scan: whole records read; damaged stretches skipped (or a damaged last record) */
+  uint64_t damaged_bytes;
 };
 
 static uint64_t fnv1a(uint64_t h, const void *p, size_t n) {
@@ -144,10 +146,62 @@ static int write_full(int fd, const void *buf, size_t n, uint64_t off) {
   return 0;
 }
 
+/* the record at off when it is whole and its checksum matches: 1 (header fields and payload
+ * in *h, pay), 0 if not, -1 on a read error or out of memory (err) */
+static int read_record(dr_journal *j, uint64_t off, unsigned char h[DR_JHDR], void **pay, size_t *paycap,
+                       char *err, size_t errlen) {
+  uint32_t m, type, zero;
+  uint64_t len;
+  if (off + DR_JHDR + 8 > j->size) return 0;
+  int r = read_full(j->fd, h, DR_JHDR, off);
+  if (r != 0) return r < 0 ? jfail(err, errlen, j->path, "cannot read the campaign journal") : 0;
+  memcpy(&m, h, 4);
+  memcpy(&type, h + 4, 4);
+  memcpy(&zero, h + 12, 4);
+  memcpy(&len, h + 16, 8);
+  if (m != DR_JREC_MAGIC || zero != 0 || type < DR_JREC_META || type > DR_JREC_SERIES || len > DR_JMAX_PAYLOAD ||
+      off + DR_JHDR + len + 8 > j->size)
+    return 0;
+  if (len + 1 > *paycap) {
+    void *p = realloc(*pay, (size_t)len + 1);
+    if (!p) {
+      snprintf(err, errlen, "%s: out of memory reading a %llu-byte record", j->path, (unsigned long long)len);
+      return -1;
+    }
+    *pay = p;
+    *paycap = (size_t)len + 1;
+  }
+  uint64_t sum;
+  if (read_full(j->fd, *pay, (size_t)len, off + DR_JHDR) != 0 || read_full(j->fd, &sum, 8, off + DR_JHDR + len) != 0)
+    return 0;
+  return fnv1a(fnv1a(FNV_INIT, h, DR_JHDR), *pay, (size_t)len) == sum;
+}
+
+/* the offset of the next whole record after a damaged one at off (the record magic, then a
+ * matching checksum), or 0 when none follows: the rest is a torn tail */
+static uint64_t resync(dr_journal *j, uint64_t off, void **pay, size_t *paycap, char *err, size_t errlen) {
+  unsigned char buf[1 << 16], h[DR_JHDR];
+  const uint32_t magic = DR_JREC_MAGIC;
+  for (uint64_t at = off + 1; at + DR_JHDR + 8 <= j->size;) {
+    size_t n = j->size - at < sizeof buf ? (size_t)(j->size - at) : sizeof buf;
+    if (read_full(j->fd, buf, n, at) != 0) return 0;
+    for (size_t i = 0; i + 4 <= n; i++)
+      if (!memcmp(buf + i, &magic, 4)) {
+        int r = read_record(j, at + i, h, pay, paycap, err, errlen);
+        if (r < 0) return 0;
+        if (r == 1) return at + i;
+      }
+    at += n > 3 ? n - 3 : n; /* a magic across the block boundary */
+  }
+  return 0;
+}
+
 int dr_journal_scan(dr_journal *j, int (*fn)(void *user, const dr_jrec *r), void *user, int *torn,
                     char *err, size_t errlen) {
   *torn = 0;
   j->valid_end = 0;
+  j->kept = j->damaged = 0;
+  j->damaged_bytes = 0;
   char magic[8];
   int r = j->size >= 8 ? read_full(j->fd, magic, 8, 0) : 1;
   if (r < 0) return jfail(err, errlen, j->path, "cannot read the campaign journal");
@@ -156,7 +210,9 @@ int dr_journal_scan(dr_journal *j, int (*fn)(void *user, const dr_jrec *r), void
     return 0;
   }
   if (memcmp(magic, DR_JFILE_MAGIC, 8) != 0) {
-    snprintf(err, errlen, "%s: not a droprig campaign journal (bad magic)", j->path);
+    snprintf(err, errlen, "%s: not a droprig campaign journal (its first 8 bytes are not the journal's "
+             "magic); nothing was changed. If it is this output's journal and damaged, move it away: "
+             "--resume then continues from the output's last checkpoint (if any), --force starts over", j->path);
     return -1;
   }
   uint64_t off = 8;
@@ -166,42 +222,54 @@ int dr_journal_scan(dr_journal *j, int (*fn)(void *user, const dr_jrec *r), void
   int rc = 0;
   while (off + DR_JHDR + 8 <= j->size) {
     unsigned char h[DR_JHDR];
-    uint32_t m, type, zero;
+    int ok = read_record(j, off, h, &pay, &paycap, err, errlen);
+    if (ok < 0) {
+      rc = -1;
+      break;
+    }
+    if (!ok) { /* damaged in the middle (a whole record follows), else a torn tail */
+      uint64_t next = resync(j, off, &pay, &paycap, err, errlen);
+      if (!next) break;
+      j->damaged++;
+      j->damaged_bytes += next - off;
+      off = next;
+      continue;
+    }
+    uint32_t type;
     int32_t index;
     uint64_t len;
-    if (read_full(j->fd, h, DR_JHDR, off) != 0) break;
-    memcpy(&m, h, 4);
     memcpy(&type, h + 4, 4);
     memcpy(&index, h + 8, 4);
-    memcpy(&zero, h + 12, 4);
     memcpy(&len, h + 16, 8);
-    if (m != DR_JREC_MAGIC || zero != 0 || type < DR_JREC_META || type > DR_JREC_SERIES ||
-        len > DR_JMAX_PAYLOAD || off + DR_JHDR + len + 8 > j->size)
-      break;
-    if (len + 1 > paycap) {
-      void *p = realloc(pay, (size_t)len + 1);
-      if (!p) {
-        snprintf(err, errlen, "%s: out of memory reading a %llu-byte record", j->path,
-                 (unsigned long long)len);
-        rc = -1;
-        break;
-      }
-      pay = p;
-      paycap = (size_t)len + 1;
-    }
-    uint64_t sum;
-    if (read_full(j->fd, pay, (size_t)len, off + DR_JHDR) != 0 ||
-        read_full(j->fd, &sum, 8, off + DR_JHDR + len) != 0)
-      break;
-    if (fnv1a(fnv1a(FNV_INIT, h, DR_JHDR), pay, (size_t)len) != sum) break;
     dr_jrec rec = {(int)type, index, off + DR_JHDR, len, pay};
     off += DR_JHDR + len + 8;
     j->valid_end = off;
+    j->kept++;
     if (fn && (rc = fn(user, &rec)) != 0) break;
+  }
+  /* a whole-length last record whose checksum fails is damage too, not a torn write */
+  if (rc == 0 && j->valid_end < j->size && j->valid_end + DR_JHDR + 8 <= j->size) {
+    unsigned char h[DR_JHDR];
+    uint64_t len;
+    uint32_t m;
+    if (read_full(j->fd, h, DR_JHDR, j->valid_end) == 0) {
+      memcpy(&m, h, 4);
+      memcpy(&len, h + 16, 8);
+      if (m == DR_JREC_MAGIC && len <= DR_JMAX_PAYLOAD && j->valid_end + DR_JHDR + len + 8 == j->size) {
+        j->damaged++;
+        j->damaged_bytes += j->size - j->valid_end;
+      }
+    }
   }
   free(pay);
   if (rc == 0 && j->valid_end < j->size) *torn = 1;
   return rc;
+}
+
+void dr_journal_damage(const dr_journal *j, int *kept, int *damaged, uint64_t *damaged_bytes) {
+  if (kept) *kept = j->kept;
+  if (damaged) *damaged = j->damaged;
+  if (damaged_bytes) *damaged_bytes = j->damaged_bytes;
 }
 
 static int set_size(dr_journal *j, uint64_t size, char *err, size_t errlen) {

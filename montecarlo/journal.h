@@ -59,6 +59,10 @@ uint64_t dr_journal_size(const dr_journal *j);
  * campaign maps -1 to its exit status 2 and fn's own codes as they are). */
 int dr_journal_scan(dr_journal *j, int (*fn)(void *user, const dr_jrec *r), void *user, int *torn,
                     char *err, size_t errlen);
+/* after dr_journal_scan: the whole records it read (also those before fn stopped it), and
+ * the damaged stretches it skipped to reach whole records after them (a flipped bit, a
+ * disk fault; a damaged last record counts, a torn tail does not) with their bytes */
+void dr_journal_damage(const dr_journal *j, int *kept, int *damaged, uint64_t *damaged_bytes);
 /* empties the journal and writes the file magic (fresh run), or drops a torn tail after
  * the last valid record found by dr_journal_scan (resume). Synced. */
 dr_rc dr_journal_reset(dr_journal *j, char *err, size_t errlen);

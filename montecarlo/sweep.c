@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "config.h"
+#include "fsutil.h"
 #include "droprig.h"
 #include "stats.h"
 #include "summary.h"
@@ -209,9 +210,12 @@ static int write_file(const char *path, const char *text, char *err, size_t errl
     return -1;
   }
   size_t n = strlen(text), w = fwrite(text, 1, n, f);
-  if (fclose(f) != 0 || w != n || rename(tmp, path) != 0) {
+  int e = w != n ? errno : 0;
+  if (fclose(f) != 0 && !e) e = errno;
+  if (e || rename(tmp, path) != 0) {
+    if (!e) e = errno;
     remove(tmp);
-    snprintf(err, errlen, "%s: write failed", path);
+    snprintf(err, errlen, "%s: write failed: %s", path, strerror(e));
     return -1;
   }
   return 0;
@@ -667,17 +671,14 @@ static int combine(const dr_study *s, const dr_study_run_opts *o, const dr_campa
       dr_h5_write_summary_table(h, "design_retention", rs, rbuf, (size_t)nr, err, errlen) != 0 ||
       (s->paired && dr_h5_write_summary_table(h, "design_paired", pps, pbuf, (size_t)npair, err, errlen) != 0) ||
       dr_h5_write_attr_f64(h, "/", "run_time_s", run_time, err, errlen) != 0 ||
-      write_designs(h, s, err, errlen) != 0)
+      write_designs(h, s, err, errlen) != 0 || dr_h5_write_attr_int(h, "/", "complete", 1, err, errlen) != 0)
     goto fail;
   {
     dr_h5 *hh = h;
     h = NULL;
     if (dr_h5_finish(hh, err, errlen) != 0) goto fail;
   }
-  if (rename(tmp, o->out_path) != 0) {
-    snprintf(err, errlen, "%s: cannot rename into place: %s", o->out_path, strerror(errno));
-    goto fail;
-  }
+  if (dr_h5_commit(tmp, o->out_path, err, errlen) != 0) goto fail; /* fsync, rename, fsync of the folder */
   rc = DR_CAMPAIGN_OK;
   goto done;
 oom:
@@ -691,13 +692,30 @@ done:
   return rc;
 }
 
+/* the sweep's lock, OUT.h5.lock: held from before --force touches anything until the end */
+static dr_rc sweep_run(const dr_study *s, const dr_study_run_opts *o, FILE *log, char *err, size_t errlen);
+
 dr_rc dr_study_execute(const dr_study *s, const dr_study_run_opts *o, FILE *log, char *err, size_t errlen) {
-  char parts[1200], yaml[1200], h5[1200], label[1024], inner[2048];
-  parts_path(o, -1, NULL, parts, sizeof parts);
+  dr_h5_no_atexit(); /* a close that failed (full disk) must not be retried at exit */
   if (o->resume && o->force) {
     snprintf(err, errlen, "--resume and --force exclude each other");
     return DR_CAMPAIGN_USAGE;
   }
+  if (dr_output_check(o->out_path, 0, err, errlen) != DR_OK) return DR_CAMPAIGN_USAGE;
+  char lock[1200];
+  snprintf(lock, sizeof lock, "%s.lock", o->out_path);
+  int fd;
+  dr_rc rc = dr_lock_take(lock, "sweep", o->out_path, &fd, err, errlen);
+  if (rc != DR_OK) return rc;
+  dr_remove_stale_tmps(o->out_path, ".tmp."); /* a killed sweep's combined file */
+  rc = sweep_run(s, o, log, err, errlen);
+  dr_lock_release(lock, fd);
+  return rc;
+}
+
+static dr_rc sweep_run(const dr_study *s, const dr_study_run_opts *o, FILE *log, char *err, size_t errlen) {
+  char parts[1200], yaml[1200], h5[1200], label[1024], inner[2048];
+  parts_path(o, -1, NULL, parts, sizeof parts);
   int have_parts = exists(parts);
   if (exists(o->out_path) && !o->force) {
     if (!o->resume) {
@@ -753,10 +771,7 @@ dr_rc dr_study_execute(const dr_study *s, const dr_study_run_opts *o, FILE *log,
     }
     free(want);
     dr_campaign *c;
-    if (dr_study_point_campaign(s, k, yaml, &c, err, errlen) != 0) {
-      rc = DR_CAMPAIGN_USAGE;
-      break;
-    }
+    if ((rc = dr_study_point_campaign(s, k, yaml, &c, err, errlen)) != DR_CAMPAIGN_OK) break; /* 1: a write */
     /* a point killed mid-run leaves its journal (OUT.journal) and perhaps no HDF5 yet: resume it */
     char jr[4200];
     snprintf(jr, sizeof jr, "%s.journal", h5);

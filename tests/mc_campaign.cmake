@@ -33,3 +33,10 @@ set_tests_properties(test_report_staging PROPERTIES TIMEOUT 120)
 dr_add_test(test_campaign_memory ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_memory.c droprig_mc)
 add_dependencies(test_campaign_memory droprig)
 set_tests_properties(test_campaign_memory PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# the hostile corpus (tests/hostile/): forged HDF5 files and damaged journals against every
+# command that reads them: exit 2 within seconds naming the file, nothing written, no crash
+add_executable(make_hostile ${CMAKE_CURRENT_SOURCE_DIR}/hostile/make_hostile.c)
+target_link_libraries(make_hostile PRIVATE droprig_mc PkgConfig::HDF5) # writes foreign files
+add_test(NAME test_hostile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.sh)
+set_tests_properties(test_hostile PROPERTIES TIMEOUT 300 ENVIRONMENT
+  "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>;DROPRIG_BUILD_DIR=$<TARGET_FILE_DIR:make_hostile>;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_fontconfig.supp:print_suppressions=0")

@@ -577,7 +577,8 @@ static void test_h5read(void) {
   }
   ENSURE(dr_h5r_open(foreign, &r, err, sizeof err) == 0);
   if (r) {
-    ENSURE(dr_h5r_table_open(r, "/trials", &t, err, sizeof err) == DR_FAIL);
+    /* the campaign table: a foreign file is bad input */
+    ENSURE(dr_h5r_table_open(r, "/trials", &t, err, sizeof err) == DR_BAD_INPUT);
     ENSURE(contains(err, foreign) && contains(err, "/trials is not a compound (table) dataset"));
     dr_h5r_close(r);
   }
