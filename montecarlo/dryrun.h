@@ -15,4 +15,10 @@
 /* writes the table to f; returns the number of trials whose spec does not validate */
 int dr_campaign_write_inputs_csv(const dr_campaign *c, FILE *f);
 
+/* `campaign --dry-run`: the table into out through OUT.tmp.PID (fsync, rename, fsync of the
+ * folder), a row at a time so memory stays flat however many trials. Refused (DR_BAD_INPUT,
+ * err) like a campaign's output: "", a device or FIFO, or existing without force; a killed
+ * dry run's temporary is removed. *bad: trials whose spec does not validate. */
+dr_rc dr_campaign_dry_run(const dr_campaign *c, const char *out, int force, int *bad, char *err, size_t errlen);
+
 #endif

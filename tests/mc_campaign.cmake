@@ -2,9 +2,10 @@
 # determinism, shards + merge, replay, summary, LHS (test_campaign), kill -9 / Ctrl-C +
 # --resume (test_campaign_resume), bad input -> exit 2 and nothing written (test_campaign_errors),
 # campaign keys read back from the stored texts; files written by main resume and merge
-# (test_campaign_stored).
+# (test_campaign_stored); -o "", FIFOs, stale temporaries, the sweep lock and full disk, a flat dry
+# run (test_campaign_edges).
 dr_add_test(test_dispersion ${CMAKE_CURRENT_SOURCE_DIR}/test_dispersion.c droprig_mc)
-foreach(t test_campaign test_campaign_resume test_campaign_errors test_campaign_stored)
+foreach(t test_campaign test_campaign_resume test_campaign_errors test_campaign_stored test_campaign_edges)
   dr_add_test(${t} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c droprig_mc)
   add_dependencies(${t} droprig) # they run the binary
   set_tests_properties(${t} PROPERTIES TIMEOUT 120)

@@ -123,6 +123,10 @@ int dr_cmd_campaign(int argc, char **argv) {
     fprintf(stderr, "droprig campaign: --resume and --force exclude each other\n");
     return DR_EXIT_USAGE;
   }
+  if (!out[0]) { /* before anything runs (the rest of the output checks: dr_campaign_execute) */
+    fprintf(stderr, "droprig campaign: -o: the output path is empty\n");
+    return DR_EXIT_USAGE;
+  }
   if (use_mpi) { /* mpi_campaign.h: every rank loads and runs; rank 0 writes */
     if (dry_run) {
       fprintf(stderr, "droprig campaign: --dry-run and --mpi exclude each other (a dry run runs nothing)\n");
@@ -143,27 +147,12 @@ int dr_cmd_campaign(int argc, char **argv) {
     dr_campaign_free(c);
     return 128 + dr_campaign_signal();
   }
-  if (dry_run) { /* the sampled inputs only: CSV written atomically, nothing run */
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&buf, &len);
-    int bad = mem ? dr_campaign_write_inputs_csv(c, mem) : 0;
-    if (mem) fclose(mem);
-    int rc = DR_EXIT_OK;
-    if (!buf) {
-      fprintf(stderr, "droprig campaign: out of memory\n");
-      rc = DR_EXIT_FAIL;
-    } else if (!o.force && access(out, F_OK) == 0) {
-      fprintf(stderr, "droprig campaign: %s exists; use --force to overwrite it\n", out);
-      rc = DR_EXIT_USAGE;
-    } else if (dr_cli_write_atomic(out, buf, len, err, sizeof err) != 0) {
-      fprintf(stderr, "droprig campaign: %s\n", err);
-      rc = DR_EXIT_FAIL;
-    } else if (!o.quiet) {
+  if (dry_run) { /* the sampled inputs only, streamed (montecarlo/dryrun.h), nothing run */
+    int bad = 0, rc = dr_campaign_dry_run(c, out, o.force, &bad, err, sizeof err);
+    if (rc != DR_OK) fprintf(stderr, "droprig campaign: %s\n", err);
+    else if (!o.quiet)
       fprintf(stderr, "droprig campaign: dry run: inputs of %d trials -> %s%s\n", c->n_trials, out,
               bad ? " (some specs do not validate: valid = 0)" : "");
-    }
-    free(buf);
     dr_campaign_free(c);
     return rc;
   }

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "report.h"
 
 int dr_cmd_export(int argc, char **argv);
@@ -57,13 +58,17 @@ int dr_cmd_export(int argc, char **argv) {
     export_usage(stderr);
     return DR_EXIT_USAGE;
   }
+  char tmp[4096], err[2048] = "";
+  if (dr_output_check(out, 0, err, sizeof err) != DR_OK) { /* "", a device, a FIFO: even with --force */
+    fprintf(stderr, "droprig export: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
   struct stat st;
   if (stat(out, &st) == 0 && (S_ISDIR(st.st_mode) || !force)) {
     fprintf(stderr, "droprig export: %s %s\n", out,
             S_ISDIR(st.st_mode) ? "is a folder" : "exists; use --force to replace it");
     return DR_EXIT_USAGE;
   }
-  char tmp[4096], err[2048] = "";
   if (snprintf(tmp, sizeof tmp, "%s.tmp", out) >= (int)sizeof tmp) {
     fprintf(stderr, "droprig export: %s: path too long\n", out);
     return DR_EXIT_USAGE;

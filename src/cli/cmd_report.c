@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fsutil.h"
 #include "render_campaign.h"
 #include "render_trial.h"
 #include "report.h"
@@ -229,6 +230,10 @@ int dr_cmd_report(int argc, char **argv) {
   char err[2048] = "";
   /* the checks on DIR itself first (the report is written elsewhere, then moved) */
   char dir[4096], tmp[4200];
+  if (dr_output_check(o.out_dir, 1, err, sizeof err) != DR_OK) { /* "-o ''", a device, a FIFO */
+    fprintf(stderr, "droprig report: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
   snprintf(dir, sizeof dir, "%s", o.out_dir);
   for (size_t n = strlen(dir); n > 1 && dir[n - 1] == '/'; n--) dir[n - 1] = '\0';
   struct stat st;
@@ -247,6 +252,7 @@ int dr_cmd_report(int argc, char **argv) {
       return DR_EXIT_USAGE;
     }
   }
+  dr_remove_stale_tmps(dir, ".tmp-"); /* a killed report's DIR.tmp-PID */
   snprintf(tmp, sizeof tmp, "%s.tmp-%ld", dir, (long)getpid());
   rm_tree(tmp);
   FILE *log = o.log;
