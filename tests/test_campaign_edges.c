@@ -6,10 +6,11 @@
  * the same output, --force included, refused while the first runs and finishes untouched);
  * a sweep on a full disk (file-size limit; a full tmpfs where one can be mounted) exits 1,
  * never 139, and a point file that cannot be written exits 1, not 2; the sweep's output
- * marked complete; a dry run's peak memory flat in its trial count. Each of these failed on
+ * marked complete and made durable like a campaign's (fsync of the file, rename, fsync of
+ * its folder: strace); a dry run's peak memory flat in its trial count. Each of these failed on
  * main before the fix. */
 #define _DEFAULT_SOURCE /* wait4, mount */
-#include "campaign_util.h"
+#include "strace_util.h"
 
 #include <errno.h>
 #include <sys/mount.h>
@@ -244,6 +245,35 @@ static void test_sweep_full_disk(void) {
   rmdir(mnt);
 }
 
+/* the combined sweep file: fsync'ed under its temporary name, renamed, then its folder fsync'ed */
+static void test_sweep_durable(void) {
+  if (!su_find()) {
+    fprintf(stderr, "  strace not installed: skipped\n");
+    return;
+  }
+  char out[CU_PATH], trace[CU_PATH], cwd[1024], abs_out[2048];
+  cu_path(out, sizeof out, dir, "durable.h5");
+  cu_path(trace, sizeof trace, dir, "durable.trace");
+  if (!getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
+  snprintf(abs_out, sizeof abs_out, "%s/%s", cwd, out);
+  write_study(2);
+  const char *argv[] = {su_strace, "-f", "-qq", "-y", "-o", trace, "-e", "trace=fsync,rename,renameat,renameat2",
+                        cu_bin(), "sweep", "-c", study, "-o", abs_out, "--quiet", NULL};
+  ENSURE(cu_wait(cu_spawn_argv(log_path, argv, &su_child)) == 0);
+  char *t = cu_read_text(trace), pat[2200];
+  snprintf(pat, sizeof pat, "rename(\"%s.tmp.", abs_out);
+  const char *ren = strstr(t, pat);
+  snprintf(pat, sizeof pat, "<%s.tmp.", abs_out);
+  const char *fs = strstr(t, pat);
+  char dirpat[2100]; /* a folder fsync after the rename: fsync(N</dir>) */
+  snprintf(dirpat, sizeof dirpat, "<%s/%s>)", cwd, dir);
+  const char *dfs = ren ? strstr(ren, dirpat) : NULL;
+  fprintf(stderr, "  fsync of the file %s, rename %s, fsync of the folder %s\n", fs ? "seen" : "missing",
+          ren ? "seen" : "missing", dfs ? "seen" : "missing");
+  ENSURE(ren && fs && fs < ren && dfs);
+  free(t);
+}
+
 /* peak RSS in kB of a dry run of n draws */
 static long dry_peak_kb(int n) {
   char out[CU_PATH + 32], ns[32];
@@ -283,6 +313,7 @@ int main(void) {
     RUN_TEST(test_stale_temporaries);
     RUN_TEST(test_sweep_lock);
     RUN_TEST(test_sweep_full_disk);
+    RUN_TEST(test_sweep_durable);
     RUN_TEST(test_dry_run_memory);
   }
   return cu_teardown(dir, TEST_SUMMARY());
