@@ -12,7 +12,10 @@
 #include <string.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
+
+#define DR_STALE_AGE_S 60 /* s without a write before a dead process's temporary is removed */
 
 dr_rc dr_fsync_dir_of(const char *path) {
   char dir[4096];
@@ -90,6 +93,9 @@ int dr_remove_stale_tmps(const char *path, const char *sep) {
     snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
     struct stat st;
     if (lstat(p, &st) != 0) continue;
+    /* a process of another host (a shared file system) has a pid this one cannot see: a
+       temporary written in the last minute may still be growing, so it stays */
+    if (st.st_mtime > time(NULL) - DR_STALE_AGE_S) continue;
     if (S_ISDIR(st.st_mode) ? remove_flat(p) == 0 : unlink(p) == 0) removed++;
   }
   closedir(d);

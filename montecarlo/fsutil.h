@@ -17,7 +17,8 @@ dr_rc dr_fsync_dir_of(const char *path);
 dr_rc dr_output_check(const char *path, int dir_ok, char *err, size_t errlen);
 
 /* removes the temporaries PATH<sep><pid> beside path (a file, or a folder of files) whose
- * process is gone (kill(pid, 0) fails with ESRCH: a killed merge, report or sweep); a live
+ * process is gone (kill(pid, 0) fails with ESRCH: a killed merge, report or sweep) and that
+ * nothing wrote for a minute (the pid may be another host's on a shared file system); a live
  * process's and this process's own stay. Returns how many were removed. */
 int dr_remove_stale_tmps(const char *path, const char *sep);
 

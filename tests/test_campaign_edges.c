@@ -13,6 +13,7 @@
 #include "strace_util.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <sys/mount.h>
 #include <sys/time.h>
 
@@ -69,6 +70,12 @@ static void listing(const char *d, char *buf, size_t n) {
   size_t got = p ? fread(buf, 1, n - 1, p) : 0;
   buf[got] = '\0';
   if (p) pclose(p);
+}
+
+/* sets path's modification time an hour back (a temporary nothing has written for long) */
+static void age(const char *path) {
+  struct timespec ts[2] = {{time(NULL) - 3600, 0}, {time(NULL) - 3600, 0}};
+  utimensat(AT_FDCWD, path, ts, 0);
 }
 
 /* the pid of a process that has exited (a child reaped at once) */
@@ -153,21 +160,29 @@ static void test_store_timeseries_range(void) {
 
 static void test_stale_temporaries(void) {
   char all[CU_PATH], stale[CU_PATH + 32], live[CU_PATH + 32], rep[CU_PATH], rstale[CU_PATH + 32], f[CU_PATH + 64];
-  long dead = dead_pid();
+  long dead = dead_pid(), dead2 = dead_pid();
+  char fresh[CU_PATH + 32];
   cu_path(all, sizeof all, dir, "all.h5");
   snprintf(stale, sizeof stale, "%s.tmp.%ld", all, dead);
   snprintf(live, sizeof live, "%s.tmp.%ld", all, (long)getpid()); /* this test is alive */
+  snprintf(fresh, sizeof fresh, "%s.tmp.%ld", all, dead2); /* dead, but written a moment ago */
   cu_write_text(stale, "half a merge\n");
   cu_write_text(live, "a running merge's\n");
+  cu_write_text(fresh, "another host's merge, perhaps\n");
+  age(stale);
+  age(live);
   ENSURE(cu_run(log_path, "merge", good, "-o", all, NULL) == 0);
-  ENSURE(!cu_exists(stale) && cu_exists(live) && cu_exists(all));
+  ENSURE(!cu_exists(stale) && cu_exists(live) && cu_exists(fresh) && cu_exists(all));
   unlink(live);
+  unlink(fresh);
   /* a killed report's DIR.tmp-PID (a folder of figures) */
   cu_path(rep, sizeof rep, dir, "rep");
   snprintf(rstale, sizeof rstale, "%s.tmp-%ld", rep, dead);
   mkdir(rstale, 0755);
   snprintf(f, sizeof f, "%s/report.md", rstale);
   cu_write_text(f, "half a report\n");
+  age(f);
+  age(rstale);
   ENSURE(cu_run(log_path, "report", good, "-o", rep, "--no-render", "--format", "md", "-q", NULL) == 0);
   ENSURE(!cu_exists(rstale));
   /* a killed sweep's combined file */
@@ -175,6 +190,7 @@ static void test_stale_temporaries(void) {
   cu_path(sw, sizeof sw, dir, "stale_sw.h5");
   snprintf(sstale, sizeof sstale, "%s.tmp.%ld", sw, dead);
   cu_write_text(sstale, "half a sweep\n");
+  age(sstale);
   write_study(2);
   ENSURE(cu_run(log_path, "sweep", "-c", study, "-o", sw, "--quiet", NULL) == 0);
   ENSURE(!cu_exists(sstale) && cu_exists(sw));
