@@ -729,45 +729,14 @@ dr_rc dr_h5_list_timeseries(const char *path, int **indices, int *n, char *err, 
   return dr_h5i_rc(rc);
 }
 
-static int read_attr_any(const char *path, const char *obj_path, const char *attr, char **sval,
-                         double *fval, char *err, size_t errlen) {
-  hid_t f, o = H5I_INVALID_HID;
-  int orc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &f, err, errlen);
-  if (orc < 0) return orc;
-  int rc = -1;
-  if (dr_h5i_path_exists(f, obj_path) <= 0) {
-    dr_h5i_fail(err, errlen, "%s: object %s does not exist", path, obj_path);
-    goto done;
-  }
-  if ((o = H5Oopen(f, obj_path, H5P_DEFAULT)) < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, obj_path);
-    goto done;
-  }
-  htri_t ex = H5Aexists(o, attr);
-  if (ex <= 0) {
-    dr_h5i_fail(err, errlen, "%s: %s has no attribute %s", path, obj_path, attr);
-    goto done;
-  }
-  int r;
-  if (sval) {
-    char **v = NULL;
-    r = dr_h5i_read_attr_strings(o, attr, 0, &v);
-    if (r == 0) {
-      *sval = v[0];
-      free(v);
-    }
-  } else {
-    r = dr_h5i_read_attr_num(o, attr, H5T_NATIVE_DOUBLE, fval);
-  }
-  if (r != 0) {
-    dr_h5i_fail(err, errlen, "%s: attribute %s of %s is not a scalar %s", path, attr, obj_path,
-         sval ? "string" : "number");
-    goto done;
-  }
-  rc = 0;
-done:
-  dr_h5i_close_id(&o, H5Oclose);
-  dr_h5i_close_id(&f, H5Fclose);
+/* the path-based attribute readers are the by-column reader's, on a file opened for the call */
+static int read_attr_any(const char *path, const char *obj_path, const char *attr, char **sval, double *fval,
+                         char *err, size_t errlen) {
+  dr_h5r *r;
+  int rc = h5r_open(path, 1, &r, err, errlen);
+  if (rc != 0) return rc;
+  rc = attr_any(r, obj_path, attr, sval, fval, err, errlen);
+  dr_h5r_close(r);
   return rc;
 }
 
