@@ -4,7 +4,7 @@
  * packed /trials row and stored time series is appended as a checksummed record and the
  * journal is fsync'ed at each flush (campaign.flush_every rows). The HDF5 file is only ever
  * a product of the journal, written under a temporary name and renamed into place
- * (campaign.c), so a kill at any write leaves the journal's fsync'ed records intact and
+ * (campaign_run.c), so a kill at any write leaves the journal's fsync'ed records intact and
  * the output path either absent or a complete HDF5 file.
  *
  * Layout (little-endian host order; the journal is not meant to move between machines):
@@ -21,11 +21,12 @@
 #ifndef DR_JOURNAL_H
 #define DR_JOURNAL_H
 #include "dr_rc.h"
+#include "fsutil.h" /* dr_fsync_dir_of */
 #include <stddef.h>
 #include <stdint.h>
 
 enum {
-  DR_JREC_META = 1,   /* campaign identity, see campaign.c (first record) */
+  DR_JREC_META = 1,   /* campaign identity, see campaign_resume.c (first record) */
   DR_JREC_ROW = 2,    /* one packed /trials row; index = trial index */
   DR_JREC_SERIES = 3  /* i32 nsamples, i32 nchan, then nsamples * nchan doubles; index = trial */
 };
@@ -58,6 +59,10 @@ uint64_t dr_journal_size(const dr_journal *j);
  * campaign maps -1 to its exit status 2 and fn's own codes as they are). */
 int dr_journal_scan(dr_journal *j, int (*fn)(void *user, const dr_jrec *r), void *user, int *torn,
                     char *err, size_t errlen);
+/* after dr_journal_scan: the whole records it read (also those before fn stopped it), and
+ * the damaged stretches it skipped to reach whole records after them (a flipped bit, a
+ * disk fault; a damaged last record counts, a torn tail does not) with their bytes */
+void dr_journal_damage(const dr_journal *j, int *kept, int *damaged, uint64_t *damaged_bytes);
 /* empties the journal and writes the file magic (fresh run), or drops a torn tail after
  * the last valid record found by dr_journal_scan (resume). Synced. */
 dr_rc dr_journal_reset(dr_journal *j, char *err, size_t errlen);
@@ -74,8 +79,5 @@ const char *dr_journal_path(const dr_journal *j);
 /* unlocks and closes; remove: unlink the file first (the campaign is finished). NULL ok. */
 void dr_journal_close(dr_journal *j, int remove);
 
-/* fsync of the folder holding path (a rename or unlink in it becomes durable); DR_OK, or
- * DR_FAIL with errno */
-dr_rc dr_fsync_dir_of(const char *path);
 
 #endif
