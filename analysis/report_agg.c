@@ -303,10 +303,11 @@ static void derive_cells(dr_rcampaign *c) {
     dr_hcell *e = &c->cell[k][g];
     e->n++;
     e->retained += tv(c, DR_RC_RETAINED, i) != 0.0 && isfinite(tv(c, DR_RC_RETAINED, i));
-    double t = tv(c, DR_RC_TIPPED, i);
-    if (isfinite(t)) {
-      e->n_tip++;
-      e->tipped += t != 0.0;
+    if (c->tr.c[DR_RC_TIPPED]) {
+      dr_tip_state t = dr_tip_state_of(tv(c, DR_RC_TIPPED, i));
+      e->n_tip += t != DR_TIP_UNDETERMINED;
+      e->tipped += t == DR_TIP_TIPPED;
+      e->tip_undet += t == DR_TIP_UNDETERMINED;
     }
     e->rested += tv(c, DR_RC_RESTED, i) != 0.0 && isfinite(tv(c, DR_RC_RESTED, i));
   }

@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "h5log.h"
+#include "outcomes.h"
 #include "report.h"
 #include "result.h"
 #include "stats.h"
@@ -151,7 +152,8 @@ typedef struct dr_hbins {
 
 /* counts of one (height class, device group) cell, ok trials only */
 typedef struct dr_hcell {
-  long n, retained, n_tip, tipped, rested; /* n_tip: trials with a tipped_over value */
+  long n, retained, rested;
+  long n_tip, tipped, tip_undet;           /* outcomes.h: determined (upright + tipped), tipped, undetermined */
   double ret_lo, ret_hi, tip_lo, tip_hi;   /* Wilson 95 % */
 } dr_hcell;
 

@@ -945,9 +945,9 @@ static void sec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
 
   /* retention and tip-over per height class and group */
   int have_tip = c->tr.c[DR_RC_TIPPED] != NULL;
-  const char *hdr[7] = {"release height", "group", "n", "retained", "retention (Wilson 95 %)", "tipped over",
-                        "tip-over (Wilson 95 %)"};
-  dr_doc_table(d, 7, hdr, "llrrrrr");
+  const char *hdr[8] = {"release height", "group", "n", "retained", "retention (Wilson 95 %)",
+                        "tipped over (of determined)", "tip-over (Wilson 95 %)", "undetermined (did not rest)"};
+  dr_doc_table(d, 8, hdr, "llrrrrrr");
   int nh = c->hb.n ? c->hb.n : 1;
   long tot_tip[2] = {0, 0}, tot_ntip[2] = {0, 0};
   for (int k = 0; k < nh; k++)
@@ -963,8 +963,10 @@ static void sec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
       dr_doc_cell(d, "%s", c->tr.c[DR_RC_RETAINED] ? pct_ci(b[0], sizeof b[0], e->retained, e->n, e->ret_lo, e->ret_hi) : "n/a");
       if (have_tip) {
         dr_doc_cell(d, "%ld of %ld", e->tipped, e->n_tip);
-        dr_doc_cell(d, "%s", pct_ci(b[1], sizeof b[1], e->tipped, e->n_tip, e->tip_lo, e->tip_hi));
+        dr_doc_cell(d, "%s", e->n_tip ? pct_ci(b[1], sizeof b[1], e->tipped, e->n_tip, e->tip_lo, e->tip_hi) : "no verdict");
+        dr_doc_cell(d, "%ld", e->tip_undet);
       } else {
+        dr_doc_cell(d, "n/a");
         dr_doc_cell(d, "n/a");
         dr_doc_cell(d, "n/a");
       }
@@ -984,8 +986,16 @@ static void sec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
     if (c->tr.c[DR_RC_RESTED])
       snprintf(rs, sizeof rs, " %ld of %ld ok trials came to rest within the run (`rested`)%s", nr, nt,
                nr < nt ? "; the others were still moving at its end." : ".");
+    long nu = 0;
+    for (int k = 0; k < nh; k++)
+      for (int g = 0; g < 2; g++) nu += c->cell[k][g].tip_undet;
     dr_doc_para(d, "Retained: tilt below `metrics.retention_tilt` from release to first contact. Tipped over: upright at "
-                "first contact and tilted past `metrics.upright_tilt` at rest.%s", rs);
+                "first contact and tilted past `metrics.upright_tilt` at rest; a trial that did not come to rest has "
+                "no verdict (undetermined: %ld of %ld) and the tip-over rate is taken over the determined trials "
+                "only.%s", nu, nt, rs);
+    if (nt > 0 && nu == nt)
+      dr_doc_para(d, "**No trial came to rest**, so tip-over is undetermined for all of them: lengthen "
+                  "`sim.after_contact` (the run after first contact) if tip-over is the question.");
   }
 
   /* paired effect */

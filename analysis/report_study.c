@@ -346,7 +346,14 @@ int dr_report_study_section(const char *input, dr_rout *o, dr_doc *d) {
     dr_doc_cell(d, "%.0f", rget(&st.rs, st.rrows, i, "n"));
     dr_doc_cell(d, "%.1f %% [%.1f, %.1f]", 100 * rget(&st.rs, st.rrows, i, "rate"),
                 100 * rget(&st.rs, st.rrows, i, "wilson_lo"), 100 * rget(&st.rs, st.rrows, i, "wilson_hi"));
-    if (rget(&st.rs, st.rrows, i, "tipped") >= 0)
+    double tn = rget(&st.rs, st.rrows, i, "tip_n"), tu = rget(&st.rs, st.rrows, i, "tip_undetermined");
+    if (rget(&st.rs, st.rrows, i, "tipped") >= 0 && tn == 0)
+      dr_doc_cell(d, "no verdict (%.0f did not rest)", tu);
+    else if (rget(&st.rs, st.rrows, i, "tipped") >= 0 && tn > 0)
+      dr_doc_cell(d, "%.1f %% [%.1f, %.1f] of %.0f%s", 100 * rget(&st.rs, st.rrows, i, "tip_rate"),
+                  100 * rget(&st.rs, st.rrows, i, "tip_lo"), 100 * rget(&st.rs, st.rrows, i, "tip_hi"), tn,
+                  tu > 0 ? " (others did not rest)" : "");
+    else if (rget(&st.rs, st.rrows, i, "tipped") >= 0)
       dr_doc_cell(d, "%.1f %% [%.1f, %.1f]", 100 * rget(&st.rs, st.rrows, i, "tip_rate"),
                   100 * rget(&st.rs, st.rrows, i, "tip_lo"), 100 * rget(&st.rs, st.rrows, i, "tip_hi"));
     else

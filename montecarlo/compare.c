@@ -73,11 +73,11 @@ static double value(const side *sd, size_t i, int col) {
   return m;
 }
 
-/* 0/1 outcome: kind 0 retained, 1 tipped_over, 2 rested */
+/* binary outcome (outcomes.h): kind 0 retained, 1 tipped_over, 2 rested; 1, 0 or -1 undetermined */
 static int outcome(const side *sd, size_t i, int kind) {
   if (kind == 0) return dr_summary_retained(&sd->s, sd->rows, i);
   int col = kind == 1 ? sd->ctip : sd->crest;
-  return value(sd, i, col) != 0;
+  return dr_binary_of(kind == 1 ? "tipped_over" : "rested", value(sd, i, col));
 }
 
 static void fill_prop(dr_cmp_prop *p, const side *A, const side *B, int device, int kind) {
@@ -85,14 +85,20 @@ static void fill_prop(dr_cmp_prop *p, const side *A, const side *B, int device, 
   p->have_a = kind == 0 || (kind == 1 ? A->ctip : A->crest) >= 0;
   p->have_b = kind == 0 || (kind == 1 ? B->ctip : B->crest) >= 0;
   const side *S[2] = {A, B};
-  int have[2] = {p->have_a, p->have_b}, n[2] = {0, 0}, x[2] = {0, 0};
+  int have[2] = {p->have_a, p->have_b}, n[2] = {0, 0}, x[2] = {0, 0}, u[2] = {0, 0};
   for (int f = 0; f < 2; f++)
     for (size_t i = 0; have[f] && i < S[f]->n; i++)
       if (row_ok(S[f], i, device)) {
+        int o = outcome(S[f], i, kind);
+        if (o < 0) {
+          u[f]++;
+          continue;
+        }
         n[f]++;
-        x[f] += outcome(S[f], i, kind);
+        x[f] += o;
       }
   p->na = n[0], p->xa = x[0], p->nb = n[1], p->xb = x[1];
+  p->ua = u[0], p->ub = u[1];
   p->ra = n[0] ? (double)x[0] / n[0] : NAN;
   p->rb = n[1] ? (double)x[1] / n[1] : NAN;
   dr_wilson_interval(x[0], n[0], Z95, &p->loa, &p->hia);
@@ -162,7 +168,8 @@ static void fill_matched(dr_cmp_group *g, const side *A, const side *B, int same
       dr_cmp_prop *p = props[kind];
       if (!p->have_a || !p->have_b) continue;
       int a = outcome(A, (size_t)ia, kind), b = outcome(B, (size_t)ib, kind);
-      if (a && b) p->m_both++;
+      if (a < 0 || b < 0) p->m_undetermined++;
+      else if (a && b) p->m_both++;
       else if (a) p->m_a_only++;
       else if (b) p->m_b_only++;
       else p->m_neither++;
@@ -268,6 +275,7 @@ static void prop_rows(FILE *f, const char *what, const dr_cmp_prop *p) {
     fputs(", ", f);
     pct(f, p->hia);
     fputs("]", f);
+    if (p->ua) fprintf(f, ", %d undetermined", p->ua);
   } else {
     fputs("not in this file", f);
   }
@@ -279,6 +287,7 @@ static void prop_rows(FILE *f, const char *what, const dr_cmp_prop *p) {
     fputs(", ", f);
     pct(f, p->hib);
     fputs("]", f);
+    if (p->ub) fprintf(f, ", %d undetermined", p->ub);
   } else {
     fputs("not in this file", f);
   }
@@ -302,6 +311,8 @@ void dr_compare_write_md(const dr_compare *c, FILE *f, const char *png) {
   fprintf(f, "- differences are B - A; intervals 95 %% (Wilson per file, Newcombe's hybrid score interval for "
              "the difference); load shifts are median B - median A with Mann-Whitney and Kolmogorov-Smirnov "
              "two-sided p-values\n");
+  fprintf(f, "- tip-over and rest rates are over the determined trials (n in brackets); a trial that did not come "
+             "to rest has no tip-over verdict and is counted as undetermined, never as tipped\n");
   if (c->seed_a == c->seed_b)
     fprintf(f, "- same seed: trials with the same index share their random streams and are compared pairwise "
                "(McNemar, exact p); %d p_ columns in common\n", c->n_common_params);
@@ -326,8 +337,10 @@ void dr_compare_write_md(const dr_compare *c, FILE *f, const char *png) {
           fprintf(f, "- %s: not in %s\n", nm[k], !p->have_a && !p->have_b ? "either file" : !p->have_a ? "file A" : "file B");
           continue;
         }
-        fprintf(f, "- %s: both %d, A only %d, B only %d, neither %d; McNemar exact p = %.3g\n", nm[k], p->m_both,
+        fprintf(f, "- %s: both %d, A only %d, B only %d, neither %d; McNemar exact p = %.3g", nm[k], p->m_both,
                 p->m_a_only, p->m_b_only, p->m_neither, p->m_p);
+        if (p->m_undetermined) fprintf(f, " (%d pairs left out: undetermined in A or B)", p->m_undetermined);
+        fputs("\n", f);
       }
     }
     if (g->ndist > 0) {

@@ -3,7 +3,9 @@
  * Groups: all trials, then device off and device on where both files have ok trials of
  * that half (the `device` column). Only status-ok rows count. Per group:
  *   proportions  retained (dr_summary_retained), tipped_over and rested (result fields
- *                0/1, when a file has them; else "not in this file"): rate and Wilson 95 %
+ *                0/1, when a file has them; else "not in this file"): rate over the
+ *                determined trials (outcomes.h: a tipped_over of -1, did not rest, is
+ *                undetermined and counted apart, never as tipped) and Wilson 95 %
  *                interval per file, difference B - A with Newcombe's 95 % interval
  *   loads        tilt_at_impact, max_tilt, arm / gear / total peak force, largest arm root
  *                moment (max over the four arms): n, mean, median, p95 per file, median
@@ -11,7 +13,8 @@
  *                two-sample Kolmogorov-Smirnov D and p
  *   matched      when both files have the same seed: trial indices present (ok) in both
  *                with the same device value share their random streams; McNemar on
- *                retained (b: retained in A only, c: in B only, exact p) and on tipped_over;
+ *                retained (b: retained in A only, c: in B only, exact p) and on tipped_over
+ *                (pairs with both halves determined; the others counted in m_undetermined);
  *                n_same_inputs counts the pairs whose common p_ columns, release height and
  *                controller mode are identical (common random numbers)
  * All the statistics are computed here; no HDF5 writes. */
@@ -22,16 +25,18 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#define DR_CMP_MAX_DIST 8
+#define DR_CMP_MAX_DIST 12
 
 typedef struct dr_cmp_prop {
   int have_a, have_b;     /* the file has the column */
-  int na, xa, nb, xb;     /* ok trials and successes */
+  int na, xa, nb, xb;     /* determined ok trials and successes */
+  int ua, ub;             /* ok trials with an undetermined outcome (not in na, nb) */
   double ra, loa, hia;    /* rate and Wilson interval, file A (NaN rate when na == 0) */
   double rb, lob, hib;
   double diff, dlo, dhi;  /* rb - ra, Newcombe 95 % interval */
   /* matched pairs (same seed and index) */
   int m_both, m_a_only, m_b_only, m_neither;
+  int m_undetermined;     /* matched pairs left out: undetermined in A or B */
   double m_p;             /* McNemar exact two-sided p */
 } dr_cmp_prop;
 

@@ -277,9 +277,13 @@ dr_rc dr_sobol_boot(const double *f, size_t N, int d, int nboot, uint64_t seed, 
 
 /* outputs: every study outcome (outcomes.h) */
 #define DR_OUT_NAME(col, binary) col,
+#define DR_OUT_BINARY(col, binary) binary,
 static const char *const out_cols[] = {DR_STUDY_OUTCOMES(DR_OUT_NAME)};
+static const int out_binary[] = {DR_STUDY_OUTCOMES(DR_OUT_BINARY)};
 #undef DR_OUT_NAME
+#undef DR_OUT_BINARY
 #define N_OUT_COLS (int)(sizeof out_cols / sizeof out_cols[0])
+_Static_assert(N_OUT_COLS <= DR_SENS_MAX_OUT, "DR_SENS_MAX_OUT below the study outcomes of outcomes.h");
 
 static double col_value(const dr_schema *s, const void *rows, size_t i, int col) {
   const dr_col *c = &s->cols[col];
@@ -290,10 +294,19 @@ static double col_value(const dr_schema *s, const void *rows, size_t i, int col)
   return m;
 }
 
+/* output k's value of row i: a binary outcome that is undetermined (tipped_over of a trial
+   that did not rest) is NaN, so it is left out like a missing value, never counted as 1 */
+static double out_value(const dr_schema *s, const void *rows, size_t i, int col, const char *name, int binary) {
+  double v = col_value(s, rows, i, col);
+  if (!binary) return v;
+  int b = dr_binary_of(name, v);
+  return b < 0 ? NAN : b;
+}
+
 void dr_sens_free(dr_sens_result *r) {
   for (int g = 0; g < r->ngroups; g++) {
     dr_sens_group *G = &r->g[g];
-    free(G->prcc), free(G->lo), free(G->hi);
+    free(G->prcc), free(G->lo), free(G->hi), free(G->n_out);
     free(G->s1), free(G->s1lo), free(G->s1hi), free(G->st), free(G->stlo), free(G->sthi);
   }
   r->ngroups = 0;
@@ -345,10 +358,11 @@ dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *er
     snprintf(err, errlen, "%s: the campaign disperses nothing (no p_ columns): no sensitivity to compute", path);
     goto done;
   }
-  int ocol[DR_SENS_MAX_OUT];
+  int ocol[DR_SENS_MAX_OUT], obin[DR_SENS_MAX_OUT];
   for (int k = 0; k < N_OUT_COLS; k++) {
     int col = dr_schema_find(s, out_cols[k]);
     if (col < 0) continue;
+    obin[out->nout] = out_binary[k];
     ocol[out->nout] = col;
     snprintf(out->out[out->nout++], sizeof out->out[0], "%s", out_cols[k]);
   }
@@ -369,7 +383,8 @@ dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *er
     G->device = c->paired ? g : -1;
     size_t L = (size_t)out->nout * (size_t)np;
     G->prcc = malloc(L * sizeof(double)), G->lo = malloc(L * sizeof(double)), G->hi = malloc(L * sizeof(double));
-    if (!G->prcc || !G->lo || !G->hi) goto oom;
+    G->n_out = calloc((size_t)out->nout, sizeof *G->n_out);
+    if (!G->prcc || !G->lo || !G->hi || !G->n_out) goto oom;
     /* PRCC rows: ok trials of this half (saltelli: the independent A and B rows only) */
     size_t n = 0;
     for (size_t i = 0; i < nrows; i++) {
@@ -377,7 +392,7 @@ dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *er
       if (c->paired && *dr_row_i32(s, rows, i, cdev) != g) continue;
       if (salt && *dr_row_i32(s, rows, i, cdraw) % blk > 1) continue;
       for (int d = 0; d < np; d++) X[n * (size_t)np + (size_t)d] = *dr_row_f64(s, rows, i, pcol[d]);
-      for (int k = 0; k < out->nout; k++) y[(size_t)k * nrows + n] = col_value(s, rows, i, ocol[k]);
+      for (int k = 0; k < out->nout; k++) y[(size_t)k * nrows + n] = out_value(s, rows, i, ocol[k], out->out[k], obin[k]);
       n++;
     }
     G->n = n;
@@ -395,6 +410,7 @@ dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *er
         memcpy(Xk + m * (size_t)np, X + i * (size_t)np, (size_t)np * sizeof *Xk);
         yk[m++] = v;
       }
+      G->n_out[k] = m;
       int r2 = dr_prcc_boot(Xk, m, np, yk, nboot, c->seed, 0.95, G->prcc + (size_t)k * (size_t)np,
                             G->lo + (size_t)k * (size_t)np, G->hi + (size_t)k * (size_t)np);
       free(Xk), free(yk);
@@ -410,7 +426,7 @@ dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *er
         if (*dr_row_i32(s, rows, i, cst) != 0) continue;
         if (c->paired && *dr_row_i32(s, rows, i, cdev) != g) continue;
         int dw = *dr_row_i32(s, rows, i, cdraw);
-        if (dw >= 0 && dw < c->draws) f[dw] = col_value(s, rows, i, ocol[k]);
+        if (dw >= 0 && dw < c->draws) f[dw] = out_value(s, rows, i, ocol[k], out->out[k], obin[k]);
       }
       size_t o = (size_t)k * (size_t)np;
       if (dr_sobol_boot(f, nbase, np, nboot, c->seed, 0.95, G->s1 + o, G->s1lo + o, G->s1hi + o, G->st + o,

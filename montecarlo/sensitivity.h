@@ -54,6 +54,8 @@ dr_rc dr_sobol_boot(const double *f, size_t N, int d, int nboot, uint64_t seed, 
 typedef struct dr_sens_group {
   int device;                 /* 0 off, 1 on; -1 all trials (unpaired campaign) */
   size_t n;                   /* ok rows used for PRCC */
+  size_t *n_out;              /* [output]: of those, rows with a value (an undetermined
+                                 tipped_over, outcomes.h, is left out like a NaN) */
   size_t n_base;              /* saltelli: complete base rows used for Sobol */
   double *prcc, *lo, *hi;     /* [output * nparam + param] */
   double *s1, *s1lo, *s1hi;   /* saltelli only, same layout; else NULL */
@@ -74,8 +76,9 @@ typedef struct dr_sens_result {
 } dr_sens_result;
 
 /* reads path's /trials and stored campaign, computes PRCC (and Sobol for saltelli
- * sampling) of retained, tilt_at_impact, max_tilt, peak loads, arm root moment and, when
- * present, tipped_over against every p_ column, per device half in paired campaigns.
+ * sampling) of every DR_STUDY_OUTCOMES column of outcomes.h the file has (retained,
+ * tipped_over over the trials that rested, rested, tilts, |roll| and |pitch| maxima, peak
+ * loads of arm, gear, prop, stage and in total, arm root moment) against every p_ column, per device half in paired campaigns.
  * DR_OK, or with err naming the file DR_BAD_INPUT (missing, not a campaign file, a design
  * study file) / DR_FAIL (read error, out of memory). */
 dr_rc dr_sens_analyze(const char *path, int nboot, dr_sens_result *out, char *err, size_t errlen);

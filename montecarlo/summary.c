@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "dr_assert.h"
+#include "outcomes.h"
 #include "result.h"
 
 #define Z95 1.959963984540054
@@ -115,11 +116,11 @@ static int compute_groups(const dr_summary_input *in, dr_summary *out) {
     int o = ov >= 0 && ov < DR_SUMMARY_NORIENT ? (int)ov : DR_ORIENT_NONE;
     e->orient[o]++;
     if (in->tipped_over && in->orientation && o == DR_ORIENT_UPRIGHT) {
-      double tp = in->tipped_over[i];
-      if (tp < 0) e->tip_not_rested++;
+      dr_tip_state ts = dr_tip_state_of(in->tipped_over[i]);
+      if (ts == DR_TIP_UNDETERMINED) e->tip_not_rested++;
       else {
         e->tip_n++;
-        e->tipped += tp == 1;
+        e->tipped += ts == DR_TIP_TIPPED;
       }
     }
   }

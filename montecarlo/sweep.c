@@ -1,6 +1,7 @@
 /* sweep.c: design studies on top of the campaign driver (see sweep.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "sweep.h"
+#include "outcomes.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -389,14 +390,16 @@ static double col_max(const dr_schema *s, const void *rows, size_t i, int col) {
   X(RATE, "rate", DR_COL_F64, "-", "retained / n")                                             \
   X(LO, "wilson_lo", DR_COL_F64, "-", "95 % Wilson interval, lower end")                       \
   X(HI, "wilson_hi", DR_COL_F64, "-", "95 % Wilson interval, upper end")                       \
-  X(TIP, "tipped", DR_COL_I32, "-", "trials with tipped_over; -1: the results have no such field") \
-  X(TRATE, "tip_rate", DR_COL_F64, "-", "tipped / n")                                          \
+  X(TIP, "tipped", DR_COL_I32, "-", "trials with tipped_over 1; -1: the results have no such field") \
+  X(TRATE, "tip_rate", DR_COL_F64, "-", "tipped / tip_n (the determined trials, outcomes.h)")  \
   X(TLO, "tip_lo", DR_COL_F64, "-", "95 % Wilson interval of tip_rate, lower end")             \
   X(THI, "tip_hi", DR_COL_F64, "-", "95 % Wilson interval of tip_rate, upper end")             \
   X(M95, "arm_moment_p95", DR_COL_F64, "N m", "p95 of each trial's largest arm root moment")   \
   X(MMAX, "arm_moment_max", DR_COL_F64, "N m", "largest arm root moment of any trial")         \
   X(F95, "arm_force_p95", DR_COL_F64, "N", "p95 of loads_arm_peak_force")                      \
-  X(FAILED, "n_failed", DR_COL_I32, "-", "trials with status != ok")
+  X(FAILED, "n_failed", DR_COL_I32, "-", "trials with status != ok")                          \
+  X(TIPN, "tip_n", DR_COL_I32, "-", "ok trials with a tip-over verdict (came to rest); -1: no tipped_over") \
+  X(TIPU, "tip_undetermined", DR_COL_I32, "-", "ok trials that did not come to rest: no tip-over verdict")
 #define DR_DRP_COLS(X)                                                                          \
   X(DESIGN, "design", DR_COL_I32, "-", "design point (row of /designs)")                       \
   X(N, "n_pairs", DR_COL_I32, "-", "pairs with both halves ok")                                \
@@ -441,7 +444,8 @@ static int design_summary(const dr_schema *s, const void *rows, size_t n, int k,
     return -1;
   }
   for (int dev = 0; dev < 2; dev++) {
-    int nn = 0, ret = 0, tip = 0, failed = 0;
+    int nn = 0, ret = 0, failed = 0;
+    dr_tip_count tc = {{0}};
     size_t nm = 0, nf = 0;
     double mmax = NAN;
     for (size_t i = 0; i < n; i++) {
@@ -452,7 +456,7 @@ static int design_summary(const dr_schema *s, const void *rows, size_t n, int k,
       }
       nn++;
       ret += dr_summary_retained(s, rows, i);
-      if (ctip >= 0) tip += col_max(s, rows, i, ctip) != 0;
+      if (ctip >= 0) dr_tip_add(&tc, col_max(s, rows, i, ctip));
       double m = col_max(s, rows, i, cmom), fo = col_max(s, rows, i, cforce);
       if (isfinite(m)) {
         mom[nm++] = m;
@@ -465,11 +469,12 @@ static int design_summary(const dr_schema *s, const void *rows, size_t n, int k,
     memset(row, 0, rs->row_size);
     double lo, hi, tlo = NAN, thi = NAN;
     dr_wilson_interval(ret, nn, Z95, &lo, &hi);
-    if (ctip >= 0) dr_wilson_interval(tip, nn, Z95, &tlo, &thi);
+    long tip = tc.n[DR_TIP_TIPPED], tn = dr_tip_determined(&tc);
+    if (ctip >= 0) dr_wilson_interval((int)tip, (int)tn, Z95, &tlo, &thi);
     const double v[DRT_NCOL] = {k, dev, nn, ret, nn ? (double)ret / nn : NAN, lo, hi, ctip >= 0 ? tip : -1,
-                                ctip >= 0 && nn ? (double)tip / nn : NAN, tlo, thi,
+                                ctip >= 0 && tn ? (double)tip / tn : NAN, tlo, thi,
                                 nm ? dr_quantile(mom, nm, 0.95) : NAN, mmax, nf ? dr_quantile(frc, nf, 0.95) : NAN,
-                                failed};
+                                failed, ctip >= 0 ? tn : -1, ctip >= 0 ? tc.n[DR_TIP_UNDETERMINED] : 0};
     for (int c = 0; c < DRT_NCOL; c++) put(rs, row, c, v[c]);
     (*nr)++;
   }

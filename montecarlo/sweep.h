@@ -26,9 +26,10 @@
  *   /timeseries    the stored series of every point under the global index
  *   /summary/{retention,orientation,loads,paired}   pooled over the design points
  *   /summary/design_retention  per (design, device): n, retained, rate, wilson_lo/hi (95 %),
- *                  tipped (-1 without a tipped_over column), tip_rate, tip_lo, tip_hi,
- *                  arm_moment_p95, arm_moment_max (largest arm root moment of a trial, N m),
- *                  arm_force_p95 (N), n_failed
+ *                  tipped (-1 without a tipped_over column), tip_rate (over tip_n), tip_lo,
+ *                  tip_hi, arm_moment_p95, arm_moment_max (largest arm root moment of a trial,
+ *                  N m), arm_force_p95 (N), n_failed, tip_n (trials with a tip-over verdict),
+ *                  tip_undetermined (did not rest: outcomes.h)
  *   /summary/design_paired     paired studies, per design: n_pairs, both, off_only (b),
  *                  on_only (c), neither, mcnemar_chi2, mcnemar_p (exact), delta_rate (on - off)
  *   /designs       one row per point: design, then one F64 column per variable (its key

@@ -1,6 +1,7 @@
 /* test_compare.c: dr_compare_files on synthetic campaign files with known outcomes: rates,
  * Newcombe differences and matched-pair (McNemar) counts equal the counts set here, the
- * tip-over rows use `tipped_over` when both files have it and say "not in this file"
+ * tip-over rows use `tipped_over` when both files have it (its -1, did not rest, counted as
+ * undetermined: not in the rate, not in the McNemar pairs) and say "not in this file"
  * otherwise, load shifts use the two-sample tests on exactly the ok rows of each half, and
  * different seeds match nothing. */
 #define _POSIX_C_SOURCE 200809L
@@ -18,7 +19,13 @@
 
 /* outcome patterns of trial i in file f (0 = A, 1 = B) */
 static int retained(int f, int i) { return f ? (i % 3 != 0) : (i % 4 != 0); }
-static int tipped(int f, int i) { return f ? (i % 5 == 0) : (i % 7 == 0); }
+/* tipped_over: 1, 0, or -1 (did not rest: undetermined, outcomes.h), never counted as tipped */
+static int tipcode(int f, int i) {
+  if (i % 9 == 4 + f) return -1;
+  return f ? (i % 5 == 0) : (i % 7 == 0);
+}
+static int tipped(int f, int i) { return tipcode(f, i) == 1; }
+static int tipdet(int f, int i) { return tipcode(f, i) >= 0; }
 static double force(int f, int i) { return 100.0 + i + (f ? 25.0 : 0.0); }
 static int status(int f, int i) { return f && i == 13 ? 1 : 0; } /* one nan trial in B */
 
@@ -44,7 +51,7 @@ static void write_file(const char *path, int f, uint64_t seed, int with_tip) {
     *dr_row_i32(&s, r, 0, 1) = status(f, i);
     *dr_row_i32(&s, r, 0, 2) = i % 2;
     *dr_row_i32(&s, r, 0, 3) = retained(f, i);
-    if (with_tip) *dr_row_i32(&s, r, 0, 4) = tipped(f, i);
+    if (with_tip) *dr_row_i32(&s, r, 0, 4) = tipcode(f, i);
     *dr_row_f64(&s, r, 0, dr_schema_find(&s, "loads_arm_peak_force")) = force(f, i);
     *dr_row_f64(&s, r, 0, dr_schema_find(&s, "p_x")) = i * 0.5;
   }
@@ -65,23 +72,30 @@ static void test_counts(void) {
   ENSURE(r->ngroups == 3 && r->g[0].device == -1 && r->g[1].device == 0 && r->g[2].device == 1);
   for (int gi = 0; gi < 3; gi++) {
     int dev = r->g[gi].device;
-    int n[2] = {0, 0}, x[2] = {0, 0}, t[2] = {0, 0}, b_ = 0, c_ = 0, tb = 0, tc = 0, m = 0;
+    int n[2] = {0, 0}, x[2] = {0, 0}, t[2] = {0, 0}, nt[2] = {0, 0}, ut[2] = {0, 0};
+    int b_ = 0, c_ = 0, tb = 0, tc = 0, tu = 0, m = 0;
     double fa[N], fb[N];
     size_t na = 0, nb = 0;
     for (int i = 0; i < N; i++) {
       if (dev >= 0 && i % 2 != dev) continue;
       for (int f = 0; f < 2; f++)
-        if (!status(f, i)) n[f]++, x[f] += retained(f, i), t[f] += tipped(f, i);
+        if (!status(f, i))
+          n[f]++, x[f] += retained(f, i), t[f] += tipped(f, i), nt[f] += tipdet(f, i), ut[f] += !tipdet(f, i);
       if (!status(0, i)) fa[na++] = force(0, i);
       if (!status(1, i)) fb[nb++] = force(1, i);
       if (status(0, i) || status(1, i)) continue;
       m++;
       b_ += retained(0, i) && !retained(1, i), c_ += !retained(0, i) && retained(1, i);
-      tb += tipped(0, i) && !tipped(1, i), tc += !tipped(0, i) && tipped(1, i);
+      if (!tipdet(0, i) || !tipdet(1, i)) tu++;
+      else tb += tipped(0, i) && !tipped(1, i), tc += !tipped(0, i) && tipped(1, i);
     }
     const dr_cmp_group *g = &r->g[gi];
     ENSURE(g->retained.na == n[0] && g->retained.xa == x[0] && g->retained.nb == n[1] && g->retained.xb == x[1]);
     ENSURE(g->tipped.have_a && g->tipped.have_b && g->tipped.xa == t[0] && g->tipped.xb == t[1]);
+    /* rates over the determined trials; the undetermined counted apart */
+    ENSURE(g->tipped.na == nt[0] && g->tipped.nb == nt[1] && g->tipped.ua == ut[0] && g->tipped.ub == ut[1]);
+    ENSURE(ut[0] > 0 && ut[1] > 0);
+    ENSURE_NEAR(g->tipped.ra, (double)t[0] / nt[0], 1e-15);
     double dd, lo, hi, p;
     dr_newcombe_diff(x[0], n[0], x[1], n[1], 1.959963984540054, &dd, &lo, &hi);
     ENSURE_NEAR(g->retained.diff, dd, 1e-15);
@@ -91,7 +105,7 @@ static void test_counts(void) {
     ENSURE(g->retained.m_a_only == b_ && g->retained.m_b_only == c_);
     dr_mcnemar(b_, c_, NULL, &p);
     ENSURE_NEAR(g->retained.m_p, p, 1e-15);
-    ENSURE(g->tipped.m_a_only == tb && g->tipped.m_b_only == tc);
+    ENSURE(g->tipped.m_a_only == tb && g->tipped.m_b_only == tc && g->tipped.m_undetermined == tu && tu > 0);
     ENSURE(!g->rested.have_a && !g->rested.have_b);
     /* the arm force distribution: B is A shifted by +25 N */
     const dr_cmp_dist *fd = NULL;
@@ -119,6 +133,7 @@ static void test_counts(void) {
   fclose(f);
   ENSURE(strstr(md, "| tipped over | ") && strstr(md, "| not in this file |"));
   ENSURE(strstr(md, "- tipped over: not in file B") != NULL);
+  ENSURE(strstr(md, " undetermined") != NULL);
   free(md);
   /* another seed: no matched trials */
   ENSURE(dr_compare_files(a, d, r, err, sizeof err) == 0);

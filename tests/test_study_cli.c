@@ -4,6 +4,9 @@
  * overwrites), `config -c CAMPAIGN.yaml` (validates, prints resolved keys; bad keys exit 2). */
 #include "campaign_util.h"
 #include "dr_test.h"
+#include "sensitivity.h"
+
+#include <math.h>
 
 static char dir[256], cfg[512], h5[512], csv[512], log_[512], js[512];
 
@@ -53,6 +56,28 @@ static void test_saltelli_campaign(void) {
   out = cu_read_text(js);
   ENSURE(strstr(out, "\"sampling\": \"saltelli\"") && strstr(out, "\"ST_hi\"") && strstr(out, "\"retained\""));
   free(out);
+  /* outputs as outcomes.h lists them; sim.after_contact 0.2 s: no trial rests, so tipped_over
+     (-1: undetermined) has no rows, never a copy of rested's */
+  dr_sens_result *sr = calloc(1, sizeof *sr);
+  char serr[1024] = "";
+  ENSURE(dr_sens_analyze(h5, 20, sr, serr, sizeof serr) == DR_OK);
+  int ktip = -1, krest = -1, kroll = -1, kprop = -1, kstage = -1, kpitch = -1;
+  for (int k = 0; k < sr->nout; k++) {
+    const char *o = sr->out[k];
+    if (!strcmp(o, "tipped_over")) ktip = k;
+    if (!strcmp(o, "rested")) krest = k;
+    if (!strcmp(o, "max_roll")) kroll = k;
+    if (!strcmp(o, "max_pitch")) kpitch = k;
+    if (!strcmp(o, "loads_prop_peak_force")) kprop = k;
+    if (!strcmp(o, "loads_stage_peak_force")) kstage = k;
+  }
+  ENSURE(ktip >= 0 && krest >= 0 && kroll >= 0 && kpitch >= 0 && kprop >= 0 && kstage >= 0);
+  if (ktip >= 0 && krest >= 0 && sr->ngroups == 1) {
+    ENSURE(sr->g[0].n == 10 && sr->g[0].n_out[krest] == 10 && sr->g[0].n_out[ktip] == 0); /* A and B rows */
+    ENSURE(isnan(sr->g[0].prcc[(size_t)ktip * (size_t)sr->nparam]));
+  }
+  dr_sens_free(sr);
+  free(sr);
   ENSURE(cu_run(log_, "sensitivity", cfg, NULL) == 2); /* not HDF5 */
   ENSURE(cu_run(log_, "sensitivity", h5, "--boot", "0", NULL) == 2);
   free(t->rows);

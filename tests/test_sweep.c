@@ -70,11 +70,17 @@ static void test_points_are_campaigns(void) {
   int good = 1;
   for (size_t r = 0; r < nr; r++) {
     int k = *dr_row_i32(rs, rows, r, dr_schema_find(rs, "design")), dev = *dr_row_i32(rs, rows, r, dr_schema_find(rs, "device"));
-    int nn = 0, ret = 0;
+    int nn = 0, ret = 0, tip[3] = {0, 0, 0}; /* tipped_over 0, 1, -1 (outcomes.h: -1 is undetermined) */
     for (size_t i = 0; i < t->n; i++)
       if (*dr_row_i32(&t->schema, t->rows, i, cdes) == k && *dr_row_i32(&t->schema, t->rows, i, cdev) == dev &&
-          *dr_row_i32(&t->schema, t->rows, i, cst) == 0)
+          *dr_row_i32(&t->schema, t->rows, i, cst) == 0) {
         nn++, ret += dr_summary_retained(&t->schema, t->rows, i);
+        int tv = *dr_row_i32(&t->schema, t->rows, i, dr_schema_find(&t->schema, "tipped_over"));
+        tip[tv == 0 ? 0 : tv == 1 ? 1 : 2]++;
+      }
+    good = good && *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tipped")) == tip[1] &&
+           *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tip_n")) == tip[0] + tip[1] &&
+           *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tip_undetermined")) == tip[2];
     good = good && *dr_row_i32(rs, rows, r, dr_schema_find(rs, "n")) == nn &&
            *dr_row_i32(rs, rows, r, dr_schema_find(rs, "retained")) == ret &&
            fabs(*dr_row_f64(rs, rows, r, dr_schema_find(rs, "rate")) - (double)ret / nn) < 1e-15;

@@ -1,0 +1,107 @@
+/* test_report_outcomes.c: the report reads tip-over as outcomes.h defines it. A small
+ * campaign file whose tipped_over holds 1, 0 and -1 (did not rest): the section-1 table
+ * counts tipped over the determined trials only, shows the undetermined apart, and a height
+ * at which no trial rested says "no verdict" instead of a 100 % tip-over. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dr_test.h"
+#include "h5log.h"
+#include "report.h"
+
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *s = malloc((size_t)n + 1);
+  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
+    free(s);
+    s = NULL;
+  }
+  fclose(f);
+  if (s) s[n] = '\0';
+  return s;
+}
+
+enum { NPER = 20 }; /* trials per height */
+
+/* height 15 m: i % 4 == 0 tipped, == 1 did not rest, else upright; 25 m: none rested */
+static int tip_code(int h, int i) {
+  if (h == 1) return -1;
+  return i % 4 == 0 ? 1 : i % 4 == 1 ? -1 : 0;
+}
+
+static void write_file(const char *path) {
+  dr_schema s;
+  dr_schema_init(&s);
+  int c_idx = dr_schema_add(&s, "index", DR_COL_I32, 1, "-", NULL);
+  int c_st = dr_schema_add(&s, "status", DR_COL_I32, 1, "-", NULL);
+  int c_draw = dr_schema_add(&s, "draw", DR_COL_I32, 1, "-", NULL);
+  int c_h = dr_schema_add(&s, "cfg_release_height", DR_COL_F64, 1, "m", NULL);
+  int c_ret = dr_schema_add(&s, "retained", DR_COL_I32, 1, "-", NULL);
+  int c_mt = dr_schema_add(&s, "max_tilt", DR_COL_F64, 1, "deg", NULL);
+  int c_rest = dr_schema_add(&s, "rested", DR_COL_I32, 1, "-", NULL);
+  int c_tip = dr_schema_add(&s, "tipped_over", DR_COL_I32, 1, "-", NULL);
+  dr_schema_finish(&s);
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = "campaign:\n  trials: 40\n";
+  m.seed = 3;
+  m.n_trials = 2 * NPER;
+  m.shard = "0/1";
+  m.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  char err[1024] = "";
+  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
+  char *rows = calloc(2 * NPER, s.row_size);
+  for (int k = 0; k < 2 * NPER; k++) {
+    void *r = rows + (size_t)k * s.row_size;
+    int hh = k / NPER, i = k % NPER, t = tip_code(hh, i);
+    *dr_row_i32(&s, r, 0, c_idx) = k;
+    *dr_row_i32(&s, r, 0, c_st) = 0;
+    *dr_row_i32(&s, r, 0, c_draw) = k;
+    *dr_row_f64(&s, r, 0, c_h) = hh ? 25.0 : 15.0;
+    *dr_row_i32(&s, r, 0, c_ret) = 1;
+    *dr_row_f64(&s, r, 0, c_mt) = 5.0;
+    *dr_row_i32(&s, r, 0, c_rest) = t >= 0;
+    *dr_row_i32(&s, r, 0, c_tip) = t;
+  }
+  ENSURE(dr_h5_append(h, rows, 2 * NPER, err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  free(rows);
+}
+
+static void test_tip_undetermined(void) {
+  const char *h5 = "test_report_outcomes.h5", *dir = "rep_outcomes_out";
+  write_file(h5);
+  ENSURE(system("rm -rf rep_outcomes_out") == 0);
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = dir;
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  char *md = slurp("rep_outcomes_out/report.md");
+  ENSURE(md != NULL);
+  if (!md) return;
+  /* 15 m: 5 tipped of the 15 determined (33.3 %), 5 undetermined */
+  const char *row15 = strstr(md, "| 15 m |");
+  ENSURE(row15 && strstr(row15, "| 5 of 15 | 33.33 %") && strstr(row15, "| 5 |"));
+  /* 25 m: no trial rested: no verdict, never "20 of 20" */
+  const char *row25 = strstr(md, "| 25 m |");
+  ENSURE(row25 && strstr(row25, "| 0 of 0 | no verdict | 20 |"));
+  ENSURE(strstr(md, "20 of 20") == NULL);
+  ENSURE(strstr(md, "undetermined: 25 of 40") != NULL);
+  free(md);
+}
+
+int main(void) {
+  RUN_TEST(test_tip_undetermined);
+  return TEST_SUMMARY();
+}
