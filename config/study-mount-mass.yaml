@@ -1,12 +1,14 @@
 # study-mount-mass.yaml: the device's gain as a function of where the battery sits (under
 # the hub or on top) and how heavy it is. Tumbling releases as in tumble.yaml (body rates
 # sigma 25 deg/s), paired: every draw is dropped with the device off, then on.
-# 2 mounts x 4 masses = 8 design points x 150 paired draws = 2400 trials (about 8 s
-# on 2 cores):
+# 2 mounts x 4 masses = 8 design points x 150 paired draws = 2400 trials:
 #   droprig sweep -c config/study-mount-mass.yaml -o mount-mass.h5
 #   droprig report mount-mass.h5 -o mount-mass-report      (section 9: maps, best point)
 include: freefall-15m.yaml
-sim.after_contact: 0.3
+# sim.after_contact 6 s: tip-over needs the vehicle at rest (sim.rest_*); after a 15-25 m
+# tumbling drop it bounces and rolls for 0.7-5 s (median 1.5 s), so 0.3 s left every trial
+# undetermined (0 of 2400 rested); with 6 s 2318 of 2400 rest (p90 4.7 s)
+sim.after_contact: 6.0
 campaign:
   trials: 150
   seed: 7
