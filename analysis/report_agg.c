@@ -216,17 +216,28 @@ double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part) {
 }
 
 /* the number in "key: value  # comment" of a resolved config text, NAN when absent */
-static double config_number(const char *text, const char *key) {
-  if (!text) return NAN;
+int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len) {
+  if (len) buf[0] = '\0';
+  if (!text) return -1;
   size_t kl = strlen(key);
   for (const char *p = text; (p = strstr(p, key)) != NULL; p += kl) {
-    if (p != text && p[-1] != ' ' && p[-1] != '\n') continue;
+    if (p != text && p[-1] != '\n') continue; /* the whole key at the start of a line */
     if (p[kl] != ':') continue;
-    char *end;
-    double v = strtod(p + kl + 1, &end);
-    if (end != p + kl + 1) return v;
+    const char *q = p + kl + 1;
+    while (*q == ' ' || *q == '\t') q++;
+    size_t n = strcspn(q, "\n#");
+    while (n > 0 && (q[n - 1] == ' ' || q[n - 1] == '\t' || q[n - 1] == '\r')) n--;
+    snprintf(buf, len, "%.*s", (int)n, q);
+    return 0;
   }
-  return NAN;
+  return -1;
+}
+
+double dr_rconfig_num(const char *text, const char *key) {
+  char b[64], *end;
+  if (dr_rconfig_str(text, key, b, sizeof b) != 0 || !b[0]) return NAN;
+  double v = strtod(b, &end);
+  return end != b ? v : NAN;
 }
 
 /* release-height classes (dr_hbins) and the per-trial class */
@@ -350,10 +361,21 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
       else if (m != mode) unique = 0;
     }
     int mi = (int)mode;
+    /* without a per-trial mode: the file's own setting (campaign.device_mode for the device-on
+       half of a paired campaign, else controller.mode), never a guess */
+    char cm[32] = "";
+    if (!(unique && isfinite(mode))) {
+      char paired[16] = "";
+      dr_rconfig_str(c->campaign_resolved, "campaign.paired", paired, sizeof paired);
+      if (g == 1 && !strcmp(paired, "true")) dr_rconfig_str(c->campaign_resolved, "campaign.device_mode", cm, sizeof cm);
+      else if (g == 0 && !strcmp(paired, "true")) snprintf(cm, sizeof cm, "off");
+      else dr_rconfig_str(c->config_resolved, "controller.mode", cm, sizeof cm);
+    } else if (mode == mi && mi >= 0 && mi < 4) {
+      snprintf(cm, sizeof cm, "%s", dr_report_mode_names[mi]);
+    }
     if (!c->grouped) snprintf(c->glabel[g], sizeof c->glabel[g], "all trials");
-    else if (unique && isfinite(mode) && mode == mi && mi >= 0 && mi < 4)
-      snprintf(c->glabel[g], sizeof c->glabel[g], "device %s (%s)", g ? "on" : "off",
-               dr_report_mode_names[mi]);
+    else if (cm[0] && strcmp(cm, "off") != 0)
+      snprintf(c->glabel[g], sizeof c->glabel[g], "device %s (%s)", g ? "on" : "off", cm);
     else snprintf(c->glabel[g], sizeof c->glabel[g], "device %s", g ? "on" : "off");
   }
   /* what /summary's `mode` means: the controller mode (contract), unless only the
@@ -368,8 +390,12 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
   int rc = compute_tables(c, nm);
   if (derive_hbins(c) != 0) return -1;
   derive_cells(c);
-  c->allow_arm_moment = config_number(c->config_resolved, "loads.allowable_arm_moment");
-  c->upright_tilt = config_number(c->config_resolved, "metrics.upright_tilt");
+  c->allow_arm_moment = dr_rconfig_num(c->config_resolved, "loads.allowable_arm_moment");
+  c->upright_tilt = dr_rconfig_num(c->config_resolved, "metrics.upright_tilt");
+  char gm[32];
+  c->gear_model_cfg = dr_rconfig_str(c->config_resolved, "gear.model", gm, sizeof gm) != 0 ? -1
+                      : !strcmp(gm, "compliant")                                            ? 1
+                                                                                            : 0;
   return rc ? -1 : 0;
 }
 

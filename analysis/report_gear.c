@@ -15,11 +15,14 @@
 #define DR_GEAR_NMODEL 2
 static const char *const model_names[DR_GEAR_NMODEL] = {"rigid gear", "compliant gear"};
 
-/* the model of trial i: 0 rigid, 1 compliant; -1 failed trial */
+/* the model of trial i: 0 rigid, 1 compliant; -1 failed trial. p_gear_model when gear.model
+   is dispersed, else the file's gear.model (config_resolved); rigid only for a file that
+   names neither (written before the compliant gear) */
 static int model_of(const dr_rcampaign *c, size_t i) {
   if (c->grp[i] < 0) return -1;
   const double *gm = c->tr.c[DR_RC_GEAR_MODEL];
-  return gm && isfinite(gm[i]) && gm[i] > 0.5 ? 1 : 0;
+  if (gm) return isfinite(gm[i]) && gm[i] > 0.5 ? 1 : 0;
+  return c->gear_model_cfg == 1;
 }
 
 /* one scatter, one series per model present; 1 = nothing to draw */
@@ -159,6 +162,21 @@ void dr_report_sec_gear(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
               "height and the tilt at impact, per gear model (`gear.model`; rigid and compliant in one campaign "
               "when it is dispersed, e.g. config/gear-envelope.yaml). A compliant leg bottoms at `gear.stroke` "
               "(`gear_bottomed`) and breaks above `gear.fail_force` (`gear_failed`).");
+  /* the settings named above, from this file */
+  char gm[32] = "", stroke[32] = "", fail[32] = "";
+  dr_rconfig_str(c->config_resolved, "gear.model", gm, sizeof gm);
+  dr_rconfig_str(c->config_resolved, "gear.stroke", stroke, sizeof stroke);
+  dr_rconfig_str(c->config_resolved, "gear.fail_force", fail, sizeof fail);
+  if (c->tr.c[DR_RC_GEAR_MODEL])
+    dr_doc_para(d, "In this file `gear.model` is dispersed (`p_gear_model`); `gear.stroke` %s m, `gear.fail_force` %s N.",
+                stroke[0] ? stroke : "n/a", fail[0] ? fail : "n/a");
+  else if (gm[0])
+    dr_doc_para(d, "In this file every trial has `gear.model: %s` (not dispersed)%s%s%s%s%s.", gm,
+                c->gear_model_cfg == 1 ? "; `gear.stroke` " : "", c->gear_model_cfg == 1 ? stroke : "",
+                c->gear_model_cfg == 1 ? " m, `gear.fail_force` " : "", c->gear_model_cfg == 1 ? fail : "",
+                c->gear_model_cfg == 1 ? " N" : "");
+  else
+    dr_doc_para(d, "This file names no `gear.model` (written before the compliant gear): its trials are rigid gear.");
   per_leg_arm_bars(d, c, o);
   if (o->failed) return;
   int any_arm = 0;

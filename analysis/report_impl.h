@@ -157,6 +157,12 @@ typedef struct dr_hcell {
   double ret_lo, ret_hi, tip_lo, tip_hi;   /* Wilson 95 % */
 } dr_hcell;
 
+/* the value of `key` (the whole dotted key at the start of a line) in a resolved
+ * configuration text (config_resolved, campaign_resolved: `key: value  # doc` lines):
+ * 0 and the value without its comment, or -1 and "" when absent (text NULL included) */
+int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len);
+double dr_rconfig_num(const char *text, const char *key); /* NAN when absent or not a number */
+
 typedef struct dr_rcampaign {
   const char *path;
   const char *name;          /* the file name without its folder (what the text shows) */
@@ -185,6 +191,8 @@ typedef struct dr_rcampaign {
   dr_hcell cell[DR_HBIN_MAX][2]; /* [class][device group] */
   double allow_arm_moment;   /* N m, loads.allowable_arm_moment of the file, NAN if absent */
   double upright_tilt;       /* deg, metrics.upright_tilt of the file, NAN if absent */
+  int gear_model_cfg;        /* gear.model of config_resolved: 0 rigid, 1 compliant, -1 absent
+                                (the model of every trial unless p_gear_model disperses it) */
 } dr_rcampaign;
 
 /* reads everything the report needs. Returns DR_REPORT_OK, or DR_REPORT_BAD_INPUT with

@@ -130,7 +130,8 @@ static void group_stat_table(dr_doc *d, const dr_rcampaign *c, double *buf, cons
 }
 
 /* the value of `key: value` in a YAML-ish text, "" when absent (first match of the last
- * path component, good enough for a flat or indented resolved config) */
+ * path component): only for the campaign file's own text (nested YAML) of files without
+ * config_resolved; a resolved configuration is read with dr_rconfig_str */
 static void config_value(const char *text, const char *key, char *buf, size_t len) {
   buf[0] = '\0';
   if (!text) return;
@@ -205,8 +206,10 @@ static void sec_metadata(dr_doc *d, const dr_rcampaign *c) {
   /* columns the report would use but that the file lacks */
   dr_sbuf miss = {0};
   int nmiss = 0;
-  for (int r = 0; r < DR_RC_N; r++)
+  for (int r = 0; r < DR_RC_N; r++) {
+    if (r == DR_RC_GEAR_MODEL && c->gear_model_cfg >= 0) continue; /* not dispersed: the file's gear.model */
     if (!t->c[r]) dr_sb_printf(&miss, "%s`%s`", nmiss++ ? ", " : "", dr_rc_name(r));
+  }
   if (nmiss) dr_doc_para(d, "Columns not in this file (the parts of the report that need them say so): %s.", dr_sb_str(&miss));
   dr_sb_free(&miss);
   dr_doc_para(d, "The configuration (campaign file, resolved scenario, dispersions) is at the end of the report.");
@@ -420,8 +423,8 @@ static void sec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf)
 
   dr_doc_heading(d, 3, "3.3 Arm root bending moment");
   char allow[64];
-  config_value(c->config_resolved, "allowable_arm_moment", allow, sizeof allow);
-  if (!allow[0]) config_value(c->meta.config_yaml, "allowable_arm_moment", allow, sizeof allow);
+  dr_rconfig_str(c->config_resolved, "loads.allowable_arm_moment", allow, sizeof allow);
+  if (!allow[0]) config_value(c->meta.config_yaml, "allowable_arm_moment", allow, sizeof allow); /* older files */
   if (c->tr.c[DR_RC_ARM_MOMENT] && !any_load(c, DR_RC_ARM_MOMENT)) {
     dr_doc_para(d, "Arm root bending moment: no load (0 N m in every ok trial: no arm or motor touched the ground).");
   } else {
@@ -989,10 +992,16 @@ static void sec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
     long nu = 0;
     for (int k = 0; k < nh; k++)
       for (int g = 0; g < 2; g++) nu += c->cell[k][g].tip_undet;
-    dr_doc_para(d, "Retained: tilt below `metrics.retention_tilt` from release to first contact. Tipped over: upright at "
-                "first contact and tilted past `metrics.upright_tilt` at rest; a trial that did not come to rest has "
-                "no verdict (undetermined: %ld of %ld) and the tip-over rate is taken over the determined trials "
-                "only.%s", nu, nt, rs);
+    char rt[32] = "", ut[32] = "", ac[32] = "";
+    dr_rconfig_str(c->config_resolved, "metrics.retention_tilt", rt, sizeof rt);
+    dr_rconfig_str(c->config_resolved, "metrics.upright_tilt", ut, sizeof ut);
+    dr_rconfig_str(c->config_resolved, "sim.after_contact", ac, sizeof ac);
+    dr_doc_para(d, "Retained: tilt below `metrics.retention_tilt`%s%s%s from release to first contact. Tipped over: "
+                "upright at first contact and tilted past `metrics.upright_tilt`%s%s%s at rest; a trial that did not "
+                "come to rest within `sim.after_contact`%s%s%s has no verdict (undetermined: %ld of %ld) and the "
+                "tip-over rate is taken over the determined trials only.%s",
+                rt[0] ? " (" : "", rt, rt[0] ? " deg)" : "", ut[0] ? " (" : "", ut, ut[0] ? " deg)" : "",
+                ac[0] ? " (" : "", ac, ac[0] ? " s)" : "", nu, nt, rs);
     if (nt > 0 && nu == nt)
       dr_doc_para(d, "**No trial came to rest**, so tip-over is undetermined for all of them: lengthen "
                   "`sim.after_contact` (the run after first contact) if tip-over is the question.");

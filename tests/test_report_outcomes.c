@@ -1,7 +1,10 @@
 /* test_report_outcomes.c: the report reads tip-over as outcomes.h defines it. A small
  * campaign file whose tipped_over holds 1, 0 and -1 (did not rest): the section-1 table
  * counts tipped over the determined trials only, shows the undetermined apart, and a height
- * at which no trial rested says "no verdict" instead of a 100 % tip-over. */
+ * at which no trial rested says "no verdict" instead of a 100 % tip-over. Labels from the
+ * file: a campaign with `gear.model: compliant` set (not dispersed, no p_gear_model column)
+ * is labelled compliant, and without a cfg_controller_mode column the device-on group is
+ * named by the file's campaign.device_mode. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -101,7 +104,83 @@ static void test_tip_undetermined(void) {
   free(md);
 }
 
+/* paired, compliant gear not dispersed, no cfg_controller_mode column */
+static void write_gear_file(const char *path) {
+  dr_schema s;
+  dr_schema_init(&s);
+  int c_idx = dr_schema_add(&s, "index", DR_COL_I32, 1, "-", NULL);
+  int c_st = dr_schema_add(&s, "status", DR_COL_I32, 1, "-", NULL);
+  int c_draw = dr_schema_add(&s, "draw", DR_COL_I32, 1, "-", NULL);
+  int c_dev = dr_schema_add(&s, "device", DR_COL_I32, 1, "-", NULL);
+  int c_h = dr_schema_add(&s, "cfg_release_height", DR_COL_F64, 1, "m", NULL);
+  int c_ret = dr_schema_add(&s, "retained", DR_COL_I32, 1, "-", NULL);
+  int c_share = dr_schema_add(&s, "loads_gear_share", DR_COL_F64, 1, "-", NULL);
+  int c_arm = dr_schema_add(&s, "loads_per_arm_peak_force", DR_COL_F64, 4, "N", NULL);
+  int c_bot = dr_schema_add(&s, "gear_bottomed", DR_COL_I32, 1, "-", NULL);
+  int c_fail = dr_schema_add(&s, "gear_failed", DR_COL_I32, 1, "-", NULL);
+  dr_schema_finish(&s);
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = "gear.model: compliant\ncampaign:\n  trials: 20\n  paired: true\n";
+  m.seed = 4;
+  m.n_trials = 2 * NPER;
+  m.shard = "0/1";
+  m.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  char err[1024] = "";
+  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
+  char *rows = calloc(2 * NPER, s.row_size);
+  for (int k = 0; k < 2 * NPER; k++) {
+    void *r = rows + (size_t)k * s.row_size;
+    *dr_row_i32(&s, r, 0, c_idx) = k;
+    *dr_row_i32(&s, r, 0, c_st) = 0;
+    *dr_row_i32(&s, r, 0, c_draw) = k / 2;
+    *dr_row_i32(&s, r, 0, c_dev) = k % 2;
+    *dr_row_f64(&s, r, 0, c_h) = 5.0 + k;
+    *dr_row_i32(&s, r, 0, c_ret) = k % 3 != 0;
+    *dr_row_f64(&s, r, 0, c_share) = 0.5;
+    for (int a = 0; a < 4; a++) dr_row_f64(&s, r, 0, c_arm)[a] = 10.0 * a + k;
+    *dr_row_i32(&s, r, 0, c_bot) = k > 10 ? 4 : 0;
+    *dr_row_i32(&s, r, 0, c_fail) = k > 30;
+  }
+  ENSURE(dr_h5_append(h, rows, 2 * NPER, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_str(h, "/", "config_resolved",
+                              "gear.model: compliant  # -; rigid: ...; compliant: ...\n"
+                              "gear.stroke: 0.015  # m; travel\ngear.fail_force: 1.2e+03  # N; breaks\n"
+                              "controller.mode: off  # -; mode\n",
+                              err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_str(h, "/", "campaign_resolved",
+                              "campaign.trials: 20\ncampaign.paired: true\ncampaign.device_mode: roll_only\n", err,
+                              sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  free(rows);
+}
+
+static void test_labels_from_file(void) {
+  const char *h5 = "test_report_gearcfg.h5", *dir = "rep_gearcfg_out";
+  write_gear_file(h5);
+  ENSURE(system("rm -rf rep_gearcfg_out") == 0);
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = dir;
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  char *md = slurp("rep_gearcfg_out/report.md");
+  ENSURE(md != NULL);
+  if (!md) return;
+  ENSURE(strstr(md, "| compliant gear | 40 |") != NULL);
+  ENSURE(strstr(md, "rigid gear") == NULL);
+  ENSURE(strstr(md, "every trial has `gear.model: compliant` (not dispersed); `gear.stroke` 0.015 m") != NULL);
+  ENSURE(strstr(md, "`p_gear_model`") == NULL); /* not listed as a missing column */
+  ENSURE(strstr(md, "device on (roll_only)") != NULL);
+  free(md);
+}
+
 int main(void) {
   RUN_TEST(test_tip_undetermined);
+  RUN_TEST(test_labels_from_file);
   return TEST_SUMMARY();
 }
