@@ -165,6 +165,7 @@ int dr_report_write(const dr_report_opts *o, char *err, size_t errlen) {
     goto done;
   }
   if (dr_report_study_section(o->input, &out, &doc) != 0 && snprintf(err, errlen, "%s", out.err) >= 0) goto done;
+  dr_report_sec_config(&doc, &c); /* last: after the design study of a sweep file */
   dr_report_reduced_note(&c, &doc); /* model: paper_reduced is labelled after the title */
   if (o->formats & DR_REPORT_MD) {
     dr_doc_render_md(&doc, &md);

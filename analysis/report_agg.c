@@ -185,6 +185,7 @@ static int compute_tables(dr_rcampaign *c, size_t nm) {
   in.orientation = c->tr.c[DR_RC_ORIENT];
   in.draw = c->tr.c[DR_RC_DRAW];
   in.device = dev;
+  in.design = c->tr.c[DR_RC_DESIGN];
   for (int p = 0; p < DR_NPART; p++) {
     in.impulse[p] = c->tr.c[rc_impulse[p]];
     in.peak_force[p] = c->tr.c[rc_peak[p]];
@@ -374,7 +375,7 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
       snprintf(cm, sizeof cm, "%s", dr_report_mode_names[mi]);
     }
     if (!c->grouped) snprintf(c->glabel[g], sizeof c->glabel[g], "all trials");
-    else if (cm[0] && strcmp(cm, "off") != 0)
+    else if (cm[0])
       snprintf(c->glabel[g], sizeof c->glabel[g], "device %s (%s)", g ? "on" : "off", cm);
     else snprintf(c->glabel[g], sizeof c->glabel[g], "device %s", g ? "on" : "off");
   }

@@ -56,6 +56,7 @@ const char *dr_fmt_fixed(char *buf, size_t len, double v, int decimals);
   C(DEVICE, "device")                                                      \
   C(HEIGHT, "cfg_release_height")                                          \
   C(MODE, "cfg_controller_mode")                                           \
+  C(DESIGN, "design")                                                      \
   R(FALL_TIME, fall_time)                                                  \
   R(IMPACT_SPEED, impact_speed)                                            \
   R(TILT, tilt_at_impact)                                                  \
@@ -157,6 +158,19 @@ typedef struct dr_hcell {
   double ret_lo, ret_hi, tip_lo, tip_hi;   /* Wilson 95 % */
 } dr_hcell;
 
+/* device-off / device-on pairs per (design point, draw), report_pairs.c */
+typedef struct dr_rpair_cell {
+  long n, both, off_only, on_only, neither; /* pairs; retained in both, off only (b), on only (c), neither */
+  double p;                                 /* McNemar exact two-sided p (NAN: no pairs) */
+  double delta;                             /* retention on - off over the pairs */
+} dr_rpair_cell;
+typedef struct dr_rpairs {
+  dr_rpair_cell bin[DR_HBIN_MAX]; /* per release-height class of the device-off trial */
+  dr_rpair_cell all;
+  long unpaired;                  /* ok trials with a draw but no twin */
+  int by_design;                  /* the file has a `design` column (a sweep): pairs never cross points */
+} dr_rpairs;
+
 /* the value of `key` (the whole dotted key at the start of a line) in a resolved
  * configuration text (config_resolved, campaign_resolved: `key: value  # doc` lines):
  * 0 and the value without its comment, or -1 and "" when absent (text NULL included) */
@@ -230,6 +244,10 @@ int dr_rpooled_retention(const dr_rcampaign *c, int device, long *n, long *retai
 /* orientation counts of a device group pooled over heights (table or trials);
  * counts[DR_NORIENT]; returns the total */
 long dr_rpooled_orientation(const dr_rcampaign *c, int device, long counts[DR_NORIENT]);
+
+/* the pairs of the file (report_pairs.c): 0 with pairs, 1 none (unpaired or no draw /
+ * device / retained column), -1 out of memory */
+int dr_rpairs_compute(const dr_rcampaign *c, dr_rpairs *p);
 
 /* largest peak force of trial i over the part classes (N) and its class (-1: none) */
 double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part);
@@ -355,8 +373,11 @@ typedef struct dr_rfilm {
  * returns -1 only when a written file cannot be renamed into place (out->err). */
 int dr_report_render_films(const dr_report_opts *o, const dr_rcampaign *c, dr_rout *out, dr_rfilm film[2]);
 
-/* builds every section into d (writing the figures into o); film: section 8's filmstrips */
+/* builds sections 1-8 into d (writing the figures into o); film: section 8's filmstrips.
+ * The caller adds the design study (report_study.c) and then the configuration. */
 int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr_rfilm film[2], dr_rout *o,
                     dr_doc *d);
+/* the configuration dump (campaign file, resolved scenario, dispersions): the report's end */
+void dr_report_sec_config(dr_doc *d, const dr_rcampaign *c);
 
 #endif

@@ -208,12 +208,37 @@ static void sec_metadata(dr_doc *d, const dr_rcampaign *c) {
   int nmiss = 0;
   for (int r = 0; r < DR_RC_N; r++) {
     if (r == DR_RC_GEAR_MODEL && c->gear_model_cfg >= 0) continue; /* not dispersed: the file's gear.model */
+    if (r == DR_RC_DESIGN) continue;                                   /* sweep files only */
     if (!t->c[r]) dr_sb_printf(&miss, "%s`%s`", nmiss++ ? ", " : "", dr_rc_name(r));
   }
   if (nmiss) dr_doc_para(d, "Columns not in this file (the parts of the report that need them say so): %s.", dr_sb_str(&miss));
   dr_sb_free(&miss);
   dr_doc_para(d, "The configuration (campaign file, resolved scenario, dispersions) is at the end of the report.");
   (void)b;
+}
+
+/* orientation counts per (height class, group) from /trials */
+static void orientation_bins(dr_doc *d, const dr_rcampaign *c) {
+  const char *hh[7] = {"release height", "group", "n", "upright", "side", "inverted", "none"};
+  dr_doc_table(d, 7, hh, "llrrrrr");
+  int nb = c->hb.n ? c->hb.n : 1;
+  for (int k = 0; k < nb; k++)
+    for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      long cnt[DR_NORIENT] = {0}, n = 0;
+      for (size_t i = 0; i < c->tr.n; i++) {
+        if (c->grp[i] < 0 || (c->hb.n && c->hbin[i] != k) || (c->grouped && c->grp[i] != g)) continue;
+        double v = c->tr.c[DR_RC_ORIENT][i];
+        int o = isfinite(v) && v >= 0 && v < DR_NORIENT ? (int)v : 0;
+        cnt[o]++;
+        n++;
+      }
+      if (n == 0) continue;
+      dr_doc_cell(d, "%s", c->hb.n ? c->hb.label[k] : "all");
+      dr_doc_cell(d, "%s", c->glabel[g]);
+      dr_doc_cell(d, "%ld", n);
+      for (int o = 1; o <= 3; o++) dr_doc_cell(d, "%ld", cnt[o]);
+      dr_doc_cell(d, "%ld", cnt[0]);
+    }
 }
 
 /* ------------------------------------------------------------ 2. retention */
@@ -262,9 +287,11 @@ static void sec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
           dr_doc_cell(d, "%ld", e->retained);
           dr_doc_cell(d, "%s", pct_ci(pb, sizeof pb, e->retained, e->n, e->ret_lo, e->ret_hi));
         }
-      dr_doc_para(d, "Per exact height (`/summary/retention`):");
+      dr_doc_para(d, "The per-height rows (n = 1 or so each) are not printed: they are in `/summary/retention` "
+                  "and trials.csv.");
+    } else {
+      emit_table(d, c, &c->retention, sp, (int)(sizeof sp / sizeof sp[0]));
     }
-    emit_table(d, c, &c->retention, sp, (int)(sizeof sp / sizeof sp[0]));
     figure(d, dr_fig_retention(c, o, "retention.png"), "retention.png",
            "Stability retention per release height, device off vs on; error bars: Wilson 95 % interval.",
            "No retention figure: no rates to plot.");
@@ -297,6 +324,35 @@ static void sec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
     }
   }
   dr_doc_heading(d, 3, "2.2 Paired effect of the device (McNemar)");
+  dr_rpairs pr;
+  if ((c->hb.continuous || c->tr.c[DR_RC_DESIGN]) && dr_rpairs_compute(c, &pr) == 0) {
+    /* per height class from /trials: /summary/paired has one row per exact height (continuous)
+       or pairs by draw across the design points (sweep) */
+    dr_doc_para(d, "Device-off and device-on trials of the same %s form a pair (computed from `/trials`, both halves "
+                "ok), per release-height class of the pair. b = retained with the device off only, c = retained "
+                "with the device on only; exact two-sided binomial p, delta = rate on - rate off.%s",
+                pr.by_design ? "design point and dispersion draw" : "dispersion draw",
+                c->hb.continuous ? " `/summary/paired` holds one row per exact height and is not printed." : "");
+    const char *hh[8] = {"release height", "pairs", "both retained", "off only (b)", "on only (c)", "neither",
+                         "exact p", "delta"};
+    dr_doc_table(d, 8, hh, "lrrrrrrr");
+    char pb[2][48];
+    int nb = c->hb.n ? c->hb.n : 1;
+    for (int k = 0; k <= nb; k++) {
+      const dr_rpair_cell *e = k < nb ? &pr.bin[k] : &pr.all;
+      if (e->n == 0 || (k == nb && nb == 1)) continue;
+      dr_doc_cell(d, "%s", k == nb ? "all" : c->hb.n ? c->hb.label[k] : "all");
+      dr_doc_cell(d, "%ld", e->n);
+      dr_doc_cell(d, "%ld", e->both);
+      dr_doc_cell(d, "%ld", e->off_only);
+      dr_doc_cell(d, "%ld", e->on_only);
+      dr_doc_cell(d, "%ld", e->neither);
+      dr_doc_cell(d, "%s", dr_fmt_g(pb[0], sizeof pb[0], e->p));
+      dr_doc_cell(d, "%s", dr_fmt_pct(pb[1], sizeof pb[1], e->delta));
+    }
+    if (pr.unpaired) dr_doc_para(d, "%ld ok trials have no twin (the other half failed or is missing).", pr.unpaired);
+    return;
+  }
   if (c->paired.nrows == 0) {
     dr_doc_para(d, "No paired comparison: %s%s.", source_of(&c->paired, "paired", src, sizeof src),
                 c->paired.computed ? "" : " and it cannot be recomputed (needs `retained`, `draw` and `device`)");
@@ -534,13 +590,19 @@ static void sec_tilt(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) 
                 source_of(&c->orientation, "orientation", src, sizeof src));
     return;
   }
-  dr_doc_para(d, "Trials per orientation class at first contact, %s.",
-              source_of(&c->orientation, "orientation", src, sizeof src));
   static const col_spec sp[] = {{"release_height", "release height (m)", 'h', 0}, {"mode", "mode", 'm', 0},
                                 {"upright", "upright", 'i', 0}, {"side", "side", 'i', 0},
                                 {"inverted", "inverted", 'i', 0}, {"none", "none", 'i', 0},
                                 {"n_failed", "failed", 'i', 1}};
-  emit_table(d, c, &c->orientation, sp, (int)(sizeof sp / sizeof sp[0]));
+  if (c->hb.continuous && c->tr.c[DR_RC_ORIENT]) {
+    dr_doc_para(d, "Trials per orientation class at first contact per release-height class (computed from "
+                "`/trials`, ok trials; `/summary/orientation` holds one row per exact height and is not printed).");
+    orientation_bins(d, c);
+  } else {
+    dr_doc_para(d, "Trials per orientation class at first contact, %s.",
+                source_of(&c->orientation, "orientation", src, sizeof src));
+    emit_table(d, c, &c->orientation, sp, (int)(sizeof sp / sizeof sp[0]));
+  }
   figure(d, dr_fig_orientation(c, o, "orientation.png"), "orientation.png",
          "Orientation class at first contact, share of trials per device state (pooled over heights).",
          "No orientation counts to plot.");
@@ -715,7 +777,11 @@ static void measure(const dr_rcampaign *c, double *buf, paper_cmp *m) {
   const dr_rtable *t = &c->paired;
   int cp = dr_rtable_col(t, "n_pairs"), cb = dr_rtable_col(t, "off_only"), cc = dr_rtable_col(t, "on_only");
   m->p = NAN;
-  if (cp >= 0 && cb >= 0 && cc >= 0) {
+  dr_rpairs pr;
+  if (c->tr.c[DR_RC_DESIGN] && dr_rpairs_compute(c, &pr) == 0) {
+    /* a sweep file: its /summary/paired pairs by draw across the design points */
+    m->pairs = pr.all.n, m->b = pr.all.off_only, m->c = pr.all.on_only, m->p = pr.all.p;
+  } else if (cp >= 0 && cb >= 0 && cc >= 0) {
     for (size_t r = 0; r < t->nrows; r++) {
       m->pairs += (long)dr_rtable_get(t, r, cp);
       m->b += (long)dr_rtable_get(t, r, cb);
@@ -1132,7 +1198,7 @@ static void sec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
 
 /* ------------------------------------------------------------ configuration (last) */
 
-static void sec_config(dr_doc *d, const dr_rcampaign *c) {
+void dr_report_sec_config(dr_doc *d, const dr_rcampaign *c) {
   dr_doc_heading(d, 2, "Configuration");
   dr_doc_code(d, "Campaign configuration (`config_yaml`)", "yaml",
               c->meta.config_yaml[0] ? c->meta.config_yaml : "# not in this file\n");
@@ -1238,7 +1304,6 @@ int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr
   if (!o->failed) dr_report_sec_gear(d, c, o); /* report_gear.c */
   if (!o->failed) sec_paper(d, c, paper, buf);
   if (!o->failed) sec_films(d, c, film); /* rendered by report_film.c */
-  if (!o->failed) sec_config(d, c);
   free(buf);
   if (d->oom && !o->failed) {
     snprintf(o->err, sizeof o->err, "%s: out of memory building the report", o->dir);

@@ -170,22 +170,30 @@ oom:
   return -1;
 }
 
+/* the pair slot of trial i: (design, draw) -> design * (maxdraw + 1) + draw; -1 without a draw */
+static long pair_slot(const dr_summary_input *in, size_t i, long maxdraw) {
+  double dv = at(in->draw, i, -1.0), k = at(in->design, i, 0.0);
+  if (!(dv >= 0 && dv < 2147483647.0) || !(k >= 0 && k < 2147483647.0)) return -1;
+  return (long)k * (maxdraw + 1) + (long)dv;
+}
+
 static int compute_pairs(const dr_summary_input *in, dr_summary *out) {
   size_t n = in->n;
-  long maxdraw = -1;
+  long maxdraw = -1, maxdes = 0;
   for (size_t i = 0; i < n; i++) {
-    double d = at(in->draw, i, -1.0);
+    double d = at(in->draw, i, -1.0), k = at(in->design, i, 0.0);
     if (d >= 0 && d < 2147483647.0 && (long)d > maxdraw) maxdraw = (long)d;
+    if (k >= 0 && k < 2147483647.0 && (long)k > maxdes) maxdes = (long)k;
   }
-  size_t nd = (size_t)(maxdraw + 1);
+  size_t nd = (size_t)(maxdraw + 1) * (size_t)(maxdes + 1);
   long *off = malloc((nd ? nd : 1) * sizeof *off), *on = malloc((nd ? nd : 1) * sizeof *on);
   double *hs = malloc((nd ? nd : 1) * sizeof *hs);
   if (!off || !on || !hs) goto oom;
   for (size_t d = 0; d < nd; d++) off[d] = on[d] = -1;
   for (size_t i = 0; i < n; i++) {
-    double dv = at(in->draw, i, -1.0);
-    if (!(dv >= 0 && dv < 2147483647.0)) continue;
-    size_t d = (size_t)dv;
+    long slot = pair_slot(in, i, maxdraw);
+    if (slot < 0) continue;
+    size_t d = (size_t)slot;
     double dev = at(in->device, i, 0.0);
     if (dev != 0 && dev == dev) on[d] = (long)i;
     else off[d] = (long)i;
@@ -259,14 +267,14 @@ void dr_summary_free(dr_summary *s) {
 
 /* the input's columns, in the order of this list (slot, /trials name) */
 enum { IN_STATUS, IN_HEIGHT, IN_MODE, IN_RETAINED, IN_MAX_TILT, IN_ORIENT, IN_TIPPED, IN_DRAW, IN_DEVICE,
-       IN_IMPULSE, IN_PEAK = IN_IMPULSE + DR_NCLASS, IN_N = IN_PEAK + DR_NCLASS };
+       IN_DESIGN, IN_IMPULSE, IN_PEAK = IN_IMPULSE + DR_NCLASS, IN_N = IN_PEAK + DR_NCLASS };
 
 _Static_assert(IN_N == DR_SUMMARY_NCOLS, "summary.h's DR_SUMMARY_NCOLS counts the input slots");
 
 dr_rc dr_summary_cols_init(dr_summary_cols *sc, const dr_schema *s, size_t n) {
   static const char *const names[IN_IMPULSE] = {"status", "cfg_release_height", "cfg_controller_mode",
                                                 "retained", "max_tilt", "orientation_at_impact",
-                                                "tipped_over", "draw", "device"};
+                                                "tipped_over", "draw", "device", "design"};
   size_t used = 0;
   memset(sc, 0, sizeof *sc);
   for (int k = 0; k < IN_N; k++) {
@@ -297,6 +305,7 @@ dr_rc dr_summary_cols_init(dr_summary_cols *sc, const dr_schema *s, size_t n) {
   in->tipped_over = slot[IN_TIPPED];
   in->draw = slot[IN_DRAW];
   in->device = slot[IN_DEVICE];
+  in->design = slot[IN_DESIGN];
   for (int c = 0; c < DR_NCLASS; c++) {
     in->impulse[c] = slot[IN_IMPULSE + c];
     in->peak_force[c] = slot[IN_PEAK + c];

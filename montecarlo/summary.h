@@ -14,7 +14,8 @@
  *   loads        per (mode, part class of src/rig.h's DR_PART_CLASSES in order): mode, class,
  *                impulse_mean/_p50/_p95/_max, peak_force_mean/_p50/_p95/_max, n
  *                (dr_sample_stats_of: quantiles Hyndman-Fan type 7; NaN loads are left out)
- *   paired       (paired campaigns) per release height: release_height, n_pairs, both,
+ *   paired       (paired campaigns) per release height: pairs of one (design, draw),
+ *                device off and on (design: sweep files); release_height, n_pairs, both,
  *                off_only (b: retained off, lost on), on_only (c), neither, mcnemar_chi2,
  *                mcnemar_p (exact two-sided binomial), delta_rate (on - off), n_unpaired
  * A trial is retained when the result column `retained` exists and is nonzero; without
@@ -45,6 +46,7 @@ typedef struct dr_summary_input {
   const double *tipped_over;   /* 1 tipped, 0 not, < 0 did not rest; NULL: no tipover table */
   const double *draw;          /* dispersion draw (paired table); NULL or < 0: not paired */
   const double *device;        /* nonzero: device on (paired table) */
+  const double *design;        /* design point of a sweep file: pairs are (design, draw); NULL: one point */
   const double *impulse[DR_NCLASS];    /* N s, loads_<class>_impulse */
   const double *peak_force[DR_NCLASS]; /* N, loads_<class>_peak_force */
 } dr_summary_input;
@@ -114,7 +116,7 @@ dr_rc dr_summary_input_from_rows(const dr_schema *s, const void *rows, size_t n,
  * allocates 8 bytes per trial for each one present (at most DR_SUMMARY_NCOLS), put copies
  * rows [start, start + count) of the n, and sc->in is the input once all n are put.
  * dr_summary_input_from_rows is init + one put. DR_OK, DR_FAIL out of memory. */
-#define DR_SUMMARY_NCOLS (9 + 2 * DR_NCLASS) /* status ... device, then impulse, peak_force per class */
+#define DR_SUMMARY_NCOLS (10 + 2 * DR_NCLASS) /* status ... device, design, then impulse, peak_force per class */
 typedef struct dr_summary_cols {
   dr_summary_input in;          /* its pointers point into block */
   double *block;                /* malloc'd: n doubles per present column */

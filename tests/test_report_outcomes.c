@@ -4,7 +4,9 @@
  * at which no trial rested says "no verdict" instead of a 100 % tip-over. Labels from the
  * file: a campaign with `gear.model: compliant` set (not dispersed, no p_gear_model column)
  * is labelled compliant, and without a cfg_controller_mode column the device-on group is
- * named by the file's campaign.device_mode. */
+ * named by the file's campaign.device_mode. A continuous release height gets binned tables
+ * only (no table of one row per exact height), and in a sweep file (a `design` column) the
+ * McNemar pairs are (design point, draw), never two points' trials of one draw. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -179,8 +181,82 @@ static void test_labels_from_file(void) {
   free(md);
 }
 
+/* continuous heights (the gear file: 40 distinct) give binned paired / orientation tables */
+static void test_continuous_binned(void) {
+  char *md = slurp("rep_gearcfg_out/report.md");
+  ENSURE(md != NULL);
+  if (!md) return;
+  ENSURE(strstr(md, "Per exact height") == NULL);
+  ENSURE(strstr(md, "| 5 | ") == NULL && strstr(md, "| 44 | ") == NULL); /* no row per exact height */
+  const char *p22 = strstr(md, "### 2.2 Paired effect");
+  ENSURE(p22 && strstr(p22, "| 5-12.8 m | 4 |") != NULL); /* 4 pairs in the first of 5 quantile bins */
+  free(md);
+}
+
+static void write_sweep_file(const char *path) {
+  dr_schema s;
+  dr_schema_init(&s);
+  int c_idx = dr_schema_add(&s, "index", DR_COL_I32, 1, "-", NULL);
+  int c_st = dr_schema_add(&s, "status", DR_COL_I32, 1, "-", NULL);
+  int c_draw = dr_schema_add(&s, "draw", DR_COL_I32, 1, "-", NULL);
+  int c_dev = dr_schema_add(&s, "device", DR_COL_I32, 1, "-", NULL);
+  int c_h = dr_schema_add(&s, "cfg_release_height", DR_COL_F64, 1, "m", NULL);
+  int c_ret = dr_schema_add(&s, "retained", DR_COL_I32, 1, "-", NULL);
+  int c_des = dr_schema_add(&s, "design", DR_COL_I32, 1, "-", NULL);
+  dr_schema_finish(&s);
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = "campaign:\n  trials: 10\n  paired: true\n";
+  m.seed = 5;
+  m.n_trials = 40;
+  m.shard = "0/1";
+  m.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  char err[1024] = "";
+  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
+  char *rows = calloc(40, s.row_size);
+  for (int k = 0; k < 40; k++) {
+    void *r = rows + (size_t)k * s.row_size;
+    int des = k / 20, draw = (k % 20) / 2, dev = k % 2;
+    *dr_row_i32(&s, r, 0, c_idx) = k;
+    *dr_row_i32(&s, r, 0, c_st) = 0;
+    *dr_row_i32(&s, r, 0, c_draw) = draw;
+    *dr_row_i32(&s, r, 0, c_dev) = dev;
+    *dr_row_f64(&s, r, 0, c_h) = 15.0;
+    /* off: retained on even draws; on: always at point 0, never at point 1 */
+    *dr_row_i32(&s, r, 0, c_ret) = dev ? des == 0 : draw % 2 == 0;
+    *dr_row_i32(&s, r, 0, c_des) = des;
+  }
+  ENSURE(dr_h5_append(h, rows, 40, err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  free(rows);
+}
+
+static void test_sweep_pairs(void) {
+  const char *h5 = "test_report_sweeppairs.h5";
+  write_sweep_file(h5);
+  ENSURE(system("rm -rf rep_sweeppairs_out") == 0);
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = "rep_sweeppairs_out";
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  char *md = slurp("rep_sweeppairs_out/report.md");
+  ENSURE(md != NULL);
+  if (!md) return;
+  /* 2 points x 10 draws: 20 pairs, b = 5 (point 1, even draws), c = 5 (point 0, odd draws) */
+  ENSURE(strstr(md, "over 20 paired draws b = 5 pairs kept their attitude only with the device off and c = 5") != NULL);
+  ENSURE(strstr(md, "| all | 20 | 5 | 5 | 5 | 5 |") != NULL || strstr(md, "| 15 m | 20 | 5 | 5 | 5 | 5 |") != NULL);
+  free(md);
+}
+
 int main(void) {
   RUN_TEST(test_tip_undetermined);
   RUN_TEST(test_labels_from_file);
+  RUN_TEST(test_continuous_binned);
+  RUN_TEST(test_sweep_pairs);
   return TEST_SUMMARY();
 }

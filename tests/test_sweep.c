@@ -126,6 +126,10 @@ static void test_points_are_campaigns(void) {
   char *md = cu_read_text(repmd);
   ENSURE(strstr(md, "## 9. Design study") && strstr(md, "Best design point (highest retention with the device on)"));
   ENSURE(strstr(md, "| stage.mount=over, battery.mass=0.3 | on | 6 |") != NULL);
+  /* the study section before the configuration dump; pooled McNemar over (point, draw) pairs */
+  const char *s9 = strstr(md, "## 9. Design study"), *sc = strstr(md, "## Configuration");
+  ENSURE(s9 && sc && s9 < sc);
+  ENSURE(strstr(md, "over 24 pairs") != NULL); /* 4 points x 6 draws */
   free(md);
   snprintf(png, sizeof png, "%s/study_retention_on.png", rep);
   ENSURE(cu_exists(png));
