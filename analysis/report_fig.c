@@ -63,11 +63,23 @@ static dr_plot_def fig_def(const char *title, const char *xlabel, const char *yl
   return d;
 }
 
-/* finishes a plot call: rc from dr_plot_*, then rename + record */
-static int fig_done(dr_rout *o, const char *name, int plot_rc, const char *perr) {
-  if (plot_rc != 0) {
-    char tmp[4096];
-    dr_rout_tmp_path(o, name, tmp, sizeof tmp);
+static dr_rc plot_kind(const char *path, dr_rfig_kind kind, const dr_plot_def *def, const void *series, size_t ns,
+                       char *err, size_t errlen) {
+  switch (kind) {
+  case DR_RFIG_LINES: return dr_plot_lines(path, def, series, ns, err, errlen);
+  case DR_RFIG_SCATTER: return dr_plot_scatter(path, def, series, ns, err, errlen);
+  case DR_RFIG_BARS: return dr_plot_bars(path, def, series, ns, err, errlen);
+  case DR_RFIG_HIST: return dr_plot_hist(path, def, series, ns, 0, err, errlen);
+  case DR_RFIG_BOX: return dr_plot_box(path, def, series, ns, err, errlen);
+  }
+  return DR_FAIL;
+}
+
+int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
+                  size_t ns) {
+  char tmp[4096], perr[1024] = "";
+  dr_rout_tmp_path(o, name, tmp, sizeof tmp);
+  if (plot_kind(tmp, kind, def, series, ns, perr, sizeof perr) != 0) {
     remove(tmp);
     snprintf(o->err, sizeof o->err, "%s", perr);
     o->failed = 1;
@@ -159,10 +171,8 @@ int dr_fig_retention(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ncat = (size_t)nh;
   d.ymin = 0.0;
   d.ymax = 100.0;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
-  return fig_done(o, name, rc, perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_BARS, &d, s, (size_t)ng);
+  return rc;
 }
 
 /* ------------------------------------------------------------ loads */
@@ -208,10 +218,8 @@ int dr_fig_loads_box(const dr_rcampaign *c, dr_rout *o, const char *name, int pe
                           peak ? "peak force (N)" : "impulse (N s)");
   d.categories = cats;
   d.ncat = DR_NPART;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_box(path, &d, grp, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_BOX, &d, grp, (size_t)ng);
+  rc = prc;
 done:
   for (int g = 0; g < 2; g++)
     for (int p = 0; p < DR_NPART; p++) free(vals[g][p]);
@@ -252,12 +260,10 @@ int dr_fig_hist_ref(const dr_rcampaign *c, dr_rout *o, const char *name, int rco
     d.refs = ref;
     d.nrefs = 1;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_hist(path, &d, s, (size_t)ng, 0, perr, sizeof perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_HIST, &d, s, (size_t)ng);
   free(v[0]);
   free(v[1]);
-  return fig_done(o, name, rc, perr);
+  return rc;
 }
 
 /* ------------------------------------------------------------ orientation */
@@ -294,10 +300,8 @@ int dr_fig_orientation(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ncat = show_none ? DR_NORIENT : DR_NORIENT - 1;
   d.ymin = 0.0;
   d.ymax = 100.0;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
-  return fig_done(o, name, rc, perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_BARS, &d, s, (size_t)ng);
+  return rc;
 }
 
 /* ------------------------------------------------------------ time series */
@@ -415,10 +419,8 @@ static int fig_ts(const dr_rcampaign *c, dr_rout *o, const char *name, int which
   dr_refline ref = {1, contact_time(c, smp->index), "first contact", -1};
   d.refs = &ref;
   d.nrefs = 1;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_lines(path, &d, s, ns, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_LINES, &d, s, ns);
+  rc = prc;
 done:
   for (int k = 0; k < 5; k++) free(cols[k]);
   return rc == -1 && !o->failed ? oom(o, name) : rc;
@@ -473,10 +475,8 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
   }
   dr_plot_def d = fig_def("Tilt at impact vs arm load", "tilt at first contact (deg)",
                           "arm + motor impulse (N s)");
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;
@@ -527,10 +527,8 @@ int dr_fig_loads_speed(const dr_rcampaign *c, dr_rout *o, const char *name, int 
     d.nrefs = 1;
     d.ymin = 0.0;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;
@@ -562,10 +560,8 @@ int dr_fig_final_tilt(const dr_rcampaign *c, dr_rout *o, const char *name) {
     d.refs = &ref;
     d.nrefs = 1;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;

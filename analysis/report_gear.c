@@ -70,16 +70,7 @@ static int gear_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, int
     d.xlabel = xlabel;
     d.ylabel = ylabel;
     d.ymin = 0;
-    char path[4096], perr[1024];
-    dr_rout_tmp_path(o, name, path, sizeof path);
-    if (dr_plot_scatter(path, &d, s, ns, perr, sizeof perr) != 0) {
-      remove(path);
-      snprintf(o->err, sizeof o->err, "%s", perr);
-      o->failed = 1;
-      rc = -1;
-    } else {
-      rc = dr_rout_record(o, name);
-    }
+    rc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, ns);
   }
   free(x);
   free(y);
@@ -142,15 +133,7 @@ static void per_leg_arm_bars(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
   pd.categories = cats;
   pd.ncat = 8;
   const char *name = "gear_leg_arm_peaks.png";
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  if (dr_plot_bars(path, &pd, s, ns, perr, sizeof perr) != 0) {
-    remove(path);
-    snprintf(o->err, sizeof o->err, "%s", perr);
-    o->failed = 1;
-    return;
-  }
-  if (dr_rout_record(o, name) == 0)
+  if (dr_rfig_write(o, name, DR_RFIG_BARS, &pd, s, ns) == 0)
     dr_doc_image(d, name, "Peak force of each landing-gear leg and of each arm with its motor and prop (95th percentile over the trials).");
 }
 

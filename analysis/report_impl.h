@@ -9,6 +9,7 @@
 
 #include "h5log.h"
 #include "outcomes.h"
+#include "plot.h"
 #include "report.h"
 #include "result.h"
 #include "stats.h"
@@ -330,6 +331,13 @@ typedef struct dr_rout {
 /* renames dir/.name.tmp (dr_rout_tmp_path) to dir/name and records it; 0 written, -1
  * failed (o->err set) */
 int dr_rout_record(dr_rout *o, const char *name);
+
+/* the one ending of every report figure (report_fig.c): draws series (dr_plot_series, or
+ * dr_box_group for DR_RFIG_BOX) as kind with def into dir/name through its temporary name and
+ * records it; 0 written, -1 failed (o->err set, o->failed) */
+typedef enum { DR_RFIG_LINES, DR_RFIG_SCATTER, DR_RFIG_BARS, DR_RFIG_HIST, DR_RFIG_BOX } dr_rfig_kind;
+int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
+                  size_t ns);
 /* section 6.1 (report_gear.c): where the gear stops protecting the arms; nothing for files
    without loads_per_arm_peak_force */
 void dr_report_sec_gear(dr_doc *d, const dr_rcampaign *c, dr_rout *o);
