@@ -216,6 +216,33 @@ double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part) {
   return best;
 }
 
+int dr_rarmset_present(const dr_rcampaign *c) {
+  return c->tr.c[DR_RC_IMP_ARM] || c->tr.c[DR_RC_IMP_MOTOR] || c->tr.c[DR_RC_IMP_PROP];
+}
+
+double dr_rarmset_impulse(const dr_rcampaign *c, size_t i) {
+  static const int rcs[3] = {DR_RC_IMP_ARM, DR_RC_IMP_MOTOR, DR_RC_IMP_PROP};
+  double sum = 0.0;
+  int any = 0;
+  for (int k = 0; k < 3; k++) {
+    if (!c->tr.c[rcs[k]]) continue;
+    double v = c->tr.c[rcs[k]][i];
+    if (!isfinite(v)) return NAN;
+    sum += v;
+    any = 1;
+  }
+  return any ? sum : NAN;
+}
+
+int dr_rarmset_any_load(const dr_rcampaign *c) {
+  for (size_t i = 0; i < c->tr.n; i++) {
+    if (c->grp[i] < 0) continue;
+    double v = dr_rarmset_impulse(c, i);
+    if (isfinite(v) && v != 0.0) return 1;
+  }
+  return 0;
+}
+
 /* the number in "key: value  # comment" of a resolved config text, NAN when absent */
 int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len) {
   if (len) buf[0] = '\0';

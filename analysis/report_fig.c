@@ -437,7 +437,7 @@ int dr_fig_stage(const dr_rcampaign *c, dr_rout *o, const char *name, int which)
 /* ------------------------------------------------------------ scatter */
 
 int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t max_points) {
-  if (!c->tr.c[DR_RC_TILT] || (!c->tr.c[DR_RC_IMP_ARM] && !c->tr.c[DR_RC_IMP_MOTOR])) return 1;
+  if (!c->tr.c[DR_RC_TILT] || !dr_rarmset_present(c)) return 1;
   fig_xy p;
   int rc;
   if (xy_alloc(c, &p) != 0) {
@@ -445,11 +445,7 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
     goto done;
   }
   int ng = ngroups(c);
-  for (size_t i = 0; i < c->tr.n; i++) {
-    double a = c->tr.c[DR_RC_IMP_ARM] ? c->tr.c[DR_RC_IMP_ARM][i] : 0.0;
-    double m = c->tr.c[DR_RC_IMP_MOTOR] ? c->tr.c[DR_RC_IMP_MOTOR][i] : 0.0;
-    xy_add(c, &p, i, c->tr.c[DR_RC_TILT][i], a + m);
-  }
+  for (size_t i = 0; i < c->tr.n; i++) xy_add(c, &p, i, c->tr.c[DR_RC_TILT][i], dr_rarmset_impulse(c, i));
   dr_plot_series s[2];
   char labels[2][96];
   for (int g = 0; g < ng; g++) {
@@ -474,7 +470,7 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
     s[g].color = g;
   }
   dr_plot_def d = fig_def("Tilt at impact vs arm load", "tilt at first contact (deg)",
-                          "arm + motor impulse (N s)");
+                          "arm set impulse: arm + motor + prop (N s)");
   int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
   rc = prc;
 done:

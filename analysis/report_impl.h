@@ -250,6 +250,13 @@ long dr_rpooled_orientation(const dr_rcampaign *c, int device, long counts[DR_NO
  * device / retained column), -1 out of memory */
 int dr_rpairs_compute(const dr_rcampaign *c, dr_rpairs *p);
 
+/* the arm set: an arm with its motor and prop, the unit every arm panel of the report shows
+ * (loads_per_arm_peak_force is per arm set; src/rig.h). Its impulse in trial i: arm + motor +
+ * prop impulse (N s) over the classes the file has, NAN when it has none or one is NaN */
+int dr_rarmset_present(const dr_rcampaign *c);
+double dr_rarmset_impulse(const dr_rcampaign *c, size_t i);
+int dr_rarmset_any_load(const dr_rcampaign *c); /* a non-zero arm-set impulse in some ok trial */
+
 /* largest peak force of trial i over the part classes (N) and its class (-1: none) */
 double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part);
 

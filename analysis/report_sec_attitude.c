@@ -146,8 +146,7 @@ static double pearson(const dr_rcampaign *c, int g) {
   for (size_t i = 0; i < c->tr.n; i++) {
     if (c->grp[i] < 0 || (c->grouped && c->grp[i] != g)) continue;
     double x = c->tr.c[DR_RC_TILT][i];
-    double y = (c->tr.c[DR_RC_IMP_ARM] ? c->tr.c[DR_RC_IMP_ARM][i] : 0.0) +
-               (c->tr.c[DR_RC_IMP_MOTOR] ? c->tr.c[DR_RC_IMP_MOTOR][i] : 0.0);
+    double y = dr_rarmset_impulse(c, i);
     if (!isfinite(x) || !isfinite(y)) continue;
     sx += x;
     sy += y;
@@ -163,23 +162,23 @@ static double pearson(const dr_rcampaign *c, int g) {
 
 void dr_rsec_scatter(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
   dr_doc_heading(d, 2, dr_rsec_titles[5]);
-  if ((c->tr.c[DR_RC_IMP_ARM] || c->tr.c[DR_RC_IMP_MOTOR]) && !dr_rsec_any_load(c, DR_RC_IMP_ARM) && !dr_rsec_any_load(c, DR_RC_IMP_MOTOR)) {
-    dr_doc_para(d, "No load on arms and motors in any ok trial (their impulse is 0), so there is nothing to correlate "
-                "with the tilt at impact.");
+  if (dr_rarmset_present(c) && !dr_rarmset_any_load(c)) {
+    dr_doc_para(d, "No load on any arm set (arm + motor + prop) in any ok trial (its impulse is 0), so there is "
+                "nothing to correlate with the tilt at impact.");
     return;
   }
   int rc = dr_fig_scatter(c, o, "scatter_tilt_arm.png", SCATTER_MAX_POINTS);
   dr_rsec_figure(d, rc, "scatter_tilt_arm.png",
-                 "Tilt at first contact against the impulse taken by arms and motors, device off vs on.",
-                 "`tilt_at_impact` or the arm/motor impulse columns: not in this file.");
+                 "Tilt at first contact against the impulse taken by the arm sets (arm + motor + prop), device off vs on.",
+                 "`tilt_at_impact` or the arm, motor and prop impulse columns: not in this file.");
   if (rc != 0) return;
   char b[2][32];
   if (c->grouped)
-    dr_doc_para(d, "Pearson correlation of tilt at impact and arm + motor impulse: %s %s, %s %s. "
+    dr_doc_para(d, "Pearson correlation of tilt at impact and arm set (arm + motor + prop) impulse: %s %s, %s %s. "
                 "Up to %d points per group are drawn (evenly spaced in trial order).",
                 c->glabel[0], dr_fmt_fixed(b[0], sizeof b[0], pearson(c, 0), 2), c->glabel[1],
                 dr_fmt_fixed(b[1], sizeof b[1], pearson(c, 1), 2), SCATTER_MAX_POINTS);
   else
-    dr_doc_para(d, "Pearson correlation of tilt at impact and arm + motor impulse: %s.",
+    dr_doc_para(d, "Pearson correlation of tilt at impact and arm set (arm + motor + prop) impulse: %s.",
                 dr_fmt_fixed(b[0], sizeof b[0], pearson(c, 0), 2));
 }

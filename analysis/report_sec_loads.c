@@ -117,7 +117,7 @@ void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) {
   dr_rconfig_str(c->config_resolved, "loads.allowable_arm_moment", allow, sizeof allow);
   if (!allow[0]) dr_rsec_yaml_value(c->meta.config_yaml, "allowable_arm_moment", allow, sizeof allow); /* older files */
   if (c->tr.c[DR_RC_ARM_MOMENT] && !dr_rsec_any_load(c, DR_RC_ARM_MOMENT)) {
-    dr_doc_para(d, "Arm root bending moment: no load (0 N m in every ok trial: no arm or motor touched the ground).");
+    dr_doc_para(d, "Arm root bending moment: no load (0 N m in every ok trial: no arm set (arm, motor or prop) touched the ground).");
   } else {
     char al[48];
     snprintf(al, sizeof al, "allowable %.3g N m", c->allow_arm_moment);

@@ -675,7 +675,7 @@ static void check_report(const char *h5, const char *dir, size_t ntrials, int fu
     /* 11 figures at least; an empty class is a sentence ("no load"), never an empty plot */
     ENSURE(nfig >= 11);
     ENSURE(strstr(md, "](arm_moment.png)") || strstr(md, "Arm root bending moment: no load (0 N m in every ok trial"));
-    ENSURE(strstr(md, "](scatter_tilt_arm.png)") || strstr(md, "No load on arms and motors in any ok trial"));
+    ENSURE(strstr(md, "](scatter_tilt_arm.png)") || strstr(md, "No load on any arm set (arm + motor + prop) in any ok trial"));
     check_summary_numbers(h5, md);
     ENSURE(strstr(md, "~90°") != NULL && strstr(md, "> 90%") != NULL); /* paper entries */
   } else {

@@ -4,7 +4,8 @@
  * at which no trial rested says "no verdict" instead of a 100 % tip-over. Labels from the
  * file: a campaign with `gear.model: compliant` set (not dispersed, no p_gear_model column)
  * is labelled compliant, and without a cfg_controller_mode column the device-on group is
- * named by the file's campaign.device_mode. A continuous release height gets binned tables
+ * named by the file's campaign.device_mode; section 6 plots the arm set (arm + motor + prop),
+ * so a file where only props touch is not "no load". A continuous release height gets binned tables
  * only (no table of one row per exact height), and in a sweep file (a `design` column) the
  * McNemar pairs are (design point, draw), never two points' trials of one draw. */
 #define _POSIX_C_SOURCE 200809L
@@ -120,6 +121,10 @@ static void write_gear_file(const char *path) {
   int c_arm = dr_schema_add(&s, "loads_per_arm_peak_force", DR_COL_F64, 4, "N", NULL);
   int c_bot = dr_schema_add(&s, "gear_bottomed", DR_COL_I32, 1, "-", NULL);
   int c_fail = dr_schema_add(&s, "gear_failed", DR_COL_I32, 1, "-", NULL);
+  int c_tilt = dr_schema_add(&s, "tilt_at_impact", DR_COL_F64, 1, "deg", NULL);
+  int c_ia = dr_schema_add(&s, "loads_arm_impulse", DR_COL_F64, 1, "N s", NULL);
+  int c_im = dr_schema_add(&s, "loads_motor_impulse", DR_COL_F64, 1, "N s", NULL);
+  int c_ip = dr_schema_add(&s, "loads_prop_impulse", DR_COL_F64, 1, "N s", NULL);
   dr_schema_finish(&s);
   dr_h5_meta m;
   memset(&m, 0, sizeof m);
@@ -145,6 +150,11 @@ static void write_gear_file(const char *path) {
     for (int a = 0; a < 4; a++) dr_row_f64(&s, r, 0, c_arm)[a] = 10.0 * a + k;
     *dr_row_i32(&s, r, 0, c_bot) = k > 10 ? 4 : 0;
     *dr_row_i32(&s, r, 0, c_fail) = k > 30;
+    /* only the props touch: the arm set (arm + motor + prop) is loaded, arm and motor are not */
+    *dr_row_f64(&s, r, 0, c_tilt) = 2.0 * k;
+    *dr_row_f64(&s, r, 0, c_ia) = 0.0;
+    *dr_row_f64(&s, r, 0, c_im) = 0.0;
+    *dr_row_f64(&s, r, 0, c_ip) = 0.01 * k;
   }
   ENSURE(dr_h5_append(h, rows, 2 * NPER, err, sizeof err) == 0);
   ENSURE(dr_h5_write_attr_str(h, "/", "config_resolved",
@@ -178,6 +188,8 @@ static void test_labels_from_file(void) {
   ENSURE(strstr(md, "every trial has `gear.model: compliant` (not dispersed); `gear.stroke` 0.015 m") != NULL);
   ENSURE(strstr(md, "`p_gear_model`") == NULL); /* not listed as a missing column */
   ENSURE(strstr(md, "device on (roll_only)") != NULL);
+  /* section 6 plots the arm set: props only loaded is a load, not "no load" */
+  ENSURE(strstr(md, "](scatter_tilt_arm.png)") != NULL && strstr(md, "No load on") == NULL);
   free(md);
 }
 
