@@ -81,13 +81,18 @@ dr_report_opts dr_default_report_opts(void);
 int dr_report_write(const dr_report_opts *o, char *err, size_t errlen);
 
 /* `droprig export`: /trials of a campaign file as CSV for tools that do not read HDF5:
- * line 1 the column names, line 2 their units ("-" for none), then one line per unique
- * trial (sorted as stored; a repeated index keeps its first row). Code columns (status,
- * device, ...) are written as their names, array members as their split scalar columns
- * (com_x, ...; name_0, name_1, ... for files without them). Writes csv_path directly (the
- * caller renames a temporary file into place). Returns DR_REPORT_OK, DR_REPORT_BAD_INPUT
- * (not a campaign file) or DR_REPORT_FAIL; *nlines = data lines. */
+ * two `#` comment lines (what the file is; "# units:" and the unit of every column in
+ * column order, "-" for none), then the column names, then one line per unique trial
+ * (sorted as stored; a repeated index keeps its first row), so that
+ * pd.read_csv(f, comment="#") gives numeric columns. Code columns (status, device, ...) are
+ * written as their names, array members as their split scalar columns (com_x, ...; name_0,
+ * name_1, ... for files without them); after tipped_over comes tip_outcome (upright /
+ * tipped / undetermined, montecarlo/outcomes.h). Writes csv_path directly (the caller
+ * renames a temporary file into place). Returns DR_REPORT_OK, DR_REPORT_BAD_INPUT (not a
+ * campaign file) or DR_REPORT_FAIL; *nlines = data lines. */
 int dr_export_csv(const char *h5path, const char *csv_path, size_t *nlines, char *err, size_t errlen);
+/* the same to an open stream (`export -o -`: standard output), flushed, not closed */
+int dr_export_csv_stream(const char *h5path, FILE *out, size_t *nlines, char *err, size_t errlen);
 
 /* "html,md" / "md" / "html" -> DR_REPORT_* bits; 0 ok, -1 on an unknown name */
 int dr_report_parse_formats(const char *s, int *formats);

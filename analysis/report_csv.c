@@ -1,7 +1,11 @@
 /* report_csv.c: /trials as CSV, streamed in row blocks (memory independent of the trial
  * count apart from one bit per trial index for the repeat check). Integer members are
  * written as integers, floats in the shortest form that reads back to the same double,
- * non-finite values as nan / inf / -inf. Members that are not numbers are left out. */
+ * non-finite values as nan / inf / -inf. Members that are not numbers are left out.
+ * The export form (dr_export_csv) starts with `#` comment lines (what the file is, then the
+ * unit of every column in column order), so pd.read_csv(f, comment="#") reads numbers,
+ * writes code columns by their names and adds tip_outcome, the tri-state of outcomes.h,
+ * after tipped_over. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -36,10 +40,11 @@ typedef struct {
   size_t off;     /* doubles into the memory row */
   char unit[32];  /* from the `units` attribute, "" when absent */
   int enum_names; /* an enum member written by its code names */
+  int tip_outcome; /* tipped_over: followed by the derived column tip_outcome (outcomes.h) */
 } csv_col;
 
 typedef struct {
-  int units_row;   /* second header line: the unit of each column */
+  int units_row;   /* leading `#` lines: the file, then the unit of each column */
   int enum_names;  /* code columns as their names ("ok") instead of numbers */
   int skip_split;  /* leave out array members whose elements are split columns (com_x) */
 } csv_opts;
@@ -70,7 +75,7 @@ static int bit_test_set(unsigned char **bits, size_t *nbytes, long idx) {
   return was;
 }
 
-static int write_csv(const char *h5path, const char *csv_path, const csv_opts *co, size_t *nlines,
+static int write_csv(const char *h5path, const char *csv_path, FILE *to, const csv_opts *co, size_t *nlines,
                      char *err, size_t errlen) {
   char **units = NULL;
   dr_h5r *f = NULL;
@@ -105,6 +110,7 @@ static int write_csv(const char *h5path, const char *csv_path, const csv_opts *c
     cols[nc].off = rowd;
     if (units && units[i]) snprintf(cols[nc].unit, sizeof cols[nc].unit, "%s", units[i]);
     cols[nc].enum_names = m->kind == DR_H5R_ENUM && co->enum_names;
+    cols[nc].tip_outcome = co->enum_names && m->count == 1 && !strcmp(m->name, "tipped_over");
     if (!strcmp(m->name, "index") && m->count == 1) index_col = nc;
     rowd += (size_t)m->count;
     nc++;
@@ -118,22 +124,30 @@ static int write_csv(const char *h5path, const char *csv_path, const csv_opts *c
   if (!buf) goto oom;
 
   rc = DR_REPORT_FAIL;
-  if (!(out = fopen(csv_path, "w"))) {
+  if (to) out = to;
+  else if (!(out = fopen(csv_path, "w"))) {
     snprintf(err, errlen, "%s: cannot write: %s", csv_path, strerror(errno));
     goto done;
+  }
+  if (co->units_row) {
+    const char *base = strrchr(h5path, '/');
+    fprintf(out, "# droprig export of %s: /trials, one line per trial; pandas: pd.read_csv(FILE, comment=\"#\")\n",
+            base ? base + 1 : h5path);
+    fputs("# units:", out);
+    for (int k = 0; k < nc; k++) {
+      for (int e = 0; e < cols[k].count; e++)
+        fprintf(out, "%s%s", k || e ? "," : "", cols[k].unit[0] ? cols[k].unit : "-");
+      if (cols[k].tip_outcome) fputs(",-", out);
+    }
+    fputc('\n', out);
   }
   for (int k = 0; k < nc; k++) {
     if (cols[k].count == 1) fprintf(out, "%s%s", k ? "," : "", cols[k].name);
     else
       for (int e = 0; e < cols[k].count; e++) fprintf(out, "%s%s_%d", k || e ? "," : "", cols[k].name, e);
+    if (cols[k].tip_outcome) fputs(",tip_outcome", out);
   }
   fputc('\n', out);
-  if (co->units_row) {
-    for (int k = 0; k < nc; k++)
-      for (int e = 0; e < cols[k].count; e++)
-        fprintf(out, "%s%s", k || e ? "," : "", cols[k].unit[0] ? cols[k].unit : "-");
-    fputc('\n', out);
-  }
   char num[64];
   for (size_t start = 0; start < nrows; start += DR_CSV_BLOCK_ROWS) {
     size_t cnt = nrows - start < DR_CSV_BLOCK_ROWS ? nrows - start : DR_CSV_BLOCK_ROWS;
@@ -158,6 +172,7 @@ static int write_csv(const char *h5path, const char *csv_path, const csv_opts *c
           else fmt_double(num, sizeof num, v);
           fprintf(out, "%s%s", first ? "" : ",", num);
           first = 0;
+          if (cols[k].tip_outcome) fprintf(out, ",%s", dr_tip_state_label(dr_tip_state_of(v)));
         }
       fputc('\n', out);
       (*nlines)++;
@@ -173,7 +188,7 @@ oom:
   rc = DR_REPORT_FAIL;
   snprintf(err, errlen, "%s: out of memory writing the CSV", csv_path);
 done:
-  if (out && fclose(out) != 0 && rc == DR_REPORT_OK) {
+  if (out && (out == to ? fflush(out) : fclose(out)) != 0 && rc == DR_REPORT_OK) {
     rc = DR_REPORT_FAIL;
     snprintf(err, errlen, "%s: write failed", csv_path);
   }
@@ -190,10 +205,15 @@ done:
 int dr_report_write_csv(const char *h5path, const char *csv_path, size_t *nlines, char *err,
                         size_t errlen) {
   csv_opts co = {0, 0, 0};
-  return write_csv(h5path, csv_path, &co, nlines, err, errlen);
+  return write_csv(h5path, csv_path, NULL, &co, nlines, err, errlen);
 }
 
 int dr_export_csv(const char *h5path, const char *csv_path, size_t *nlines, char *err, size_t errlen) {
   csv_opts co = {1, 1, 1};
-  return write_csv(h5path, csv_path, &co, nlines, err, errlen);
+  return write_csv(h5path, csv_path, NULL, &co, nlines, err, errlen);
+}
+
+int dr_export_csv_stream(const char *h5path, FILE *out, size_t *nlines, char *err, size_t errlen) {
+  csv_opts co = {1, 1, 1};
+  return write_csv(h5path, "standard output", out, &co, nlines, err, errlen);
 }

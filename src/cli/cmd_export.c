@@ -1,7 +1,8 @@
 /* cmd_export.c: `droprig export CAMPAIGN.h5 -o trials.csv [--force]`: /trials as CSV
- * (names, then units, then one line per trial) for tools that do not read HDF5. Written
- * to a temporary name beside the target and renamed into place: an existing file is never
- * half-overwritten, and without --force never touched. */
+ * (`#` lines with the units, then names, then one line per trial) for tools that do not read
+ * HDF5. Written to a temporary name beside the target and renamed into place: an existing
+ * file is never half-overwritten, and without --force never touched. `-o -` writes to
+ * standard output. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
@@ -17,14 +18,16 @@ int dr_cmd_export(int argc, char **argv);
 static void export_usage(FILE *f) {
   fprintf(f,
           "usage: droprig export CAMPAIGN.h5 -o FILE.csv [--force]\n\n"
-          "Writes the /trials table of a campaign file as CSV: line 1 the column names, line 2\n"
-          "their units (\"-\" for none), then one line per trial. Code columns (status, device,\n"
+          "Writes the /trials table of a campaign file as CSV: two comment lines starting with\n"
+          "'#' (the file; \"# units:\" and the unit of every column in column order, \"-\" for\n"
+          "none), the column names, then one line per trial. Code columns (status, device,\n"
           "cfg_controller_mode, first_contact_part, orientation_at_impact) are written as their\n"
-          "names, array members as their scalar columns (com_x, inertia_xx, ...). Floats are\n"
-          "printed in the shortest form that reads back to the same double.\n"
-          "pandas: pd.read_csv(\"FILE.csv\", skiprows=[1]) (or header=[0, 1] to keep the units).\n\n"
+          "names, array members as their scalar columns (com_x, inertia_xx, ...); after\n"
+          "tipped_over comes tip_outcome (upright, tipped, undetermined: did not rest). Floats\n"
+          "are printed in the shortest form that reads back to the same double.\n"
+          "pandas: pd.read_csv(\"FILE.csv\", comment=\"#\") (numeric columns as numbers).\n\n"
           "options:\n"
-          "  -o, --out FILE     the CSV file (written to FILE.tmp, then renamed)\n"
+          "  -o, --out FILE     the CSV file (written to FILE.tmp, then renamed); - for standard output\n"
           "  --force            replace FILE when it exists\n"
           "  -h, --help         this help\n\n"
           "Exit status: 0 ok, 1 write failure, 2 bad input (not a campaign file, bad options,\n"
@@ -57,18 +60,28 @@ int dr_cmd_export(int argc, char **argv) {
     export_usage(stderr);
     return DR_EXIT_USAGE;
   }
+  char err[2048] = "";
+  size_t lines = 0;
+  if (!strcmp(out, "-")) {
+    int src = dr_export_csv_stream(in, stdout, &lines, err, sizeof err);
+    if (src != DR_REPORT_OK) {
+      fprintf(stderr, "droprig export: %s\n", err[0] ? err : "failed");
+      return src;
+    }
+    fprintf(stderr, "droprig export: %s: %zu trials -> standard output\n", in, lines);
+    return DR_EXIT_OK;
+  }
   struct stat st;
   if (stat(out, &st) == 0 && (S_ISDIR(st.st_mode) || !force)) {
     fprintf(stderr, "droprig export: %s %s\n", out,
             S_ISDIR(st.st_mode) ? "is a folder" : "exists; use --force to replace it");
     return DR_EXIT_USAGE;
   }
-  char tmp[4096], err[2048] = "";
+  char tmp[4096];
   if (snprintf(tmp, sizeof tmp, "%s.tmp", out) >= (int)sizeof tmp) {
     fprintf(stderr, "droprig export: %s: path too long\n", out);
     return DR_EXIT_USAGE;
   }
-  size_t lines = 0;
   int rc = dr_export_csv(in, tmp, &lines, err, sizeof err);
   if (rc != DR_REPORT_OK) {
     remove(tmp);
