@@ -256,6 +256,10 @@ int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len) {
     size_t n = strcspn(q, "\n#");
     while (n > 0 && (q[n - 1] == ' ' || q[n - 1] == '\t' || q[n - 1] == '\r')) n--;
     snprintf(buf, len, "%.*s", (int)n, q);
+    /* a number in its shortest form ("3e+01" -> "30"), as a reader writes it */
+    char *end;
+    double v = strtod(buf, &end);
+    if (buf[0] && end != buf && *end == '\0' && isfinite(v)) snprintf(buf, len, "%.10g", v);
     return 0;
   }
   return -1;
@@ -420,6 +424,18 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
   derive_cells(c);
   c->allow_arm_moment = dr_rconfig_num(c->config_resolved, "loads.allowable_arm_moment");
   c->upright_tilt = dr_rconfig_num(c->config_resolved, "metrics.upright_tilt");
+  char fe[16] = "", ge[16] = "";
+  dr_rconfig_str(c->config_resolved, "flight.enabled", fe, sizeof fe);
+  dr_rconfig_str(c->config_resolved, "ground.enabled", ge, sizeof ge);
+  c->flight = !strcmp(fe, "true");
+  long contact = 0, okn = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (c->grp[i] < 0) continue;
+    okn++;
+    double fp = tv(c, DR_RC_FIRST_PART, i);
+    contact += isfinite(fp) && fp >= 0 && fp < DR_NPART; /* a class, not "none" */
+  }
+  c->no_ground = !strcmp(ge, "false") || (c->tr.c[DR_RC_FIRST_PART] && okn > 0 && contact == 0);
   char gm[32];
   c->gear_model_cfg = dr_rconfig_str(c->config_resolved, "gear.model", gm, sizeof gm) != 0 ? -1
                       : !strcmp(gm, "compliant")                                            ? 1

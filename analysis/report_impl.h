@@ -79,6 +79,11 @@ const char *dr_fmt_fixed(char *buf, size_t len, double v, int decimals);
   R(RESTED, rested)                                                        \
   C(GEAR_MODEL, "p_gear_model")                                            \
   R(PER_ARM_PEAK, loads_per_arm_peak_force)                                \
+  R(FLIGHT_RECOVERY, flight_recovery_time)                                 \
+  R(FLIGHT_MAX_TILT, flight_max_tilt_after_failure)                        \
+  R(FLIGHT_ROTOR_E, flight_rotor_energy)                                   \
+  R(FLIGHT_STAGE_E, flight_stage_energy)                                   \
+  R(FLIGHT_TIME, flight_time_after_failure)                                \
   R(GEAR_FAILED, gear_failed)                                              \
   R(GEAR_BOTTOMED, gear_bottomed)                                          \
   E(LEG0_PEAK, loads_gear_leg_peak_force, 0)                               \
@@ -206,6 +211,9 @@ typedef struct dr_rcampaign {
   dr_hcell cell[DR_HBIN_MAX][2]; /* [class][device group] */
   double allow_arm_moment;   /* N m, loads.allowable_arm_moment of the file, NAN if absent */
   double upright_tilt;       /* deg, metrics.upright_tilt of the file, NAN if absent */
+  int flight;                /* a thrust scenario: flight.enabled true (config_resolved) */
+  int no_ground;             /* no trial can touch the ground (ground.enabled false) or none did:
+                                the impact sections and the paper's Table 3 do not apply */
   int gear_model_cfg;        /* gear.model of config_resolved: 0 rigid, 1 compliant, -1 absent
                                 (the model of every trial unless p_gear_model disperses it) */
 } dr_rcampaign;

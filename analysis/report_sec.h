@@ -2,6 +2,7 @@
  * and assembles the sections in order; each report_sec_*.c writes one or a few sections):
  *   report_sec_summary.c    executive summary and worst cases (before section 1)
  *   report_sec_retention.c  1. campaign metadata, 2. stability retention
+ *   report_sec_flight.c     flight after the failure (thrust scenarios only)
  *   report_sec_loads.c      3. impact loads per part class
  *   report_sec_attitude.c   4. tilt and orientation, 5. time series, 6. tilt vs arm load
  *   report_gear.c           6.1 where the gear stops protecting the arms
@@ -60,6 +61,8 @@ void dr_rsec_measure(const dr_rcampaign *c, double *buf, dr_rsec_paper_cmp *m);
 void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf);
 void dr_rsec_metadata(dr_doc *d, const dr_rcampaign *c);
 void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o);
+void dr_rsec_flight(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf); /* thrust scenarios */
+void dr_rsec_flight_summary(dr_doc *d, const dr_rcampaign *c, double *buf);     /* its summary sentence */
 void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf);
 void dr_rsec_tilt(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf);
 void dr_rsec_orientation_bins(dr_doc *d, const dr_rcampaign *c);

@@ -25,6 +25,7 @@ typedef double (*worst_fn)(const dr_rcampaign *, size_t);
 static double w_peak(const dr_rcampaign *c, size_t i) { return dr_rpeak_total(c, i, NULL); }
 static double w_arm(const dr_rcampaign *c, size_t i) { return c->tr.c[DR_RC_ARM_MOMENT] ? c->tr.c[DR_RC_ARM_MOMENT][i] : NAN; }
 static double w_tilt(const dr_rcampaign *c, size_t i) {
+  if (c->flight && c->tr.c[DR_RC_FLIGHT_MAX_TILT]) return c->tr.c[DR_RC_FLIGHT_MAX_TILT][i]; /* after the failure */
   if (c->tr.c[DR_RC_FINAL_TILT]) return c->tr.c[DR_RC_FINAL_TILT][i];
   return c->tr.c[DR_RC_MAX_TILT] ? c->tr.c[DR_RC_MAX_TILT][i] : NAN;
 }
@@ -72,7 +73,7 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
   dr_sb_free(&s);
 
   /* retention and tip-over per height class and group */
-  int have_tip = c->tr.c[DR_RC_TIPPED] != NULL;
+  int have_tip = c->tr.c[DR_RC_TIPPED] != NULL && !c->no_ground; /* no ground: nothing to tip over on */
   const char *hdr[8] = {"release height", "group", "n", "retained", "retention (Wilson 95 %)",
                         "tipped over (of determined)", "tip-over (Wilson 95 %)", "undetermined (did not rest)"};
   dr_doc_table(d, 8, hdr, "llrrrrrr");
@@ -99,7 +100,9 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
         dr_doc_cell(d, "n/a");
       }
     }
-  if (!have_tip)
+  if (c->no_ground)
+    dr_doc_para(d, "Tip-over does not apply: no trial touched the ground.");
+  else if (!have_tip)
     dr_doc_para(d, "Tip-over is not reported: this file has no `tipped_over` / `rested` columns (written by newer "
                 "droprig versions). Retained counts the attitude from release to first contact only; the final "
                 "tilt at the end of the run is in section 4.");
@@ -178,12 +181,15 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
     }
   }
   dr_sbuf w = {0};
-  if (isfinite(pmax)) {
+  if (c->no_ground) {
+    dr_sb_puts(&w, "No trial touched the ground: there are no impact loads (sections 3, 4 and 6 do not apply).");
+  } else if (isfinite(pmax)) {
     trial_where(c, prow, b[3], sizeof b[3]);
     dr_sb_printf(&w, "Largest peak ground force: %.4g N on the %s (trial %.0f, %s). ", pmax,
                  ppart >= 0 ? dr_report_part_names[ppart] : "?", c->tr.c[DR_RC_INDEX][prow], b[3]);
   }
-  if (n_arm > 0 && amax > 0) {
+  if (c->no_ground) {
+  } else if (n_arm > 0 && amax > 0) {
     trial_where(c, arow, b[3], sizeof b[3]);
     dr_sb_printf(&w, "Largest arm root bending moment: %.3g N m (trial %.0f, %s) against the allowable %s N m: "
                  "%ld of %ld trials above it.", amax, c->tr.c[DR_RC_INDEX][arow], b[3],
@@ -196,6 +202,7 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
   }
   dr_doc_para(d, "%s", dr_sb_str(&w));
   dr_sb_free(&w);
+  dr_rsec_flight_summary(d, c, buf); /* thrust scenarios: recovery after the failure */
 
   /* one sentence that follows the statistics above */
   dr_sbuf z = {0};
@@ -217,7 +224,7 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
     dr_sb_printf(&z, ", tip-over after the bounce is %s off vs %s on",
                  dr_fmt_pct(b[2], sizeof b[2], (double)tot_tip[0] / (double)tot_ntip[0]),
                  dr_fmt_pct(b[3], sizeof b[3], (double)tot_tip[1] / (double)tot_ntip[1]));
-  if (n_arm > 0 && isfinite(c->allow_arm_moment))
+  if (n_arm > 0 && isfinite(c->allow_arm_moment) && !c->no_ground)
     dr_sb_printf(&z, ", and %s", n_over == 0 ? "no trial exceeded the allowable arm root moment"
                                               : "some trials exceeded the allowable arm root moment (above)");
   dr_sb_puts(&z, ".");
@@ -226,20 +233,23 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
 
   /* the worst trials, each with the command that re-runs it */
   dr_doc_heading(d, 3, "Worst cases");
-  dr_doc_para(d, "The trials with the largest peak force, arm root moment and %s (ok trials; each row replays "
-              "bit for bit with its command, run in the folder of the campaign file).",
-              c->tr.c[DR_RC_FINAL_TILT] ? "final tilt" : "maximum tilt before contact");
-  static const char *const by[3] = {"peak force (N)", "arm root moment (N m)", "tilt (deg)"};
+  dr_doc_para(d, "The trials with the largest %s%s (ok trials; each row replays bit for bit with its command, run in "
+              "the folder of the campaign file).", c->no_ground ? "" : "peak force, arm root moment and ",
+              c->flight && c->tr.c[DR_RC_FLIGHT_MAX_TILT] ? "tilt after the failure"
+              : c->tr.c[DR_RC_FINAL_TILT]                 ? "final tilt"
+                                                          : "maximum tilt before contact");
+  const char *by[3] = {"peak force (N)", "arm root moment (N m)",
+                       c->flight && c->tr.c[DR_RC_FLIGHT_MAX_TILT] ? "tilt after the failure (deg)" : "tilt (deg)"};
   worst_fn fs[3] = {w_peak, w_arm, w_tilt};
   const char *wh[5] = {"by", "trial", "where", "value", "replay"};
   dr_doc_table(d, 5, wh, "lrlrl");
-  for (int k = 0; k < 3; k++) {
+  for (int k = c->no_ground ? 2 : 0; k < 3; k++) { /* no ground: no peak force or arm moment */
     size_t rows[3];
     int nr = worst_rows(c, fs[k], 3, rows);
     if (nr == 0) {
       dr_doc_cell(d, "%s", by[k]);
       dr_doc_cell(d, "-");
-      dr_doc_cell(d, "no load / no value above 0 in any trial");
+      dr_doc_cell(d, "%s", k < 2 ? "no load / no value above 0 in any trial" : "no tilt above 0 in any trial");
       dr_doc_cell(d, "-");
       dr_doc_cell(d, "-");
     }

@@ -158,12 +158,39 @@ int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr
   dr_rsec_summary(d, c, buf);
   dr_rsec_metadata(d, c);
   if (!o->failed) dr_rsec_retention(d, c, o);
-  if (!o->failed) dr_rsec_loads(d, c, o, buf);
-  if (!o->failed) dr_rsec_tilt(d, c, o, buf);
+  if (!o->failed) dr_rsec_flight(d, c, o, buf); /* thrust scenarios only */
+  /* no ground contact: the impact sections do not apply (one sentence each, no empty panels) */
+  char ng[200];
+  snprintf(ng, sizeof ng, "Does not apply: no trial touched the ground (%s).",
+           c->no_ground && c->config_resolved && strstr(c->config_resolved, "\nground.enabled: false")
+               ? "`ground.enabled: false`"
+               : "every `first_contact_part` is none");
+  if (c->no_ground) {
+    dr_doc_heading(d, 2, dr_rsec_titles[2]);
+    dr_doc_para(d, "%s", ng);
+    dr_doc_heading(d, 2, dr_rsec_titles[3]);
+    dr_doc_para(d, "%s", ng);
+  } else {
+    if (!o->failed) dr_rsec_loads(d, c, o, buf);
+    if (!o->failed) dr_rsec_tilt(d, c, o, buf);
+  }
   if (!o->failed) dr_rsec_timeseries(d, c, o);
-  if (!o->failed) dr_rsec_scatter(d, c, o);
-  if (!o->failed) dr_report_sec_gear(d, c, o); /* report_gear.c */
-  if (!o->failed) dr_rsec_paper(d, c, paper, buf);
+  if (c->no_ground) {
+    dr_doc_heading(d, 2, dr_rsec_titles[5]);
+    dr_doc_para(d, "%s", ng);
+  } else {
+    if (!o->failed) dr_rsec_scatter(d, c, o);
+    if (!o->failed) dr_report_sec_gear(d, c, o); /* report_gear.c */
+  }
+  if (c->flight || c->no_ground) {
+    /* the paper's Table 3 compares free-fall drops onto the ground */
+    dr_doc_heading(d, 2, dr_rsec_titles[6]);
+    dr_doc_para(d, "Does not apply: the paper's Table 3 compares free-fall drops onto the ground, and this campaign %s.",
+                c->flight ? "flies under the flight controller until a failure (`flight.enabled: true`)"
+                          : "has no ground contact");
+  } else if (!o->failed) {
+    dr_rsec_paper(d, c, paper, buf);
+  }
   if (!o->failed) dr_rsec_films(d, c, film); /* rendered by report_film.c */
   free(buf);
   if (d->oom && !o->failed) {

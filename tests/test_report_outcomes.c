@@ -7,7 +7,10 @@
  * named by the file's campaign.device_mode; section 6 plots the arm set (arm + motor + prop),
  * so a file where only props touch is not "no load". A continuous release height gets binned tables
  * only (no table of one row per exact height), and in a sweep file (a `design` column) the
- * McNemar pairs are (design point, draw), never two points' trials of one draw. */
+ * McNemar pairs are (design point, draw), never two points' trials of one draw. A thrust
+ * scenario without ground (flight.enabled, ground.enabled false) gets the flight section
+ * (recovered and recovered-within-T counts with Wilson intervals) and no impact sections,
+ * tip-over or paper Table 3. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -265,10 +268,95 @@ static void test_sweep_pairs(void) {
   free(md);
 }
 
+static void write_flight_file(const char *path) {
+  dr_schema s;
+  dr_schema_init(&s);
+  int c_idx = dr_schema_add(&s, "index", DR_COL_I32, 1, "-", NULL);
+  int c_st = dr_schema_add(&s, "status", DR_COL_I32, 1, "-", NULL);
+  int c_draw = dr_schema_add(&s, "draw", DR_COL_I32, 1, "-", NULL);
+  int c_dev = dr_schema_add(&s, "device", DR_COL_I32, 1, "-", NULL);
+  int c_ret = dr_schema_add(&s, "retained", DR_COL_I32, 1, "-", NULL);
+  int c_tip = dr_schema_add(&s, "tipped_over", DR_COL_I32, 1, "-", NULL);
+  int c_fp = dr_schema_add(&s, "first_contact_part", DR_COL_I32, 1, "-", NULL);
+  int c_pk = dr_schema_add(&s, "loads_arm_peak_force", DR_COL_F64, 1, "N", NULL);
+  int c_rt = dr_schema_add(&s, "flight_recovery_time", DR_COL_F64, 1, "s", NULL);
+  int c_mt = dr_schema_add(&s, "flight_max_tilt_after_failure", DR_COL_F64, 1, "deg", NULL);
+  int c_re = dr_schema_add(&s, "flight_rotor_energy", DR_COL_F64, 1, "J", NULL);
+  dr_schema_finish(&s);
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = "campaign:\n  trials: 10\n  paired: true\n";
+  m.seed = 6;
+  m.n_trials = 20;
+  m.shard = "0/1";
+  m.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  char err[1024] = "";
+  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
+  char *rows = calloc(20, s.row_size);
+  for (int k = 0; k < 20; k++) {
+    void *r = rows + (size_t)k * s.row_size;
+    int dev = k % 2, j = k / 2;
+    *dr_row_i32(&s, r, 0, c_idx) = k;
+    *dr_row_i32(&s, r, 0, c_st) = 0;
+    *dr_row_i32(&s, r, 0, c_draw) = j;
+    *dr_row_i32(&s, r, 0, c_dev) = dev;
+    *dr_row_i32(&s, r, 0, c_ret) = dev;
+    *dr_row_i32(&s, r, 0, c_tip) = -1;
+    *dr_row_i32(&s, r, 0, c_fp) = 6; /* none */
+    *dr_row_f64(&s, r, 0, c_pk) = 0.0;
+    /* off: recovered in 2 of 10 (1.5, 2.5 s); on: every one, 0.25 j s */
+    *dr_row_f64(&s, r, 0, c_rt) = dev ? 0.25 * j : j == 3 ? 1.5 : j == 7 ? 2.5 : NAN;
+    *dr_row_f64(&s, r, 0, c_mt) = dev ? 10.0 + j : 40.0 + j;
+    *dr_row_f64(&s, r, 0, c_re) = 700.0 + j;
+  }
+  ENSURE(dr_h5_append(h, rows, 20, err, sizeof err) == 0);
+  ENSURE(dr_h5_write_attr_str(h, "/", "config_resolved",
+                              "ground.enabled: false  # -; vacuum\nflight.enabled: true  # -; rotors\n"
+                              "flight.detect_delay: 0.05  # s\nflight.recovery_tilt: 2  # deg\n"
+                              "failure.mode: motor_out  # -; mode\nfailure.time: 1  # s\nfailure.motors: 1  # -\n",
+                              err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  free(rows);
+}
+
+static void test_flight_section(void) {
+  const char *h5 = "test_report_flight.h5";
+  write_flight_file(h5);
+  ENSURE(system("rm -rf rep_flight_out") == 0);
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = "rep_flight_out";
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  char *md = slurp("rep_flight_out/report.md");
+  ENSURE(md != NULL);
+  if (!md) return;
+  const char *f = strstr(md, "## Flight after the failure");
+  ENSURE(f != NULL);
+  if (f) {
+    /* within 0.5 / 1 / 2 s: off 0 / 0 / 1 of 10; on 3 / 5 / 9 of 10 */
+    ENSURE(strstr(f, "| device off | 10 | 2: 20.00 % (5.67 % - 50.98 %) | 0: 0.00 % (0.00 % - 27.75 %) | "
+                     "0: 0.00 % (0.00 % - 27.75 %) | 1: 10.00 % (1.79 % - 40.42 %) |") != NULL);
+    ENSURE(strstr(f, "| device on | 10 | 10: 100.00 % (72.25 % - 100.00 %) | 3: 30.00 %") != NULL);
+    ENSURE(strstr(f, "| 5: 50.00 %") != NULL && strstr(f, "| 9: 90.00 %") != NULL);
+    ENSURE(strstr(f, "`failure.mode: motor_out`, `failure.motors` 1, `failure.time` 1 s") != NULL);
+  }
+  ENSURE(strstr(md, "## 3. Impact loads per part class\n\nDoes not apply") != NULL);
+  ENSURE(strstr(md, "Does not apply: the paper's Table 3") != NULL);
+  ENSURE(strstr(md, "Tip-over does not apply") != NULL && strstr(md, "No trial came to rest") == NULL);
+  ENSURE(strstr(md, "no load") == NULL && strstr(md, "No load") == NULL);
+  free(md);
+}
+
 int main(void) {
   RUN_TEST(test_tip_undetermined);
   RUN_TEST(test_labels_from_file);
   RUN_TEST(test_continuous_binned);
   RUN_TEST(test_sweep_pairs);
+  RUN_TEST(test_flight_section);
   return TEST_SUMMARY();
 }
