@@ -57,7 +57,11 @@ typedef struct dr_plot_def {
                                           (lines, scatter, hist, bars, box; vertical
                                           ones not on categorical axes) */
   size_t nrefs;
+  int format;                          /* DR_PLOT_PNG (0, the default), DR_PLOT_SVG or
+                                          DR_PLOT_PDF: the file written (same drawing; a
+                                          vector page of width x height pt) */
 } dr_plot_def;
+enum { DR_PLOT_PNG = 0, DR_PLOT_SVG = 1, DR_PLOT_PDF = 2 };
 
 /* 800 x 500 px, no labels, linear axes, all limits automatic, no categories, no
  * reference lines */

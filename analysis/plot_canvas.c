@@ -41,7 +41,13 @@ dr_rc dr_canvas_open(dr_canvas *c, const char *path, const dr_plot_def *def,
     }
   }
   c->legend_cap = legend_cap;
-  c->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, def->width, def->height);
+  if (def->format == DR_PLOT_SVG || def->format == DR_PLOT_PDF) {
+    /* vector output: drawn into a recording, replayed onto the SVG / PDF page when written */
+    cairo_rectangle_t ext = {0, 0, def->width, def->height};
+    c->surface = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &ext);
+  } else {
+    c->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, def->width, def->height);
+  }
   c->cr = cairo_create(c->surface);
   if (cairo_status(c->cr) != CAIRO_STATUS_SUCCESS) {
     dr_err(err, errlen, "%s: cannot create a %dx%d image: %s", path, def->width,

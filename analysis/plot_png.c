@@ -1,5 +1,7 @@
-/* plot_png.c: PNG output through stdio, so that errors carry the path and errno. */
+/* plot_png.c: PNG, SVG and PDF output through stdio, so that errors carry the path and errno. */
 #include "dr_assert.h"
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
@@ -42,7 +44,21 @@ dr_rc dr_canvas_write(dr_canvas *c, const char *path, char *err, size_t errlen) 
     dr_canvas_close(c);
     return DR_FAIL;
   }
-  st = cairo_surface_write_to_png_stream(c->surface, sink_write, &k);
+  if (c->def->format == DR_PLOT_SVG || c->def->format == DR_PLOT_PDF) {
+    /* replay the recording onto a vector page */
+    cairo_surface_t *v = c->def->format == DR_PLOT_SVG
+                             ? cairo_svg_surface_create_for_stream(sink_write, &k, c->def->width, c->def->height)
+                             : cairo_pdf_surface_create_for_stream(sink_write, &k, c->def->width, c->def->height);
+    cairo_t *vc = cairo_create(v);
+    cairo_set_source_surface(vc, c->surface, 0, 0);
+    cairo_paint(vc);
+    cairo_destroy(vc);
+    cairo_surface_finish(v);
+    st = cairo_surface_status(v);
+    cairo_surface_destroy(v);
+  } else {
+    st = cairo_surface_write_to_png_stream(c->surface, sink_write, &k);
+  }
   dr_canvas_close(c);
   errno = 0;
   closed = fclose(k.f) == 0;

@@ -152,6 +152,7 @@ int dr_report_write(const dr_report_opts *o, char *err, size_t errlen) {
   memset(&out, 0, sizeof out);
   out.dir = o->out_dir;
   out.log = o->log;
+  out.vector = o->vector;
   dr_doc doc = {0};
   dr_sbuf md = {0}, html = {0};
   rc = DR_REPORT_FAIL;

@@ -67,6 +67,8 @@ typedef struct dr_report_opts {
   dr_report_filmstrip_fn filmstrip;
   void *filmstrip_user;
   const char *no_filmstrip_reason;
+  int vector; /* DR_PLOT_SVG (1) or DR_PLOT_PDF (2): every figure also as NAME.svg / NAME.pdf
+                 beside NAME.png, with the data behind it as NAME.csv; 0: PNG only */
 } dr_report_opts;
 
 /* formats html + md, no force, search the data folder, quiet */

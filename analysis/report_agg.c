@@ -396,7 +396,9 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
     /* without a per-trial mode: the file's own setting (campaign.device_mode for the device-on
        half of a paired campaign, else controller.mode), never a guess */
     char cm[32] = "";
-    if (!(unique && isfinite(mode))) {
+    if (c->gcount[g] == 0) {
+      /* an empty group: no mode to name */
+    } else if (!(unique && isfinite(mode))) {
       char paired[16] = "";
       dr_rconfig_str(c->campaign_resolved, "campaign.paired", paired, sizeof paired);
       if (g == 1 && !strcmp(paired, "true")) dr_rconfig_str(c->campaign_resolved, "campaign.device_mode", cm, sizeof cm);

@@ -75,6 +75,80 @@ static dr_rc plot_kind(const char *path, dr_rfig_kind kind, const dr_plot_def *d
   return DR_FAIL;
 }
 
+static void csv_num(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, ",%.17g", v);
+  else fputs(",nan", f);
+}
+
+static void csv_text(FILE *f, const char *t) {
+  fputc('"', f);
+  for (; t && *t; t++) {
+    if (*t == '"') fputc('"', f);
+    fputc(*t, f);
+  }
+  fputc('"', f);
+}
+
+/* the data behind a figure, as dr_rfig_write documents */
+static int figure_csv(const char *path, dr_rfig_kind kind, const dr_plot_def *def, const void *series, size_t ns) {
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  fprintf(f, "# %s; x: %s; y: %s\n", def->title ? def->title : "", def->xlabel ? def->xlabel : "-",
+          def->ylabel ? def->ylabel : "-");
+  char lab[64];
+  if (kind == DR_RFIG_BOX) {
+    const dr_box_group *g = series;
+    fputs("group,category,value\n", f);
+    for (size_t k = 0; k < ns; k++)
+      for (size_t i = 0; i < def->ncat; i++)
+        for (size_t j = 0; g[k].n && j < g[k].n[i]; j++) {
+          snprintf(lab, sizeof lab, "group %zu", k);
+          csv_text(f, g[k].label && g[k].label[0] ? g[k].label : lab);
+          fputc(',', f);
+          csv_text(f, def->categories ? def->categories[i] : "");
+          csv_num(f, g[k].values[i][j]);
+          fputc('\n', f);
+        }
+  } else {
+    const dr_plot_series *s = series;
+    int band = 0;
+    for (size_t k = 0; k < ns; k++) band |= s[k].ylo || s[k].yhi;
+    fputs(kind == DR_RFIG_HIST ? "series,value\n" : kind == DR_RFIG_BARS ? "series,category,y,ylo,yhi\n"
+          : band ? "series,x,y,ylo,yhi\n" : "series,x,y\n", f);
+    for (size_t k = 0; k < ns; k++)
+      for (size_t i = 0; i < s[k].n; i++) {
+        snprintf(lab, sizeof lab, "series %zu", k);
+        csv_text(f, s[k].label && s[k].label[0] ? s[k].label : lab);
+        if (kind == DR_RFIG_HIST) {
+          csv_num(f, s[k].x[i]);
+        } else if (kind == DR_RFIG_BARS) {
+          fputc(',', f);
+          csv_text(f, def->categories && i < def->ncat ? def->categories[i] : "");
+          csv_num(f, s[k].y[i]);
+          csv_num(f, s[k].ylo ? s[k].ylo[i] : NAN);
+          csv_num(f, s[k].yhi ? s[k].yhi[i] : NAN);
+        } else {
+          csv_num(f, s[k].x ? s[k].x[i] : (double)i);
+          csv_num(f, s[k].y[i]);
+          if (band) {
+            csv_num(f, s[k].ylo ? s[k].ylo[i] : NAN);
+            csv_num(f, s[k].yhi ? s[k].yhi[i] : NAN);
+          }
+        }
+        fputc('\n', f);
+      }
+  }
+  int bad = ferror(f);
+  return fclose(f) != 0 || bad ? -1 : 0;
+}
+
+/* name with its ".png" replaced by ext (".svg") */
+static void sibling(const char *name, const char *ext, char *buf, size_t len) {
+  size_t n = strlen(name);
+  if (n > 4 && !strcmp(name + n - 4, ".png")) n -= 4;
+  snprintf(buf, len, "%.*s%s", (int)n, name, ext);
+}
+
 int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
                   size_t ns) {
   char tmp[4096], perr[1024] = "";
@@ -85,7 +159,29 @@ int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot
     o->failed = 1;
     return -1;
   }
-  return dr_rout_record(o, name);
+  if (dr_rout_record(o, name) != 0) return -1;
+  if (o->vector != DR_PLOT_SVG && o->vector != DR_PLOT_PDF) return 0;
+  char vname[512], cname[512];
+  sibling(name, o->vector == DR_PLOT_SVG ? ".svg" : ".pdf", vname, sizeof vname);
+  sibling(name, ".csv", cname, sizeof cname);
+  dr_plot_def vd = *def;
+  vd.format = o->vector;
+  dr_rout_tmp_path(o, vname, tmp, sizeof tmp);
+  if (plot_kind(tmp, kind, &vd, series, ns, perr, sizeof perr) != 0) {
+    remove(tmp);
+    snprintf(o->err, sizeof o->err, "%s", perr);
+    o->failed = 1;
+    return -1;
+  }
+  if (dr_rout_record(o, vname) != 0) return -1;
+  dr_rout_tmp_path(o, cname, tmp, sizeof tmp);
+  if (figure_csv(tmp, kind, def, series, ns) != 0) {
+    remove(tmp);
+    snprintf(o->err, sizeof o->err, "%.900s: cannot write the figure data", tmp);
+    o->failed = 1;
+    return -1;
+  }
+  return dr_rout_record(o, cname);
 }
 
 static double *alloc_n(const dr_rcampaign *c) { return malloc((c->tr.n ? c->tr.n : 1) * sizeof(double)); }

@@ -341,6 +341,8 @@ typedef struct dr_rout {
   size_t nfiles, cap;
   int failed;       /* a figure could not be written: message in err */
   char err[1024];
+  int vector;       /* DR_PLOT_SVG / DR_PLOT_PDF: dr_rfig_write also writes NAME.svg / NAME.pdf
+                       and the data behind the figure as NAME.csv; 0: PNG only */
 } dr_rout;
 
 /* renames dir/.name.tmp (dr_rout_tmp_path) to dir/name and records it; 0 written, -1
@@ -349,7 +351,10 @@ int dr_rout_record(dr_rout *o, const char *name);
 
 /* the one ending of every report figure (report_fig.c): draws series (dr_plot_series, or
  * dr_box_group for DR_RFIG_BOX) as kind with def into dir/name through its temporary name and
- * records it; 0 written, -1 failed (o->err set, o->failed) */
+ * records it; with o->vector also the same figure as NAME.svg / NAME.pdf (name's ".png"
+ * replaced) and its data as NAME.csv (a `#` line with title and axes, then one row per
+ * point: series,x,y[,ylo,yhi] / series,category,y,ylo,yhi / series,value /
+ * group,category,value). 0 written, -1 failed (o->err set, o->failed) */
 typedef enum { DR_RFIG_LINES, DR_RFIG_SCATTER, DR_RFIG_BARS, DR_RFIG_HIST, DR_RFIG_BOX } dr_rfig_kind;
 int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
                   size_t ns);

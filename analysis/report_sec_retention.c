@@ -124,8 +124,8 @@ void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
           dr_doc_cell(d, "%ld", e->retained);
           dr_doc_cell(d, "%s", dr_rsec_pct_ci(pb, sizeof pb, e->retained, e->n, e->ret_lo, e->ret_hi));
         }
-      dr_doc_para(d, "The per-height rows (n = 1 or so each) are not printed: they are in `/summary/retention` "
-                  "and trials.csv.");
+      dr_doc_para(d, "The rows per exact height are not printed (about one trial each): they are in "
+                  "`/summary/retention` and trials.csv.");
     } else {
       dr_rsec_table(d, c, &c->retention, sp, (int)(sizeof sp / sizeof sp[0]));
     }

@@ -18,6 +18,7 @@
 
 #include "dr_test.h"
 #include "h5log.h"
+#include "plot.h"
 #include "report.h"
 
 static char *slurp(const char *path) {
@@ -328,6 +329,7 @@ static void test_flight_section(void) {
   dr_report_opts o = dr_default_report_opts();
   o.input = h5;
   o.out_dir = "rep_flight_out";
+  o.vector = DR_PLOT_SVG; /* every figure also as SVG with its data as CSV */
   char err[2048] = "";
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
@@ -350,6 +352,15 @@ static void test_flight_section(void) {
   ENSURE(strstr(md, "Tip-over does not apply") != NULL && strstr(md, "No trial came to rest") == NULL);
   ENSURE(strstr(md, "no load") == NULL && strstr(md, "No load") == NULL);
   free(md);
+  /* the flight figure as SVG beside the PNG, and its data: 20 values of the largest tilt */
+  char *svg = slurp("rep_flight_out/flight_max_tilt.svg"), *csv = slurp("rep_flight_out/flight_max_tilt.csv");
+  ENSURE(svg && strncmp(svg, "<?xml", 5) == 0 && strstr(svg, "<svg") != NULL);
+  ENSURE(csv && strstr(csv, "# Largest tilt after the failure; x: tilt (deg)") == csv && strstr(csv, "\nseries,value\n"));
+  int rows = 0;
+  for (const char *p = csv ? strstr(csv, "series,value\n") : NULL; p && (p = strchr(p, '\n')) && p[1]; p++) rows++;
+  ENSURE(rows == 20);
+  free(svg);
+  free(csv);
 }
 
 int main(void) {

@@ -61,7 +61,7 @@ static int render_film(void *user, const char *input, int index, const char *lab
 
 static void report_usage(FILE *f) {
   fprintf(f,
-          "usage: droprig report CAMPAIGN.h5 -o DIR [--format html,md] [--force] [--no-render]\n\n"
+          "usage: droprig report CAMPAIGN.h5 -o DIR [--format html,md] [--force] [--no-render] [--vector svg|pdf]\n\n"
           "Turns a campaign file into DIR/report.html, DIR/report.md, PNG figures and\n"
           "DIR/trials.csv (every scalar /trials column, arrays as name_0, name_1, ...).\n"
           "Section 8 shows the filmstrips DIR/filmstrip_off.png and DIR/filmstrip_on.png: one\n"
@@ -75,6 +75,7 @@ static void report_usage(FILE *f) {
           "  --format LIST      html, md or html,md (default); CSV and PNGs are always written\n"
           "  --force            overwrite a report already in DIR (filmstrips included)\n"
           "  --no-render        do not render the filmstrips (faster; section 8 says so)\n"
+          "  --vector svg|pdf   every figure also as FIG.svg or FIG.pdf, with its data as FIG.csv\n"
           "  --data DIR         folder with paper/table3.csv (default: $DROPRIG_DATA_DIR, else\n"
           "                     data/ next to the executable's build tree or the source tree)\n"
           "  -q, --quiet        do not list the written files\n"
@@ -210,6 +211,14 @@ int dr_cmd_report(int argc, char **argv) {
     } else if (!strcmp(a, "--no-render")) {
       o.filmstrip = NULL;
       o.no_filmstrip_reason = "`--no-render` was given";
+    } else if (!strcmp(a, "--vector")) {
+      const char *v = dr_cli_value(argc, argv, &i);
+      if (!v) return DR_EXIT_USAGE;
+      if (strcmp(v, "svg") && strcmp(v, "pdf")) {
+        fprintf(stderr, "droprig report: --vector '%s': use svg or pdf\n", v);
+        return DR_EXIT_USAGE;
+      }
+      o.vector = !strcmp(v, "svg") ? 1 : 2; /* DR_PLOT_SVG, DR_PLOT_PDF (analysis/plot.h) */
     } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
       o.log = NULL;
     } else if (a[0] == '-' && a[1]) {
