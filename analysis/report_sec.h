@@ -4,6 +4,7 @@
  *   report_sec_retention.c  1. campaign metadata, 2. stability retention
  *   report_sec_flight.c     flight after the failure (thrust scenarios only)
  *   report_sec_loads.c      3. impact loads per part class
+ *   report_worst.c          3.5 worst cases over time (re-run), 3.6 exceedance of the loads
  *   report_sec_attitude.c   4. tilt and orientation, 5. time series, 6. tilt vs arm load
  *   report_gear.c           6.1 where the gear stops protecting the arms
  *   report_sec_paper.c      7. comparison with the paper's Table 3
@@ -64,6 +65,7 @@ void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o);
 void dr_rsec_flight(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf); /* thrust scenarios */
 void dr_rsec_flight_summary(dr_doc *d, const dr_rcampaign *c, double *buf);     /* its summary sentence */
 void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf);
+void dr_rsec_worst(dr_doc *d, const dr_rcampaign *c, dr_rout *o); /* 3.5 worst cases re-run, 3.6 exceedance */
 void dr_rsec_tilt(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf);
 void dr_rsec_orientation_bins(dr_doc *d, const dr_rcampaign *c);
 void dr_rsec_timeseries(dr_doc *d, const dr_rcampaign *c, dr_rout *o);

@@ -175,6 +175,7 @@ int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr
     dr_doc_para(d, "%s", ng);
   } else {
     if (!o->failed) dr_rsec_loads(d, c, o, buf);
+    if (!o->failed) dr_rsec_worst(d, c, o); /* report_worst.c */
     if (!o->failed) dr_rsec_tilt(d, c, o, buf);
   }
   if (!o->failed) dr_rsec_timeseries(d, c, o);

@@ -1147,6 +1147,35 @@ static void test_smoke(void) {
   size_t n = 0;
   char err[512];
   ENSURE(dr_h5_read_trials("test_report_smoke.h5", &s, &rows, &n, err, sizeof err) == 0);
+  /* 3.5: the worst trial by peak force re-runs bit for bit, and its recorded peak force and CoM
+     peak are the stored loads_<class>_peak_force maximum and peak_accel_g of that trial */
+  {
+    char *m5 = slurp("test_report_smoke/report.md", NULL);
+    const char *w = m5 ? strstr(m5, "| peak force | ") : NULL;
+    int idx = -1;
+    double pf = NAN, pc = NAN;
+    ENSURE(w && sscanf(w, "| peak force | %d | bit for bit | %lf | %lf |", &idx, &pf, &pc) == 3);
+    for (size_t i = 0; i < n && idx >= 0; i++) {
+      if (*dr_row_i32(&s, rows, i, 0) != idx) continue;
+      double best = 0;
+      for (int k = 0; k < s.ncols; k++)
+        if (strstr(s.cols[k].name, "_peak_force") && !strncmp(s.cols[k].name, "loads_", 6) &&
+            s.cols[k].count == 1 && strcmp(s.cols[k].name, "loads_arm_peak_force_sum") != 0 &&
+            strstr(s.cols[k].name, "leg") == NULL && strstr(s.cols[k].name, "per_arm") == NULL)
+          best = fmax(best, *dr_row_f64(&s, rows, i, k));
+      double g = *dr_row_f64(&s, rows, i, dr_schema_find(&s, "peak_accel_g"));
+      ENSURE(fabs(pf - best) <= 5e-4 * best);
+      ENSURE(fabs(pc - g) <= 5e-4 * g);
+    }
+    const char *a5 = m5 ? strstr(m5, "### 3.5 Worst cases over time") : NULL, *b5 = a5 ? strstr(a5, "### 3.6") : NULL;
+    ENSURE(a5 && b5 && strstr(a5, "](worst_0_force.png)") && strstr(a5, "](worst_0_accel.png)"));
+    if (a5 && b5) {
+      const char *dff = strstr(a5, "differs");
+      ENSURE(!dff || dff > b5); /* every re-run reproduced its row */
+    }
+    ENSURE(m5 && strstr(m5, "](exceed_force.png)"));
+    free(m5);
+  }
   free(rows);
   /* the smoke campaign carries the whole contract */
   char path[256];
