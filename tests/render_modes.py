@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""render_modes: `droprig render --camera follow|side|fixed` (the side camera keeps the whole
-fall in view: the ring that marks the vehicle moves down the image as it falls), the
-filmstrip picked by event (release = frame 0, first contact = the HIT frame, rest = the last
-frame, mid-fall = the frame nearest half the fall time), the contact colour bar scaled to
-the trial's peak contact force (above the old fixed 2 kN for a 15 m drop), and a bad
---camera value refused before anything is written. Needs EGL (Mesa llvmpipe is enough)."""
+"""render_modes: `droprig render --camera follow|side|fixed` (the side camera frames the
+vehicle: its coloured parts fill a good share of the view near the middle, at release and
+just before contact alike), the filmstrip picked by event (release = frame 0, first contact
+= the HIT frame, the peak contact force = a frame rendered at that step, the last frame
+"end" for a trial that did not come to rest, never "rest"; mid-fall = the frame nearest half
+the fall time), the contact colour bar scaled to the trial's peak contact force (above the
+old fixed 2 kN for a 15 m drop), and a bad --camera value refused before anything is
+written. Needs EGL (Mesa llvmpipe is enough)."""
 import os, re, subprocess, sys, shutil, struct, zlib
 from drtest import BIN, SRC, check, fails, finish, workdir
 
@@ -38,11 +40,13 @@ def png_rgb(path):
         prev = line
     return w, h, rows
 
-def ring_y(path):
-    """mean row of the marker ring's pure red pixels (200, 0, 0), and their count"""
+def vehicle_px(path):
+    """share of the image in saturated colours (the vehicle's parts; sky, ground and text are
+    grey) and the mean row of those pixels as a fraction of the height"""
     w, h, rows = png_rgb(path)
-    ys = [y for y in range(h) for x in range(w) if rows[y][3 * x:3 * x + 3] == b"\xc8\x00\x00"]
-    return (sum(ys) / len(ys) if ys else -1), len(ys)
+    ys = [y for y in range(h) for x in range(w)
+          if max(rows[y][3 * x:3 * x + 3]) - min(rows[y][3 * x:3 * x + 3]) > 60]
+    return len(ys) / float(w * h), (sum(ys) / len(ys) / h if ys else -1)
 
 base = ["render", "-c", SRC + "/config/freefall-15m.yaml", "--set", "sim.after_contact=0.4", "--fps", "10",
         "--size", "320x240"]
@@ -61,13 +65,16 @@ ev = dict((k, int(v)) for k, v in re.findall(r"([a-zA-Z-]+) (\d+)", (re.search(r
 check(m is not None and ev, "summary has the first contact and the filmstrip events: %s" % s)
 if m and ev:
     t_c, k_c = float(m.group(1)), int(m.group(2))
-    check(ev.get("release") == 0 and ev.get("HIT") == k_c and ev.get("rest") == n - 1, "release, HIT, rest frames %s" % ev)
+    # sim.after_contact 0.4 s: the trial does not come to rest, so the last tile is "end"
+    check(ev.get("release") == 0 and ev.get("HIT") == k_c and ev.get("end") == n - 1 and "rest" not in ev,
+          "release, HIT, end frames (no rest) %s" % ev)
+    check(ev.get("peak", k_c) >= k_c and (ev.get("peak") is None or ev["peak"] <= k_c + 1),
+          "the peak-force frame is the step after first contact or the HIT frame itself: %s" % ev)
     check(abs(ev.get("mid-fall", -9) / 10.0 - t_c / 2) <= 0.051, "mid-fall near half the fall time (%s, %g s)" % (ev.get("mid-fall"), t_c))
-    y0, c0 = ring_y("side/frame_0000.png")
-    y1, c1 = ring_y("side/frame_%04d.png" % (k_c - 2))
-    check(c0 >= 30 and c1 >= 30, "the vehicle is marked in the side view (%d, %d px)" % (c0, c1))
-    check(y1 > y0 + 100, "it falls down the image: ring at row %.0f at release, %.0f just before contact" % (y0, y1))
-    check(ring_y("follow/frame_0000.png")[1] == 0, "no marker in the follow view")
+    for k in (0, k_c - 2):
+        share, yc = vehicle_px("side/frame_%04d.png" % k)
+        check(share > 0.01, "side view frame %d: the vehicle fills %.1f %% of the image (> 1 %%; a speck before)" % (k, 100 * share))
+        check(0.25 < yc < 0.75, "side view frame %d: the vehicle near the middle (row %.2f of the height)" % (k, yc))
 f = re.search(r"contact colour bar 0 \.\. (\d+) N", s)
 check(f is not None and int(f.group(1)) > 2000, "colour bar scaled to the trial's peak (> 2 kN for 15 m): %s" % (f and f.group(1)))
 

@@ -218,6 +218,36 @@ static void test_classes_unlit(void) {
   dr_render_close(r);
 }
 
+/* frame.hidden leaves a prim out (a leg once broken); alpha < 1 draws it translucent (props):
+   the hub's exact colour vanishes in both, and the translucent hub still changes the image */
+static void test_hidden_and_translucent(void) {
+  static dr_render_scene s;
+  dr_render_frame f;
+  dr_render_camera cam;
+  static unsigned char a[W * H * 3], b[W * H * 3], c[W * H * 3];
+  dr_render *r = open_or_fail(W, H);
+  if (!r) return;
+  scene_build(&s);
+  s.unlit = 1;
+  s.no_overlay = 1;
+  s.no_shadow = 1;
+  frame_high(&f);
+  cam = dr_render_follow_camera(&s, &f, 1.0f);
+  if (!draw(r, &s, &f, &cam, a)) {
+    int n0 = count_exact(a, W, H, class_rgb[C_HUB], 2);
+    f.hidden = 1ull; /* prim 0: the hub */
+    int n1 = draw(r, &s, &f, &cam, b) ? -1 : count_exact(b, W, H, class_rgb[C_HUB], 2);
+    f.hidden = 0;
+    s.prims[0].alpha = 0.3f;
+    int n2 = draw(r, &s, &f, &cam, c) ? -1 : count_exact(c, W, H, class_rgb[C_HUB], 2);
+    fprintf(stderr, "   hub px: opaque %d, hidden %d, alpha 0.3 %d; |translucent - hidden| %.2f\n", n0, n1, n2,
+            mean_abs_diff(c, b, sizeof b));
+    ENSURE(n0 >= 20 && n1 == 0 && n2 == 0);
+    ENSURE(mean_abs_diff(c, b, sizeof b) > 0.05 && mean_abs_diff(c, a, sizeof a) > 0.05);
+  }
+  dr_render_close(r);
+}
+
 /* high vs impact pose differ; impact shows the contact markers and is mostly ground */
 static void test_poses_differ(void) {
   static dr_render_scene s;
@@ -399,6 +429,7 @@ int main(void) {
   RUN_TEST(test_classes_lit_and_png);
   RUN_TEST(test_classes_unlit);
   RUN_TEST(test_poses_differ);
+  RUN_TEST(test_hidden_and_translucent);
   RUN_TEST(test_force_ramp);
   RUN_TEST(test_follow_camera);
   RUN_TEST(test_overlay);

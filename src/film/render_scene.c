@@ -50,6 +50,8 @@ static void m3_to_quat(const double m[9], double q[4]) {
   }
 }
 
+static const double zero_v[3] = {0, 0, 0};
+
 static dr_render_prim *prim_add(dr_render_scene *sc, int shape, const dr_part *p, const dr_model *m,
                                 const double local[3]) {
   dr_render_prim *r = &sc->prims[sc->n_prims++];
@@ -69,6 +71,44 @@ static dr_render_prim *prim_add(dr_render_scene *sc, int shape, const dr_part *p
   return r;
 }
 
+/* the broken form of leg capsule p (tag -(1 + leg)): the half at its root (the end nearer the
+   hub, higher in the body frame) stays, with a dark knob at the break; the outer half hangs
+   swung out by 60 deg about the horizontal axis across the leg, darker (a snapped leg) */
+static void broken_leg(dr_render_scene *sc, const dr_part *p, const dr_model *m, int leg) {
+  double L = p->half[2], dir[3] = {p->rot[2], p->rot[5], p->rot[8]}; /* the part z axis in body axes */
+  double up = dir[2] >= 0 ? 1.0 : -1.0;                               /* root at +L along z when up > 0 */
+  double stub[3] = {0, 0, up * 0.5 * L}, brk[3] = {0, 0, 0};
+  dr_render_prim *r = prim_add(sc, DR_PRIM_CYLINDER, p, m, stub);
+  r->half[0] = r->half[1] = (float)p->half[0];
+  r->half[2] = (float)(0.5 * L);
+  r->tag = -(1 + leg);
+  r = prim_add(sc, DR_PRIM_SPHERE, p, m, brk);
+  r->half[0] = r->half[1] = r->half[2] = (float)(1.3 * p->half[0]);
+  r->rgb[0] = r->rgb[1] = r->rgb[2] = 0.15f;
+  r->tag = -(1 + leg);
+  /* the outer half: rotated by 60 deg about axis a = dir x z (horizontal), hinged at the break */
+  double a[3] = {dir[1], -dir[0], 0.0}, an = hypot(a[0], a[1]);
+  if (an < 1e-9) a[0] = 1, a[1] = 0, an = 1;
+  a[0] /= an, a[1] /= an;
+  double th = 60.0 * DR_DEG, c = cos(th), s = sin(th), R[9], rot[9];
+  /* Rodrigues: R = c I + s [a]x + (1 - c) a a^T */
+  R[0] = c + (1 - c) * a[0] * a[0], R[1] = (1 - c) * a[0] * a[1] - s * a[2], R[2] = (1 - c) * a[0] * a[2] + s * a[1];
+  R[3] = (1 - c) * a[1] * a[0] + s * a[2], R[4] = c + (1 - c) * a[1] * a[1], R[5] = (1 - c) * a[1] * a[2] - s * a[0];
+  R[6] = (1 - c) * a[2] * a[0] - s * a[1], R[7] = (1 - c) * a[2] * a[1] + s * a[0], R[8] = c + (1 - c) * a[2] * a[2];
+  m3_mul(rot, R, p->rot);
+  dr_part q = *p;
+  memcpy(q.rot, rot, sizeof q.rot);
+  double outer[3] = {0, 0, -up * 0.5 * L}, o_body[3], hinge[3];
+  m3_apply(hinge, p->rot, brk);
+  m3_apply(o_body, rot, outer);
+  for (int i = 0; i < 3; i++) q.pos[i] = p->pos[i] + hinge[i] + o_body[i];
+  r = prim_add(sc, DR_PRIM_CYLINDER, &q, m, zero_v);
+  r->half[0] = r->half[1] = (float)p->half[0];
+  r->half[2] = (float)(0.5 * L);
+  for (int i = 0; i < 3; i++) r->rgb[i] *= 0.55f;
+  r->tag = -(1 + leg);
+}
+
 dr_rc dr_render_scene_from_model(const dr_model *m, double ground_z, dr_render_scene *sc, char *err, size_t errlen) {
   static const double zero[3] = {0, 0, 0};
   memset(sc, 0, sizeof *sc);
@@ -77,10 +117,9 @@ dr_rc dr_render_scene_from_model(const dr_model *m, double ground_z, dr_render_s
   sc->grid_spacing = 0.5f;
   for (int k = 0; k < m->n_parts; k++) {
     const dr_part *p = &m->parts[k];
-    /* the prop discs are a collision model of spinning blades: drawn solid they would hide the
-       motors and the stage, so the film leaves them out (a prop strike shows as FIRST CONTACT: prop) */
-    if (p->cls == DR_CLASS_PROP) continue;
     int need = p->shape == DR_SHAPE_CAPSULE ? 3 : 1;
+    int leg = p->cls == DR_CLASS_GEAR && p->arm >= 0 && p->shape == DR_SHAPE_CAPSULE ? p->arm : -1;
+    if (leg >= 0) need += 3; /* its broken form: stub, break, swung-out lower half */
     if (sc->n_prims + need > DR_RENDER_MAX_PRIMS) {
       snprintf(err, errlen, "the rig has too many parts to draw (more than %d primitives)", DR_RENDER_MAX_PRIMS);
       return DR_FAIL;
@@ -100,16 +139,35 @@ dr_rc dr_render_scene_from_model(const dr_model *m, double ground_z, dr_render_s
         r = prim_add(sc, DR_PRIM_CYLINDER, p, m, zero);
         r->half[0] = r->half[1] = (float)p->half[0];
         r->half[2] = (float)p->half[2];
+        r->tag = leg >= 0 ? 1 + leg : 0;
         for (int e = -1; e <= 1; e += 2) {
           double end[3] = {0, 0, e * p->half[2]};
           r = prim_add(sc, DR_PRIM_SPHERE, p, m, end);
           r->half[0] = r->half[1] = r->half[2] = (float)p->half[0];
+          r->tag = leg >= 0 ? 1 + leg : 0;
         }
+        if (leg >= 0) broken_leg(sc, p, m, leg);
         break;
       }
     }
+    if (p->cls == DR_CLASS_PROP) {
+      /* the prop discs are a collision model of spinning blades: drawn translucent, so that they
+         show where a prop can strike without hiding the motors and the stage */
+      r->alpha = 0.3f;
+    }
   }
   return DR_OK;
+}
+
+unsigned long long dr_render_frame_hidden(const dr_render_scene *sc, int broken_legs) {
+  unsigned long long h = 0;
+  for (int i = 0; i < sc->n_prims && i < 64; i++) {
+    int t = sc->prims[i].tag;
+    if (t == 0) continue;
+    int leg = (t > 0 ? t : -t) - 1, broken = (broken_legs >> leg) & 1;
+    if ((t > 0) == broken) h |= 1ull << i; /* intact form of a broken leg, broken form of an intact one */
+  }
+  return h;
 }
 
 void dr_render_frame_from_state(const dr_model *m, const dr_state *s, double t, double h, dr_render_frame *f) {

@@ -4,7 +4,8 @@
  * follow camera is aimed so that the release tilt / tumble is seen side-on.
  *
  * Colours are by part class; the battery (class stage) has its own colour. Capsules (the
- * landing-gear legs) are drawn as a cylinder with a sphere at each end. */
+ * landing-gear legs) are drawn as a cylinder with a sphere at each end, and each leg also has
+ * a broken form shown once it breaks; the prop discs are drawn translucent. */
 #ifndef DR_RENDER_SCENE_H
 #define DR_RENDER_SCENE_H
 #include <stddef.h>
@@ -31,6 +32,11 @@ int dr_render_part_group(const dr_part *p);
    ground_z is the world height of the ground grid. Returns DR_OK, or DR_FAIL with err when the
    model needs more primitives than the renderer holds. */
 dr_rc dr_render_scene_from_model(const dr_model *m, double ground_z, dr_render_scene *scene, char *err, size_t errlen);
+
+/* the prims a frame leaves out (dr_render_frame.hidden) for the gear legs broken so far
+   (bit i: leg i, dr_state.gear_broken): a broken leg is drawn snapped (its root half, a dark
+   knob, the outer half swung out), an intact one whole */
+unsigned long long dr_render_frame_hidden(const dr_render_scene *scene, int broken_legs);
 
 /* frame from the state after a physics step of length h (s): body poses, contacts with an
    impulse (force = |impulse| / h, world points = physics points + s->origin), tilt (deg) and

@@ -24,6 +24,7 @@ typedef struct frame_info {
   double height;   /* m, lowest point above the ground */
   double force;    /* N, largest contact-point force in the frame */
   int contact;     /* the first-contact frame */
+  int peak;        /* the frame of the (sub-)step with the trial's peak contact force */
 } frame_info;
 
 const char *const dr_render_camera_names[DR_RTRIAL_NCAM] = {"follow", "side", "fixed"};
@@ -46,6 +47,9 @@ typedef struct capture {
   int contact_frame;  /* index of the first-contact frame, -1 = none */
   int contact_taken;  /* the first-contact (sub-)step has been seen */
   int first_class;    /* part class of first contact */
+  long peak_nsub;     /* physics step (dr_state.nsub) of the peak contact force, -1 = none */
+  int peak_taken;
+  int rested;         /* the run ended at rest (the last tile says "rest", else "end") */
   int n, cap, max_frames;
   frame_info *info;
   unsigned char **mem; /* frames held in memory (no dir), else NULL */
@@ -94,37 +98,30 @@ static void draw_label(capture *c) {
   dr_overlay_label(c->rgb, c->w, c->h, x + pad, pad, px, 1, ink, c->label);
 }
 
-/* side camera: height ticks (1-2-5 m steps) along the left edge at their projected heights */
+/* side camera: height above the ground, ticks in 1-2-5 steps (about five in view) along the left
+   edge at their projected heights */
 static void draw_height_scale(capture *c, const dr_render_camera *cam, float ground_z) {
   static const unsigned char ink[3] = {20, 20, 24}, paper[3] = {255, 255, 255};
-  double span = c->top - ground_z, step = 1.0;
-  while (span / step > 8) step *= step == 1.0 || step == 10.0 || step == 100.0 ? 2.0 : step == 2.0 || step == 20.0 ? 2.5 : 2.0;
+  double view = 2.0 * cam->distance * tan(cam->fov_deg * 3.14159265358979 / 360.0); /* m in view, vertically */
+  double step = pow(10.0, floor(log10(view / 5.0)));
+  if (view / step > 25) step *= 5;
+  else if (view / step > 10) step *= 2;
+  double lo = fmax(0.0, floor((cam->target[2] - ground_z - 0.6 * view) / step) * step);
+  double hi = cam->target[2] - ground_z + 0.6 * view;
   double px = 0.9 * dr_overlay_px(c->h);
-  for (double z = 0.0; z <= span + 1e-9; z += step) {
-    float p[3] = {c->release[0], c->release[1], ground_z + (float)z}, x, y;
+  for (double z = lo; z <= hi + 1e-9; z += step) {
+    float p[3] = {cam->target[0], cam->target[1], ground_z + (float)z}, x, y;
     if (dr_render_project(cam, c->w, c->h, p, &x, &y) != 0 || y < 0 || y >= c->h) continue;
     char t[32];
     int tw, th;
     snprintf(t, sizeof t, "%g m", z);
     dr_overlay_label_size(t, px, 0, &tw, &th);
-    dr_overlay_box(c->rgb, c->w, c->h, 0, (int)y, 12, 1, ink, 1.0f);
     if (y - th - 1 > 4.5 * dr_overlay_px(c->h)) { /* below the HUD text */
+      dr_overlay_box(c->rgb, c->w, c->h, 0, (int)y, 12, 1, ink, 1.0f);
       dr_overlay_box(c->rgb, c->w, c->h, 0, (int)y - th - 1, tw + 2, th, paper, 0.6f);
       dr_overlay_label(c->rgb, c->w, c->h, 1, (int)y - th - 1, px, 0, ink, t);
     }
   }
-}
-
-/* side camera: the vehicle is a few pixels tall from this far: a ring marks it */
-static void draw_vehicle_marker(capture *c, const dr_render_camera *cam, const dr_render_frame *f) {
-  static const unsigned char ring[3] = {200, 0, 0};
-  float p[3] = {(float)f->body_pos[0][0], (float)f->body_pos[0][1], (float)f->body_pos[0][2]}, x, y;
-  if (dr_render_project(cam, c->w, c->h, p, &x, &y) != 0) return;
-  int r = (int)fmax(6.0, 0.035 * c->h), t = c->h >= 480 ? 2 : 1, xi = (int)x, yi = (int)y;
-  dr_overlay_box(c->rgb, c->w, c->h, xi - r, yi - r, 2 * r + 1, t, ring, 1.0f);
-  dr_overlay_box(c->rgb, c->w, c->h, xi - r, yi + r - t + 1, 2 * r + 1, t, ring, 1.0f);
-  dr_overlay_box(c->rgb, c->w, c->h, xi - r, yi - r, t, 2 * r + 1, ring, 1.0f);
-  dr_overlay_box(c->rgb, c->w, c->h, xi + r - t + 1, yi - r, t, 2 * r + 1, ring, 1.0f);
 }
 
 /* the camera of frame f for the capture's mode */
@@ -132,13 +129,14 @@ static dr_render_camera frame_camera(const capture *c, const dr_render_frame *f,
   dr_render_camera cam = dr_render_follow_camera(scene, f, c->distance);
   cam.azimuth_deg = c->azimuth;
   if (c->camera == DR_RTRIAL_CAM_SIDE) {
-    /* the whole fall in view: ground to the release height, from the side */
-    double half = 0.5 * (c->top - scene->ground_z) * 1.15 + 0.3;
-    cam.target[0] = c->release[0];
-    cam.target[1] = c->release[1];
-    cam.target[2] = (float)(scene->ground_z + 0.5 * (c->top - scene->ground_z));
-    cam.elevation_deg = 2.0f;
-    cam.distance = (float)(half / tan(cam.fov_deg * 3.14159265358979 / 360.0));
+    /* from the side, about level with the vehicle, which fills most of the view height: follows
+       its height down (the ground enters the view near impact), the height scale at the left */
+    double reach = c->m->reach > 0 ? c->m->reach : 0.3;
+    cam.target[0] = (float)f->body_pos[0][0];
+    cam.target[1] = (float)f->body_pos[0][1];
+    cam.target[2] = (float)fmax(f->body_pos[0][2], scene->ground_z + 0.6 * reach);
+    cam.elevation_deg = 8.0f; /* a little above: a level vehicle seen exactly edge-on is a line */
+    cam.distance = (float)(1.5 * reach / tan(cam.fov_deg * 3.14159265358979 / 360.0));
   } else if (c->camera == DR_RTRIAL_CAM_FIXED) {
     /* at the impact point, the ground and the last metres of the fall in view */
     cam.target[0] = c->impact[0];
@@ -150,7 +148,9 @@ static dr_render_camera frame_camera(const capture *c, const dr_render_frame *f,
   return cam;
 }
 
-static void capture_frame(capture *c, const dr_state *s, double t, double h, int is_contact) {
+/* kind: 0 a frame time, 1 the first-contact step, 2 the peak-force step, 3 both */
+static void capture_frame(capture *c, const dr_state *s, double t, double h, int kind) {
+  int is_contact = kind & 1;
   if (c->failed || c->truncated) return;
   for (int b = 0; b < DR_NBODY; b++)
     for (int i = 0; i < 4; i++)
@@ -164,6 +164,7 @@ static void capture_frame(capture *c, const dr_state *s, double t, double h, int
   }
   dr_render_frame f;
   dr_render_frame_from_state(c->m, s, t, h, &f);
+  f.hidden = dr_render_frame_hidden(&c->scene, s->gear_broken);
   dr_render_camera cam;
   if (isfinite(s->ground_z)) {
     cam = frame_camera(c, &f, &c->scene);
@@ -181,7 +182,6 @@ static void capture_frame(capture *c, const dr_state *s, double t, double h, int
   }
   if (c->camera == DR_RTRIAL_CAM_SIDE && isfinite(s->ground_z)) {
     draw_height_scale(c, &cam, c->scene.ground_z);
-    draw_vehicle_marker(c, &cam, &f);
   }
   if (is_contact && c->first_class >= 0 && c->first_class < DR_NCLASS) {
     /* name the part that hit, under the renderer's overlay (4 lines) */
@@ -224,6 +224,7 @@ static void capture_frame(capture *c, const dr_state *s, double t, double h, int
   c->info[c->n].force = 0.0;
   for (int i = 0; i < f.n_contacts; i++) c->info[c->n].force = fmax(c->info[c->n].force, f.contact_force[i]);
   c->info[c->n].contact = is_contact;
+  c->info[c->n].peak = (kind & 2) != 0;
   if (is_contact) c->contact_frame = c->n;
   c->n++;
 }
@@ -244,10 +245,16 @@ static void cap_substep(void *user, const dr_model *m, const dr_state *s, double
   capture *c = user;
   (void)m;
   c->last_h = h;
+  int peak = c->peak_nsub >= 0 && s->nsub == c->peak_nsub && !c->peak_taken;
   if (s->contact_seen && !c->contact_taken) {
     c->first_class = s->first_class;
     c->contact_taken = 1; /* once, even if the capture fails or is truncated */
-    capture_frame(c, s, s->t + h, h, 1); /* s->t is advanced after this hook */
+    c->peak_taken |= peak;
+    capture_frame(c, s, s->t + h, h, 1 | (peak ? 2 : 0)); /* s->t is advanced after this hook */
+  } else if (peak) {
+    /* the instant of the peak contact force, which falls between frame times */
+    c->peak_taken = 1;
+    capture_frame(c, s, s->t + h, h, 2);
   }
 }
 
@@ -266,6 +273,7 @@ typedef struct prepass {
   int started, contact;
   float release[3], top, impact[3];
   double force_max; /* N */
+  long peak_nsub;   /* dr_state.nsub of the step with force_max */
 } prepass;
 
 static void pre_step(void *user, const dr_model *m, const dr_state *s) {
@@ -283,7 +291,11 @@ static void pre_substep(void *user, const dr_model *m, const dr_state *s, double
   if (!s->contact_seen) return;
   dr_render_frame f;
   dr_render_frame_from_state(m, s, s->t + h, h, &f);
-  for (int i = 0; i < f.n_contacts; i++) p->force_max = fmax(p->force_max, f.contact_force[i]);
+  for (int i = 0; i < f.n_contacts; i++)
+    if (f.contact_force[i] > p->force_max) {
+      p->force_max = f.contact_force[i];
+      p->peak_nsub = s->nsub;
+    }
   if (!p->contact) {
     for (int i = 0; i < 3; i++) p->impact[i] = (float)f.body_pos[0][i];
     p->contact = 1;
@@ -292,14 +304,14 @@ static void pre_substep(void *user, const dr_model *m, const dr_state *s, double
 
 /* ---------- filmstrip ---------- */
 
-enum { EV_NONE, EV_RELEASE, EV_MIDFALL, EV_CONTACT, EV_PEAK, EV_BOUNCE, EV_REST };
-static const char *const event_names[] = {"", "release", "mid-fall", "HIT", "peak", "bounce", "rest"};
+enum { EV_NONE, EV_RELEASE, EV_MIDFALL, EV_CONTACT, EV_PEAK, EV_BOUNCE, EV_REST, EV_END };
+static const char *const event_names[] = {"", "release", "mid-fall", "HIT", "peak", "bounce", "rest", "end"};
 
 /* key frames by event: release, mid-fall, first contact, the peak contact force, the top of
    the bounce, the rest (last frame); then the remaining tiles split the largest gaps (in
    frames) between chosen ones. keys increasing, ev[k] the event of keys[k] (EV_NONE for a
    filler). Returns the count. */
-static int pick_keys_events(const frame_info *info, int n, int contact, int *keys, int *ev) {
+static int pick_keys_events(const frame_info *info, int n, int contact, int rested, int *keys, int *ev) {
   int k = 0;
   if (n <= DR_RTRIAL_NKEY) {
     for (int i = 0; i < n; i++) keys[k++] = i;
@@ -319,6 +331,8 @@ static int pick_keys_events(const frame_info *info, int n, int contact, int *key
     cand[2] = contact;
     double fm = 0.0, hm = 0.0;
     for (int i = contact; i < n; i++)
+      if (info[i].peak) cand[3] = i; /* the frame rendered at the peak instant */
+    for (int i = contact; i < n && cand[3] < 0; i++)
       if (info[i].force > fm) {
         fm = info[i].force;
         cand[3] = i;
@@ -333,7 +347,7 @@ static int pick_keys_events(const frame_info *info, int n, int contact, int *key
         cand[4] = i;
       }
   }
-  static const int evs[6] = {EV_RELEASE, EV_MIDFALL, EV_CONTACT, EV_PEAK, EV_BOUNCE, EV_REST};
+  const int evs[6] = {EV_RELEASE, EV_MIDFALL, EV_CONTACT, EV_PEAK, EV_BOUNCE, rested ? EV_REST : EV_END};
   if (n > DR_RTRIAL_NKEY) {
     for (int j = 0; j < 6; j++) {
       if (cand[j] < 0) continue;
@@ -370,7 +384,8 @@ static int pick_keys_events(const frame_info *info, int n, int contact, int *key
 }
 
 static int write_filmstrip(const capture *c, const char *path, char *events, size_t evlen, char *err, size_t errlen) {
-  int keys[DR_RTRIAL_NKEY], ev[DR_RTRIAL_NKEY], nk = pick_keys_events(c->info, c->n, c->contact_frame, keys, ev), rc = 0;
+  int keys[DR_RTRIAL_NKEY], ev[DR_RTRIAL_NKEY], rc = 0;
+  int nk = pick_keys_events(c->info, c->n, c->contact_frame, c->rested, keys, ev);
   size_t used = 0;
   events[0] = '\0';
   for (int i = 0; i < nk; i++)
@@ -397,8 +412,9 @@ static int write_filmstrip(const capture *c, const char *path, char *events, siz
     }
     const frame_info *fi = &c->info[keys[i]];
     if (fi->contact)
-      snprintf(cap_text[i], sizeof cap_text[i], "#%d %.3fs %.0fdeg HIT %s", keys[i], fi->t, fi->tilt_deg,
-               c->first_class >= 0 && c->first_class < DR_NCLASS ? dr_class_names[c->first_class] : "");
+      snprintf(cap_text[i], sizeof cap_text[i], "#%d %.3fs %.0fdeg HIT %s%s", keys[i], fi->t, fi->tilt_deg,
+               c->first_class >= 0 && c->first_class < DR_NCLASS ? dr_class_names[c->first_class] : "",
+               fi->peak ? " (peak)" : "");
     else if (ev[i] == EV_PEAK)
       snprintf(cap_text[i], sizeof cap_text[i], "#%d %.3fs peak %.1f kN", keys[i], fi->t, fi->force / 1000.0);
     else if (ev[i] == EV_BOUNCE)
@@ -572,10 +588,13 @@ static dr_rc render_model(const dr_model *model, unsigned long long seed, unsign
   /* a first run without frames (deterministic: the same trial): the colour bar's top and the
      points the side and fixed cameras frame */
   prepass pre = {0};
+  pre.peak_nsub = -1;
   dr_observer pobs = {&pre, pre_step, pre_substep};
   if (dr_trial_run(model, seed, index, &info->res, &pobs, err, errlen) != 0) return DR_FILM_FAIL;
   info->force_max = pre.force_max;
   if (pre.force_max > 0) cap->scene.force_max = (float)pre.force_max;
+  cap->peak_nsub = pre.force_max > 0 ? pre.peak_nsub : -1;
+  cap->rested = info->res.rested == 1;
   cap->camera = o->camera;
   memcpy(cap->release, pre.release, sizeof cap->release);
   cap->top = pre.top;

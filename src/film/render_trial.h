@@ -2,9 +2,11 @@
  * contact sheet: the work behind `droprig render` and the filmstrips of `droprig report`.
  *
  * A frame is captured every 1/fps s of simulated time from release to the end of the run, plus
- * one at the exact physics (sub-)step of first contact. The filmstrip holds DR_RTRIAL_NKEY key
+ * one at the exact physics (sub-)step of first contact and one at the step of the peak contact
+ * force (rendered at that instant, not the nearest frame). The filmstrip holds DR_RTRIAL_NKEY key
  * frames in DR_RTRIAL_COLS columns (cols*w x rows*h px) chosen by event: the release, mid-fall,
- * first contact, the peak contact force, the top of the bounce and the rest (end of the run),
+ * first contact, the peak contact force, the top of the bounce and the last frame ("rest" when
+ * the trial came to rest, else "end"),
  * the other tiles filling the largest gaps between them. The contact colour bar is scaled to
  * the trial's peak contact force (found by a first, unrendered run of the same trial).
  * Messages (err) carry no "droprig render: " prefix.
@@ -30,9 +32,10 @@
 /* without keep_frames the frames are held in memory: at most this many bytes of them */
 #define DR_RTRIAL_MEM_LIMIT ((size_t)512 << 20)
 
-/* camera modes: follow the vehicle (default); side: fixed, framing the whole fall from the
-   ground to the release height with a height scale; fixed: at the impact point, looking at
-   the ground where the vehicle lands */
+/* camera modes: follow the vehicle (default); side: level with the vehicle from the side,
+   following its height so that it fills about half the view, with a height scale (m above the
+   ground) at the left; fixed: at the impact point, looking at the ground where the vehicle
+   lands */
 enum { DR_RTRIAL_CAM_FOLLOW = 0, DR_RTRIAL_CAM_SIDE = 1, DR_RTRIAL_CAM_FIXED = 2, DR_RTRIAL_NCAM };
 extern const char *const dr_render_camera_names[DR_RTRIAL_NCAM]; /* "follow", "side", "fixed" */
 /* camera mode by name; -1 when unknown */

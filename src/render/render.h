@@ -34,6 +34,9 @@ typedef struct dr_render_prim {
   int body;      /* index of the rigid body it is attached to, 0 .. n_bodies-1 */
   float pos[3];  /* m, position in the body frame */
   float quat[4]; /* orientation in the body frame, x,y,z,w (all zero is taken as identity) */
+  float alpha;   /* opacity 0..1 for a translucent prim (drawn after the opaque ones, no shadow);
+                    0 (a zero-initialised prim) or >= 1: opaque */
+  int tag;       /* the caller's (e.g. which leg a prim belongs to); the renderer ignores it */
 } dr_render_prim;
 
 typedef struct dr_render_scene {
@@ -59,6 +62,8 @@ typedef struct dr_render_frame {
   float contact_force[DR_RENDER_MAX_CONTACTS];  /* N, magnitude; colour ramp by force, see DR_RENDER_FORCE_MAX */
   double tilt_deg;                              /* deg, shown in overlay */
   double height;                                /* m, shown in overlay */
+  unsigned long long hidden;                    /* bit i: prim i is not drawn in this frame (e.g. an
+                                                   intact leg once it broke, or its broken form before) */
 } dr_render_frame;
 
 typedef struct dr_render_camera {

@@ -32,7 +32,10 @@ typedef struct draw_state {
 static void set_color(const dr_render *r, const float rgb[3], float ambient) {
   glUniform3f(r->u_color, rgb[0], rgb[1], rgb[2]);
   glUniform1f(r->u_ambient, ambient);
+  glUniform1f(r->u_alpha, 1.0f);
 }
+
+static int translucent(const dr_render_prim *p) { return p->alpha > 0.0f && p->alpha < 1.0f; }
 
 static void set_model(const dr_render *r, const draw_state *ds, const float model[16], const float nrm[9]) {
   float mvp[16];
@@ -133,27 +136,42 @@ static void prim_matrices(const dr_render_prim *p, const float body[16], float m
   }
 }
 
+/* the vehicle's prims but those hidden in this frame: shadow (opaque prims flattened onto the
+   ground), else the opaque prims, then the translucent ones blended without writing depth */
 static void vehicle_draw(dr_render *r, const draw_state *ds, const dr_render_scene *scene, const float body_m[][16],
-                         int shadow) {
+                         unsigned long long hidden, int shadow) {
   static const float ident3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   float flatten[16];
-  int i;
+  int i, pass;
   dr_mat4_identity(flatten);
   flatten[10] = 0.0f; /* vertical projection onto the ground: noon sun, shows where it will land */
   flatten[14] = scene->ground_z;
-  for (i = 0; i < scene->n_prims; i++) {
-    const dr_render_prim *p = &scene->prims[i];
-    float model[16], nrm[9];
-    prim_matrices(p, body_m[p->body], model, nrm);
-    if (shadow) {
-      dr_mat4_mul(model, flatten, model);
-      set_model(r, ds, model, ident3);
-      set_color(r, shadow_rgb, 1.0f);
-    } else {
-      set_model(r, ds, model, nrm);
-      set_color(r, p->rgb, DR_AMBIENT);
+  for (pass = 0; pass < (shadow ? 1 : 2); pass++) {
+    if (pass == 1) {
+      glEnable(GL_BLEND);
+      glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+      glDepthMask(GL_FALSE);
     }
-    mesh_draw(r, &r->mesh[p->shape]);
+    for (i = 0; i < scene->n_prims; i++) {
+      const dr_render_prim *p = &scene->prims[i];
+      float model[16], nrm[9];
+      if ((i < 64 && ((hidden >> i) & 1ull)) || translucent(p) != pass) continue;
+      prim_matrices(p, body_m[p->body], model, nrm);
+      if (shadow) {
+        dr_mat4_mul(model, flatten, model);
+        set_model(r, ds, model, ident3);
+        set_color(r, shadow_rgb, 1.0f);
+      } else {
+        set_model(r, ds, model, nrm);
+        set_color(r, p->rgb, DR_AMBIENT);
+        if (pass == 1) glUniform1f(r->u_alpha, p->alpha);
+      }
+      mesh_draw(r, &r->mesh[p->shape]);
+    }
+    if (pass == 1) {
+      glDepthMask(GL_TRUE);
+      glDisable(GL_BLEND);
+    }
   }
 }
 
@@ -267,11 +285,11 @@ int dr_render_draw(dr_render *r, const dr_render_scene *scene, const dr_render_f
   if (!scene->no_shadow) {
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 2.0f);
-    vehicle_draw(r, &ds, scene, (const float(*)[16])body_m, 1);
+    vehicle_draw(r, &ds, scene, (const float(*)[16])body_m, frame->hidden, 1);
     glDisable(GL_POLYGON_OFFSET_FILL);
   }
   glEnable(GL_CULL_FACE);
-  vehicle_draw(r, &ds, scene, (const float(*)[16])body_m, 0);
+  vehicle_draw(r, &ds, scene, (const float(*)[16])body_m, frame->hidden, 0);
   glDisable(GL_DEPTH_TEST); /* markers are annotations: always visible */
   contacts_draw(r, &ds, frame, cam->fov_deg, dr_render_scene_force_max(scene));
   glDisable(GL_CULL_FACE);

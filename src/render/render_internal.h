@@ -52,7 +52,7 @@ struct dr_render {
   GLuint fbo, color_rb, depth_rb; /* offscreen target, width*ss x height*ss px */
   GLuint prog;                /* the one shader program */
   GLint a_pos, a_nrm;         /* attribute locations: position (m), normal (unit) */
-  GLint u_mvp, u_model, u_nrm, u_color, u_light, u_eye, u_sky, u_ambient, u_lit, u_fog; /* uniform locations */
+  GLint u_mvp, u_model, u_nrm, u_color, u_light, u_eye, u_sky, u_ambient, u_lit, u_fog, u_alpha; /* uniform locations */
   dr_mesh mesh[3];            /* unit meshes, indexed by dr_prim_shape */
   GLuint scratch;             /* per-frame ground quad and grid lines (world m) */
   float *scratch_v;           /* CPU staging for scratch, 6 floats per vertex */

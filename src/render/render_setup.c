@@ -34,6 +34,7 @@ static const char *fs_src =
     "uniform vec3 u_eye;\n"
     "uniform vec3 u_sky;\n"
     "uniform float u_ambient;\n"
+    "uniform float u_alpha;\n"
     "uniform float u_lit;\n"
     "uniform vec2 u_fog;\n"
     "varying vec3 v_nrm;\n"
@@ -46,7 +47,7 @@ static const char *fs_src =
     "    float f = clamp((distance(v_world, u_eye) - u_fog.x) / (u_fog.y - u_fog.x), 0.0, 1.0);\n"
     "    c = mix(c, u_sky, f);\n"
     "  }\n"
-    "  gl_FragColor = vec4(c, 1.0);\n"
+    "  gl_FragColor = vec4(c, u_alpha);\n"
     "}\n";
 
 static GLuint shader_compile(GLenum type, const char *src, char *err, size_t errlen) {
@@ -94,6 +95,7 @@ static int program_create(dr_render *r, char *err, size_t errlen) {
   r->u_model = glGetUniformLocation(r->prog, "u_model");
   r->u_nrm = glGetUniformLocation(r->prog, "u_nrm");
   r->u_color = glGetUniformLocation(r->prog, "u_color");
+  r->u_alpha = glGetUniformLocation(r->prog, "u_alpha");
   r->u_light = glGetUniformLocation(r->prog, "u_light");
   r->u_eye = glGetUniformLocation(r->prog, "u_eye");
   r->u_sky = glGetUniformLocation(r->prog, "u_sky");
