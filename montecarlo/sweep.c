@@ -648,7 +648,10 @@ static int combine(const dr_study *s, const dr_study_run_opts *o, const dr_campa
   if (dr_h5_write_attr_str(h, "/", "config_resolved", c0->config_resolved, err, errlen) ||
       dr_h5_write_attr_str(h, "/", "campaign_resolved", c0->campaign_resolved, err, errlen) ||
       dr_h5_write_attr_str(h, "/", "study_yaml", s->study_yaml, err, errlen) ||
-      dr_h5_write_attr_int(h, "/", "n_designs", s->npoints, err, errlen))
+      dr_h5_write_attr_int(h, "/", "n_designs", s->npoints, err, errlen) ||
+      /* as a campaign file's: the combined file exists only once every point is done (written to
+         a temporary name, renamed at the end) */
+      dr_h5_write_attr_int(h, "/", "complete", 1, err, errlen))
     goto fail;
   for (int k = 0; k < s->npoints; k++) {
     parts_path(o, k, "h5", part, sizeof part);

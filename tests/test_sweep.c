@@ -110,6 +110,8 @@ static void test_points_are_campaigns(void) {
     ENSURE(*dr_row_f64(rs, rows, 1, 1) == 0 && *dr_row_f64(rs, rows, 1, 2) == 0.3);
   }
   free(rows);
+  double complete = 0;
+  ENSURE(dr_h5_read_attr_f64(out, "/", "complete", &complete, err, sizeof err) == 0 && complete == 1);
   char *labels = NULL;
   ENSURE(dr_h5_read_attr_str(out, "/designs", "labels", &labels, err, sizeof err) == 0);
   ENSURE(labels && strstr(labels, "stage.mount=over, battery.mass=0.3"));
