@@ -41,10 +41,13 @@ dr_rc dr_canvas_open(dr_canvas *c, const char *path, const dr_plot_def *def,
     }
   }
   c->legend_cap = legend_cap;
+  c->def = def;
   if (def->format == DR_PLOT_SVG || def->format == DR_PLOT_PDF) {
-    /* vector output: drawn into a recording, replayed onto the SVG / PDF page when written */
-    cairo_rectangle_t ext = {0, 0, def->width, def->height};
-    c->surface = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, &ext);
+    /* vector output: drawn straight onto an SVG / PDF page of width x height pt */
+    if (dr_canvas_vector_surface(c, path, err, errlen) != DR_OK) {
+      dr_canvas_close(c);
+      return DR_FAIL;
+    }
   } else {
     c->surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, def->width, def->height);
   }
@@ -73,6 +76,11 @@ dr_rc dr_canvas_open(dr_canvas *c, const char *path, const dr_plot_def *def,
 void dr_canvas_close(dr_canvas *c) {
   if (c->cr) cairo_destroy(c->cr);
   if (c->surface) cairo_surface_destroy(c->surface);
+  if (c->vfile) { /* a vector page not written (dr_canvas_write closes it): no partial file left */
+    fclose(c->vfile);
+    remove(c->vtmp);
+    c->vfile = NULL;
+  }
   free(c->legend);
   c->cr = NULL;
   c->surface = NULL;

@@ -4,6 +4,7 @@
 #ifndef DR_PLOT_CANVAS_H
 #define DR_PLOT_CANVAS_H
 #include <cairo.h>
+#include <stdio.h>
 #include "plot.h"
 
 #include "mathx.h" /* DR_PI */
@@ -44,6 +45,10 @@ typedef struct dr_canvas {
   dr_legend_item *legend;
   size_t nlegend, legend_cap;
   double legend_h;
+  /* SVG / PDF (def->format): the vector surface streams into this temporary file */
+  FILE *vfile;
+  int verrno;          /* errno of the first failed write */
+  char vtmp[4200];     /* its name (renamed to the path by dr_canvas_write) */
 } dr_canvas;
 
 /* validates def, creates the surface; legend_cap = most legend entries to be added;
@@ -64,6 +69,9 @@ void dr_canvas_end(dr_canvas *c);
 void dr_canvas_no_data(dr_canvas *c);
 /* writes the PNG and closes the canvas in every case */
 dr_rc dr_canvas_write(dr_canvas *c, const char *path, char *err, size_t errlen);
+/* the SVG / PDF surface of c for def->format, streaming into a temporary file beside path
+   (plot_png.c); DR_OK, or DR_FAIL with err */
+dr_rc dr_canvas_vector_surface(dr_canvas *c, const char *path, char *err, size_t errlen);
 
 double dr_canvas_px(const dr_canvas *c, double x); /* data x -> pixel column */
 double dr_canvas_py(const dr_canvas *c, double y); /* data y -> pixel row */
