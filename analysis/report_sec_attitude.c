@@ -18,6 +18,7 @@ void dr_rsec_orientation_bins(dr_doc *d, const dr_rcampaign *c) {
   int nb = c->hb.n ? c->hb.n : 1;
   for (int k = 0; k < nb; k++)
     for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
       long cnt[DR_NORIENT] = {0}, n = 0;
       for (size_t i = 0; i < c->tr.n; i++) {
         if (c->grp[i] < 0 || (c->hb.n && c->hbin[i] != k) || (c->grouped && c->grp[i] != g)) continue;

@@ -109,7 +109,9 @@ void dr_rsec_flight_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
   if (!c->flight || !c->tr.c[DR_RC_FLIGHT_RECOVERY] || !c->tr.c[DR_RC_FLIGHT_MAX_TILT]) return;
   dr_sbuf s = {0};
   dr_sb_puts(&s, "Flight after the failure: recovered (back below `flight.recovery_tilt` for good) ");
+  int shown = 0;
   for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+    if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
     long k, n;
     double lo, hi;
     char b[96], p[32];
@@ -118,7 +120,7 @@ void dr_rsec_flight_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
     dr_wilson_interval((int)k, (int)n, Z95, &lo, &hi);
     size_t m = dr_rgather(c, DR_RC_FLIGHT_MAX_TILT, c->grouped ? g : -1, buf);
     dr_rstat st = dr_rstat_of(buf, m);
-    dr_sb_printf(&s, "%s%s: %ld of %ld, %s, largest tilt after the failure p95 %s deg", g ? "; " : "", c->glabel[g], k,
+    dr_sb_printf(&s, "%s%s: %ld of %ld, %s, largest tilt after the failure p95 %s deg", shown++ ? "; " : "", c->glabel[g], k,
                  n, dr_rsec_pct_ci(b, sizeof b, k, n, lo, hi), dr_fmt_g(p, sizeof p, st.p95));
   }
   dr_sb_puts(&s, ". Details under \"Flight after the failure\".");

@@ -63,6 +63,7 @@ void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) {
     dr_doc_table(d, 6, hh, "llrrrr");
     for (int k = 0; k < c->hb.n; k++)
       for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+        if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
         size_t m = 0;
         for (size_t i = 0; i < c->tr.n; i++) {
           if (c->grp[i] < 0 || c->hbin[i] != k || (c->grouped && c->grp[i] != g)) continue;
@@ -101,6 +102,7 @@ void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) {
     const char *hdr[5] = {"group", "n", "mean", "median", "trials with share >= 0.9"};
     dr_doc_table(d, 5, hdr, "lrrrr");
     for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
       size_t n = dr_rgather(c, DR_RC_GEAR_SHARE, c->grouped ? g : -1, buf), hi = 0;
       for (size_t i = 0; i < n; i++) hi += buf[i] >= 0.9;
       dr_rstat s = dr_rstat_of(buf, n);
@@ -139,6 +141,7 @@ void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) {
                           "Wilson 95%"};
     dr_doc_table(d, 7, hdr, "lrrrrrr");
     for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
       int gg = c->grouped ? g : -1;
       size_t n = dr_rgather(c, DR_RC_ARM_MOMENT, gg, buf);
       dr_rstat s = dr_rstat_of(buf, n);
@@ -176,6 +179,7 @@ void dr_rsec_loads(dr_doc *d, const dr_rcampaign *c, dr_rout *o, double *buf) {
   align[DR_NPART + 3] = 0;
   dr_doc_table(d, DR_NPART + 3, hdr, align);
   for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+    if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
     size_t n = dr_rgather(c, DR_RC_FIRST_PART, c->grouped ? g : -1, buf), cnt[DR_NPART + 1] = {0};
     for (size_t i = 0; i < n; i++) {
       int p = (int)buf[i];

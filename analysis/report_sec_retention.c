@@ -116,6 +116,7 @@ void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
       char pb[96];
       for (int k = 0; k < c->hb.n; k++)
         for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+          if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
           const dr_hcell *e = &c->cell[k][g];
           if (e->n == 0) continue;
           dr_doc_cell(d, "%s", c->hb.label[k]);

@@ -81,6 +81,7 @@ void dr_rsec_summary(dr_doc *d, const dr_rcampaign *c, double *buf) {
   long tot_tip[2] = {0, 0}, tot_ntip[2] = {0, 0};
   for (int k = 0; k < nh; k++)
     for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
       const dr_hcell *e = &c->cell[k][g];
       if (e->n == 0) continue;
       tot_tip[g] += e->tipped;

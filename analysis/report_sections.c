@@ -106,6 +106,8 @@ void dr_rsec_group_stats(dr_doc *d, const dr_rcampaign *c, double *buf, const in
   char b[3][48];
   for (int k = 0; k < nrc; k++)
     for (int g = 0; g < (c->grouped ? 2 : 1); g++) {
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
+      if (c->grouped && c->gcount[g] == 0) continue; /* an empty group (unpaired campaign): no row */
       size_t n = dr_rgather(c, rcs[k], c->grouped ? g : -1, buf);
       dr_rstat s = dr_rstat_of(buf, n);
       dr_doc_cell(d, "%s%s%s%s", names[k], unit[0] ? " (" : "", unit, unit[0] ? ")" : "");
