@@ -185,6 +185,7 @@ static int compute_tables(dr_rcampaign *c, size_t nm) {
   in.orientation = c->tr.c[DR_RC_ORIENT];
   in.draw = c->tr.c[DR_RC_DRAW];
   in.device = dev;
+  in.design = c->tr.c[DR_RC_DESIGN];
   for (int p = 0; p < DR_NPART; p++) {
     in.impulse[p] = c->tr.c[rc_impulse[p]];
     in.peak_force[p] = c->tr.c[rc_peak[p]];
@@ -215,18 +216,60 @@ double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part) {
   return best;
 }
 
+int dr_rarmset_present(const dr_rcampaign *c) {
+  return c->tr.c[DR_RC_IMP_ARM] || c->tr.c[DR_RC_IMP_MOTOR] || c->tr.c[DR_RC_IMP_PROP];
+}
+
+double dr_rarmset_impulse(const dr_rcampaign *c, size_t i) {
+  static const int rcs[3] = {DR_RC_IMP_ARM, DR_RC_IMP_MOTOR, DR_RC_IMP_PROP};
+  double sum = 0.0;
+  int any = 0;
+  for (int k = 0; k < 3; k++) {
+    if (!c->tr.c[rcs[k]]) continue;
+    double v = c->tr.c[rcs[k]][i];
+    if (!isfinite(v)) return NAN;
+    sum += v;
+    any = 1;
+  }
+  return any ? sum : NAN;
+}
+
+int dr_rarmset_any_load(const dr_rcampaign *c) {
+  for (size_t i = 0; i < c->tr.n; i++) {
+    if (c->grp[i] < 0) continue;
+    double v = dr_rarmset_impulse(c, i);
+    if (isfinite(v) && v != 0.0) return 1;
+  }
+  return 0;
+}
+
 /* the number in "key: value  # comment" of a resolved config text, NAN when absent */
-static double config_number(const char *text, const char *key) {
-  if (!text) return NAN;
+int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len) {
+  if (len) buf[0] = '\0';
+  if (!text) return -1;
   size_t kl = strlen(key);
   for (const char *p = text; (p = strstr(p, key)) != NULL; p += kl) {
-    if (p != text && p[-1] != ' ' && p[-1] != '\n') continue;
+    if (p != text && p[-1] != '\n') continue; /* the whole key at the start of a line */
     if (p[kl] != ':') continue;
+    const char *q = p + kl + 1;
+    while (*q == ' ' || *q == '\t') q++;
+    size_t n = strcspn(q, "\n#");
+    while (n > 0 && (q[n - 1] == ' ' || q[n - 1] == '\t' || q[n - 1] == '\r')) n--;
+    snprintf(buf, len, "%.*s", (int)n, q);
+    /* a number in its shortest form ("3e+01" -> "30"), as a reader writes it */
     char *end;
-    double v = strtod(p + kl + 1, &end);
-    if (end != p + kl + 1) return v;
+    double v = strtod(buf, &end);
+    if (buf[0] && end != buf && *end == '\0' && isfinite(v)) snprintf(buf, len, "%.10g", v);
+    return 0;
   }
-  return NAN;
+  return -1;
+}
+
+double dr_rconfig_num(const char *text, const char *key) {
+  char b[64], *end;
+  if (dr_rconfig_str(text, key, b, sizeof b) != 0 || !b[0]) return NAN;
+  double v = strtod(b, &end);
+  return end != b ? v : NAN;
 }
 
 /* release-height classes (dr_hbins) and the per-trial class */
@@ -303,10 +346,11 @@ static void derive_cells(dr_rcampaign *c) {
     dr_hcell *e = &c->cell[k][g];
     e->n++;
     e->retained += tv(c, DR_RC_RETAINED, i) != 0.0 && isfinite(tv(c, DR_RC_RETAINED, i));
-    double t = tv(c, DR_RC_TIPPED, i);
-    if (isfinite(t)) {
-      e->n_tip++;
-      e->tipped += t != 0.0;
+    if (c->tr.c[DR_RC_TIPPED]) {
+      dr_tip_state t = dr_tip_state_of(tv(c, DR_RC_TIPPED, i));
+      e->n_tip += t != DR_TIP_UNDETERMINED;
+      e->tipped += t == DR_TIP_TIPPED;
+      e->tip_undet += t == DR_TIP_UNDETERMINED;
     }
     e->rested += tv(c, DR_RC_RESTED, i) != 0.0 && isfinite(tv(c, DR_RC_RESTED, i));
   }
@@ -349,10 +393,23 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
       else if (m != mode) unique = 0;
     }
     int mi = (int)mode;
+    /* without a per-trial mode: the file's own setting (campaign.device_mode for the device-on
+       half of a paired campaign, else controller.mode), never a guess */
+    char cm[32] = "";
+    if (c->gcount[g] == 0) {
+      /* an empty group: no mode to name */
+    } else if (!(unique && isfinite(mode))) {
+      char paired[16] = "";
+      dr_rconfig_str(c->campaign_resolved, "campaign.paired", paired, sizeof paired);
+      if (g == 1 && !strcmp(paired, "true")) dr_rconfig_str(c->campaign_resolved, "campaign.device_mode", cm, sizeof cm);
+      else if (g == 0 && !strcmp(paired, "true")) snprintf(cm, sizeof cm, "off");
+      else dr_rconfig_str(c->config_resolved, "controller.mode", cm, sizeof cm);
+    } else if (mode == mi && mi >= 0 && mi < 4) {
+      snprintf(cm, sizeof cm, "%s", dr_report_mode_names[mi]);
+    }
     if (!c->grouped) snprintf(c->glabel[g], sizeof c->glabel[g], "all trials");
-    else if (unique && isfinite(mode) && mode == mi && mi >= 0 && mi < 4)
-      snprintf(c->glabel[g], sizeof c->glabel[g], "device %s (%s)", g ? "on" : "off",
-               dr_report_mode_names[mi]);
+    else if (cm[0])
+      snprintf(c->glabel[g], sizeof c->glabel[g], "device %s (%s)", g ? "on" : "off", cm);
     else snprintf(c->glabel[g], sizeof c->glabel[g], "device %s", g ? "on" : "off");
   }
   /* what /summary's `mode` means: the controller mode (contract), unless only the
@@ -367,8 +424,24 @@ int dr_rcampaign_derive(dr_rcampaign *c) {
   int rc = compute_tables(c, nm);
   if (derive_hbins(c) != 0) return -1;
   derive_cells(c);
-  c->allow_arm_moment = config_number(c->config_resolved, "loads.allowable_arm_moment");
-  c->upright_tilt = config_number(c->config_resolved, "metrics.upright_tilt");
+  c->allow_arm_moment = dr_rconfig_num(c->config_resolved, "loads.allowable_arm_moment");
+  c->upright_tilt = dr_rconfig_num(c->config_resolved, "metrics.upright_tilt");
+  char fe[16] = "", ge[16] = "";
+  dr_rconfig_str(c->config_resolved, "flight.enabled", fe, sizeof fe);
+  dr_rconfig_str(c->config_resolved, "ground.enabled", ge, sizeof ge);
+  c->flight = !strcmp(fe, "true");
+  long contact = 0, okn = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (c->grp[i] < 0) continue;
+    okn++;
+    double fp = tv(c, DR_RC_FIRST_PART, i);
+    contact += isfinite(fp) && fp >= 0 && fp < DR_NPART; /* a class, not "none" */
+  }
+  c->no_ground = !strcmp(ge, "false") || (c->tr.c[DR_RC_FIRST_PART] && okn > 0 && contact == 0);
+  char gm[32];
+  c->gear_model_cfg = dr_rconfig_str(c->config_resolved, "gear.model", gm, sizeof gm) != 0 ? -1
+                      : !strcmp(gm, "compliant")                                            ? 1
+                                                                                            : 0;
   return rc ? -1 : 0;
 }
 

@@ -63,17 +63,125 @@ static dr_plot_def fig_def(const char *title, const char *xlabel, const char *yl
   return d;
 }
 
-/* finishes a plot call: rc from dr_plot_*, then rename + record */
-static int fig_done(dr_rout *o, const char *name, int plot_rc, const char *perr) {
-  if (plot_rc != 0) {
-    char tmp[4096];
-    dr_rout_tmp_path(o, name, tmp, sizeof tmp);
+static dr_rc plot_kind(const char *path, dr_rfig_kind kind, const dr_plot_def *def, const void *series, size_t ns,
+                       char *err, size_t errlen) {
+  switch (kind) {
+  case DR_RFIG_LINES: return dr_plot_lines(path, def, series, ns, err, errlen);
+  case DR_RFIG_SCATTER: return dr_plot_scatter(path, def, series, ns, err, errlen);
+  case DR_RFIG_BARS: return dr_plot_bars(path, def, series, ns, err, errlen);
+  case DR_RFIG_HIST: return dr_plot_hist(path, def, series, ns, 0, err, errlen);
+  case DR_RFIG_BOX: return dr_plot_box(path, def, series, ns, err, errlen);
+  }
+  return DR_FAIL;
+}
+
+static void csv_num(FILE *f, double v) {
+  if (isfinite(v)) fprintf(f, ",%.17g", v);
+  else fputs(",nan", f);
+}
+
+static void csv_text(FILE *f, const char *t) {
+  fputc('"', f);
+  for (; t && *t; t++) {
+    if (*t == '"') fputc('"', f);
+    fputc(*t, f);
+  }
+  fputc('"', f);
+}
+
+/* the data behind a figure, as dr_rfig_write documents */
+static int figure_csv(const char *path, dr_rfig_kind kind, const dr_plot_def *def, const void *series, size_t ns) {
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  fprintf(f, "# %s; x: %s; y: %s\n", def->title ? def->title : "", def->xlabel ? def->xlabel : "-",
+          def->ylabel ? def->ylabel : "-");
+  char lab[64];
+  if (kind == DR_RFIG_BOX) {
+    const dr_box_group *g = series;
+    fputs("group,category,value\n", f);
+    for (size_t k = 0; k < ns; k++)
+      for (size_t i = 0; i < def->ncat; i++)
+        for (size_t j = 0; g[k].n && j < g[k].n[i]; j++) {
+          snprintf(lab, sizeof lab, "group %zu", k);
+          csv_text(f, g[k].label && g[k].label[0] ? g[k].label : lab);
+          fputc(',', f);
+          csv_text(f, def->categories ? def->categories[i] : "");
+          csv_num(f, g[k].values[i][j]);
+          fputc('\n', f);
+        }
+  } else {
+    const dr_plot_series *s = series;
+    int band = 0;
+    for (size_t k = 0; k < ns; k++) band |= s[k].ylo || s[k].yhi;
+    fputs(kind == DR_RFIG_HIST ? "series,value\n" : kind == DR_RFIG_BARS ? "series,category,y,ylo,yhi\n"
+          : band ? "series,x,y,ylo,yhi\n" : "series,x,y\n", f);
+    for (size_t k = 0; k < ns; k++)
+      for (size_t i = 0; i < s[k].n; i++) {
+        snprintf(lab, sizeof lab, "series %zu", k);
+        csv_text(f, s[k].label && s[k].label[0] ? s[k].label : lab);
+        if (kind == DR_RFIG_HIST) {
+          csv_num(f, s[k].x[i]);
+        } else if (kind == DR_RFIG_BARS) {
+          fputc(',', f);
+          csv_text(f, def->categories && i < def->ncat ? def->categories[i] : "");
+          csv_num(f, s[k].y[i]);
+          csv_num(f, s[k].ylo ? s[k].ylo[i] : NAN);
+          csv_num(f, s[k].yhi ? s[k].yhi[i] : NAN);
+        } else {
+          csv_num(f, s[k].x ? s[k].x[i] : (double)i);
+          csv_num(f, s[k].y[i]);
+          if (band) {
+            csv_num(f, s[k].ylo ? s[k].ylo[i] : NAN);
+            csv_num(f, s[k].yhi ? s[k].yhi[i] : NAN);
+          }
+        }
+        fputc('\n', f);
+      }
+  }
+  int bad = ferror(f);
+  return fclose(f) != 0 || bad ? -1 : 0;
+}
+
+/* name with its ".png" replaced by ext (".svg") */
+static void sibling(const char *name, const char *ext, char *buf, size_t len) {
+  size_t n = strlen(name);
+  if (n > 4 && !strcmp(name + n - 4, ".png")) n -= 4;
+  snprintf(buf, len, "%.*s%s", (int)n, name, ext);
+}
+
+int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
+                  size_t ns) {
+  char tmp[4096], perr[1024] = "";
+  dr_rout_tmp_path(o, name, tmp, sizeof tmp);
+  if (plot_kind(tmp, kind, def, series, ns, perr, sizeof perr) != 0) {
     remove(tmp);
     snprintf(o->err, sizeof o->err, "%s", perr);
     o->failed = 1;
     return -1;
   }
-  return dr_rout_record(o, name);
+  if (dr_rout_record(o, name) != 0) return -1;
+  if (o->vector != DR_PLOT_SVG && o->vector != DR_PLOT_PDF) return 0;
+  char vname[512], cname[512];
+  sibling(name, o->vector == DR_PLOT_SVG ? ".svg" : ".pdf", vname, sizeof vname);
+  sibling(name, ".csv", cname, sizeof cname);
+  dr_plot_def vd = *def;
+  vd.format = o->vector;
+  dr_rout_tmp_path(o, vname, tmp, sizeof tmp);
+  if (plot_kind(tmp, kind, &vd, series, ns, perr, sizeof perr) != 0) {
+    remove(tmp);
+    snprintf(o->err, sizeof o->err, "%s", perr);
+    o->failed = 1;
+    return -1;
+  }
+  if (dr_rout_record(o, vname) != 0) return -1;
+  dr_rout_tmp_path(o, cname, tmp, sizeof tmp);
+  if (figure_csv(tmp, kind, def, series, ns) != 0) {
+    remove(tmp);
+    snprintf(o->err, sizeof o->err, "%.900s: cannot write the figure data", tmp);
+    o->failed = 1;
+    return -1;
+  }
+  return dr_rout_record(o, cname);
 }
 
 static double *alloc_n(const dr_rcampaign *c) { return malloc((c->tr.n ? c->tr.n : 1) * sizeof(double)); }
@@ -159,10 +267,8 @@ int dr_fig_retention(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ncat = (size_t)nh;
   d.ymin = 0.0;
   d.ymax = 100.0;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
-  return fig_done(o, name, rc, perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_BARS, &d, s, (size_t)ng);
+  return rc;
 }
 
 /* ------------------------------------------------------------ loads */
@@ -208,10 +314,8 @@ int dr_fig_loads_box(const dr_rcampaign *c, dr_rout *o, const char *name, int pe
                           peak ? "peak force (N)" : "impulse (N s)");
   d.categories = cats;
   d.ncat = DR_NPART;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_box(path, &d, grp, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_BOX, &d, grp, (size_t)ng);
+  rc = prc;
 done:
   for (int g = 0; g < 2; g++)
     for (int p = 0; p < DR_NPART; p++) free(vals[g][p]);
@@ -252,12 +356,10 @@ int dr_fig_hist_ref(const dr_rcampaign *c, dr_rout *o, const char *name, int rco
     d.refs = ref;
     d.nrefs = 1;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_hist(path, &d, s, (size_t)ng, 0, perr, sizeof perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_HIST, &d, s, (size_t)ng);
   free(v[0]);
   free(v[1]);
-  return fig_done(o, name, rc, perr);
+  return rc;
 }
 
 /* ------------------------------------------------------------ orientation */
@@ -294,10 +396,8 @@ int dr_fig_orientation(const dr_rcampaign *c, dr_rout *o, const char *name) {
   d.ncat = show_none ? DR_NORIENT : DR_NORIENT - 1;
   d.ymin = 0.0;
   d.ymax = 100.0;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int rc = dr_plot_bars(path, &d, s, (size_t)ng, perr, sizeof perr);
-  return fig_done(o, name, rc, perr);
+  int rc = dr_rfig_write(o, name, DR_RFIG_BARS, &d, s, (size_t)ng);
+  return rc;
 }
 
 /* ------------------------------------------------------------ time series */
@@ -415,10 +515,8 @@ static int fig_ts(const dr_rcampaign *c, dr_rout *o, const char *name, int which
   dr_refline ref = {1, contact_time(c, smp->index), "first contact", -1};
   d.refs = &ref;
   d.nrefs = 1;
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_lines(path, &d, s, ns, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_LINES, &d, s, ns);
+  rc = prc;
 done:
   for (int k = 0; k < 5; k++) free(cols[k]);
   return rc == -1 && !o->failed ? oom(o, name) : rc;
@@ -435,7 +533,7 @@ int dr_fig_stage(const dr_rcampaign *c, dr_rout *o, const char *name, int which)
 /* ------------------------------------------------------------ scatter */
 
 int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t max_points) {
-  if (!c->tr.c[DR_RC_TILT] || (!c->tr.c[DR_RC_IMP_ARM] && !c->tr.c[DR_RC_IMP_MOTOR])) return 1;
+  if (!c->tr.c[DR_RC_TILT] || !dr_rarmset_present(c)) return 1;
   fig_xy p;
   int rc;
   if (xy_alloc(c, &p) != 0) {
@@ -443,11 +541,7 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
     goto done;
   }
   int ng = ngroups(c);
-  for (size_t i = 0; i < c->tr.n; i++) {
-    double a = c->tr.c[DR_RC_IMP_ARM] ? c->tr.c[DR_RC_IMP_ARM][i] : 0.0;
-    double m = c->tr.c[DR_RC_IMP_MOTOR] ? c->tr.c[DR_RC_IMP_MOTOR][i] : 0.0;
-    xy_add(c, &p, i, c->tr.c[DR_RC_TILT][i], a + m);
-  }
+  for (size_t i = 0; i < c->tr.n; i++) xy_add(c, &p, i, c->tr.c[DR_RC_TILT][i], dr_rarmset_impulse(c, i));
   dr_plot_series s[2];
   char labels[2][96];
   for (int g = 0; g < ng; g++) {
@@ -472,11 +566,9 @@ int dr_fig_scatter(const dr_rcampaign *c, dr_rout *o, const char *name, size_t m
     s[g].color = g;
   }
   dr_plot_def d = fig_def("Tilt at impact vs arm load", "tilt at first contact (deg)",
-                          "arm + motor impulse (N s)");
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+                          "arm set impulse: arm + motor + prop (N s)");
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;
@@ -527,10 +619,8 @@ int dr_fig_loads_speed(const dr_rcampaign *c, dr_rout *o, const char *name, int 
     d.nrefs = 1;
     d.ymin = 0.0;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;
@@ -562,10 +652,8 @@ int dr_fig_final_tilt(const dr_rcampaign *c, dr_rout *o, const char *name) {
     d.refs = &ref;
     d.nrefs = 1;
   }
-  char path[4096], perr[1024];
-  dr_rout_tmp_path(o, name, path, sizeof path);
-  int prc = dr_plot_scatter(path, &d, s, (size_t)ng, perr, sizeof perr);
-  rc = fig_done(o, name, prc, perr);
+  int prc = dr_rfig_write(o, name, DR_RFIG_SCATTER, &d, s, (size_t)ng);
+  rc = prc;
 done:
   xy_free(&p);
   return rc;

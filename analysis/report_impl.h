@@ -8,6 +8,8 @@
 #include <stdio.h>
 
 #include "h5log.h"
+#include "outcomes.h"
+#include "plot.h"
 #include "report.h"
 #include "result.h"
 #include "stats.h"
@@ -55,6 +57,7 @@ const char *dr_fmt_fixed(char *buf, size_t len, double v, int decimals);
   C(DEVICE, "device")                                                      \
   C(HEIGHT, "cfg_release_height")                                          \
   C(MODE, "cfg_controller_mode")                                           \
+  C(DESIGN, "design")                                                      \
   R(FALL_TIME, fall_time)                                                  \
   R(IMPACT_SPEED, impact_speed)                                            \
   R(TILT, tilt_at_impact)                                                  \
@@ -76,6 +79,11 @@ const char *dr_fmt_fixed(char *buf, size_t len, double v, int decimals);
   R(RESTED, rested)                                                        \
   C(GEAR_MODEL, "p_gear_model")                                            \
   R(PER_ARM_PEAK, loads_per_arm_peak_force)                                \
+  R(FLIGHT_RECOVERY, flight_recovery_time)                                 \
+  R(FLIGHT_MAX_TILT, flight_max_tilt_after_failure)                        \
+  R(FLIGHT_ROTOR_E, flight_rotor_energy)                                   \
+  R(FLIGHT_STAGE_E, flight_stage_energy)                                   \
+  R(FLIGHT_TIME, flight_time_after_failure)                                \
   R(GEAR_FAILED, gear_failed)                                              \
   R(GEAR_BOTTOMED, gear_bottomed)                                          \
   E(LEG0_PEAK, loads_gear_leg_peak_force, 0)                               \
@@ -151,9 +159,29 @@ typedef struct dr_hbins {
 
 /* counts of one (height class, device group) cell, ok trials only */
 typedef struct dr_hcell {
-  long n, retained, n_tip, tipped, rested; /* n_tip: trials with a tipped_over value */
+  long n, retained, rested;
+  long n_tip, tipped, tip_undet;           /* outcomes.h: determined (upright + tipped), tipped, undetermined */
   double ret_lo, ret_hi, tip_lo, tip_hi;   /* Wilson 95 % */
 } dr_hcell;
+
+/* device-off / device-on pairs per (design point, draw), report_pairs.c */
+typedef struct dr_rpair_cell {
+  long n, both, off_only, on_only, neither; /* pairs; retained in both, off only (b), on only (c), neither */
+  double p;                                 /* McNemar exact two-sided p (NAN: no pairs) */
+  double delta;                             /* retention on - off over the pairs */
+} dr_rpair_cell;
+typedef struct dr_rpairs {
+  dr_rpair_cell bin[DR_HBIN_MAX]; /* per release-height class of the device-off trial */
+  dr_rpair_cell all;
+  long unpaired;                  /* ok trials with a draw but no twin */
+  int by_design;                  /* the file has a `design` column (a sweep): pairs never cross points */
+} dr_rpairs;
+
+/* the value of `key` (the whole dotted key at the start of a line) in a resolved
+ * configuration text (config_resolved, campaign_resolved: `key: value  # doc` lines):
+ * 0 and the value without its comment, or -1 and "" when absent (text NULL included) */
+int dr_rconfig_str(const char *text, const char *key, char *buf, size_t len);
+double dr_rconfig_num(const char *text, const char *key); /* NAN when absent or not a number */
 
 typedef struct dr_rcampaign {
   const char *path;
@@ -183,6 +211,11 @@ typedef struct dr_rcampaign {
   dr_hcell cell[DR_HBIN_MAX][2]; /* [class][device group] */
   double allow_arm_moment;   /* N m, loads.allowable_arm_moment of the file, NAN if absent */
   double upright_tilt;       /* deg, metrics.upright_tilt of the file, NAN if absent */
+  int flight;                /* a thrust scenario: flight.enabled true (config_resolved) */
+  int no_ground;             /* no trial can touch the ground (ground.enabled false) or none did:
+                                the impact sections and the paper's Table 3 do not apply */
+  int gear_model_cfg;        /* gear.model of config_resolved: 0 rigid, 1 compliant, -1 absent
+                                (the model of every trial unless p_gear_model disperses it) */
 } dr_rcampaign;
 
 /* reads everything the report needs. Returns DR_REPORT_OK, or DR_REPORT_BAD_INPUT with
@@ -220,6 +253,17 @@ int dr_rpooled_retention(const dr_rcampaign *c, int device, long *n, long *retai
 /* orientation counts of a device group pooled over heights (table or trials);
  * counts[DR_NORIENT]; returns the total */
 long dr_rpooled_orientation(const dr_rcampaign *c, int device, long counts[DR_NORIENT]);
+
+/* the pairs of the file (report_pairs.c): 0 with pairs, 1 none (unpaired or no draw /
+ * device / retained column), -1 out of memory */
+int dr_rpairs_compute(const dr_rcampaign *c, dr_rpairs *p);
+
+/* the arm set: an arm with its motor and prop, the unit every arm panel of the report shows
+ * (loads_per_arm_peak_force is per arm set; src/rig.h). Its impulse in trial i: arm + motor +
+ * prop impulse (N s) over the classes the file has, NAN when it has none or one is NaN */
+int dr_rarmset_present(const dr_rcampaign *c);
+double dr_rarmset_impulse(const dr_rcampaign *c, size_t i);
+int dr_rarmset_any_load(const dr_rcampaign *c); /* a non-zero arm-set impulse in some ok trial */
 
 /* largest peak force of trial i over the part classes (N) and its class (-1: none) */
 double dr_rpeak_total(const dr_rcampaign *c, size_t i, int *part);
@@ -297,11 +341,23 @@ typedef struct dr_rout {
   size_t nfiles, cap;
   int failed;       /* a figure could not be written: message in err */
   char err[1024];
+  int vector;       /* DR_PLOT_SVG / DR_PLOT_PDF: dr_rfig_write also writes NAME.svg / NAME.pdf
+                       and the data behind the figure as NAME.csv; 0: PNG only */
 } dr_rout;
 
 /* renames dir/.name.tmp (dr_rout_tmp_path) to dir/name and records it; 0 written, -1
  * failed (o->err set) */
 int dr_rout_record(dr_rout *o, const char *name);
+
+/* the one ending of every report figure (report_fig.c): draws series (dr_plot_series, or
+ * dr_box_group for DR_RFIG_BOX) as kind with def into dir/name through its temporary name and
+ * records it; with o->vector also the same figure as NAME.svg / NAME.pdf (name's ".png"
+ * replaced) and its data as NAME.csv (a `#` line with title and axes, then one row per
+ * point: series,x,y[,ylo,yhi] / series,category,y,ylo,yhi / series,value /
+ * group,category,value). 0 written, -1 failed (o->err set, o->failed) */
+typedef enum { DR_RFIG_LINES, DR_RFIG_SCATTER, DR_RFIG_BARS, DR_RFIG_HIST, DR_RFIG_BOX } dr_rfig_kind;
+int dr_rfig_write(dr_rout *o, const char *name, dr_rfig_kind kind, const dr_plot_def *def, const void *series,
+                  size_t ns);
 /* section 6.1 (report_gear.c): where the gear stops protecting the arms; nothing for files
    without loads_per_arm_peak_force */
 void dr_report_sec_gear(dr_doc *d, const dr_rcampaign *c, dr_rout *o);
@@ -345,8 +401,11 @@ typedef struct dr_rfilm {
  * returns -1 only when a written file cannot be renamed into place (out->err). */
 int dr_report_render_films(const dr_report_opts *o, const dr_rcampaign *c, dr_rout *out, dr_rfilm film[2]);
 
-/* builds every section into d (writing the figures into o); film: section 8's filmstrips */
+/* builds sections 1-8 into d (writing the figures into o); film: section 8's filmstrips.
+ * The caller adds the design study (report_study.c) and then the configuration. */
 int dr_report_build(const dr_rcampaign *c, const dr_paper_table *paper, const dr_rfilm film[2], dr_rout *o,
                     dr_doc *d);
+/* the configuration dump (campaign file, resolved scenario, dispersions): the report's end */
+void dr_report_sec_config(dr_doc *d, const dr_rcampaign *c);
 
 #endif

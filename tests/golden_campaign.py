@@ -32,6 +32,15 @@ def same(a, b):
     return abs(x - y) <= RTOL * max(abs(x), abs(y)) + ATOL
 
 
+def table(f):
+    """names, then one row per trial: export's leading '# ...' comment lines and the units row
+    of tables written before export had them as a comment are dropped"""
+    rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    if len(rows) > 1 and rows[1] and rows[1][0] == "-" and not rows[1][1:2] == ["ok"]:
+        rows.pop(1)
+    return rows
+
+
 assert same("1", "1.0000005") and not same("1", "1.00001") and not same("0", "1e-6") and same("nan", "nan")
 
 with tempfile.TemporaryDirectory() as d:
@@ -45,9 +54,9 @@ with tempfile.TemporaryDirectory() as d:
         print("wrote", golden)
         sys.exit(0)
     with open(out) as f:
-        now = list(csv.reader(f))
+        now = table(f)
 with open(golden) as f:
-    gold = list(csv.reader(f))
+    gold = table(f)
 
 fails = 0
 cols = {name: i for i, name in enumerate(gold[0])}
@@ -56,10 +65,10 @@ if missing:
     print("FAIL: columns not in the golden table (regenerate it):", ", ".join(missing))
     fails += 1
 if len(now) != len(gold):
-    print("FAIL: %d rows, golden %d" % (len(now) - 2, len(gold) - 2))
+    print("FAIL: %d rows, golden %d" % (len(now) - 1, len(gold) - 1))
     fails += 1
 compared = bad = 0
-for r in range(2, min(len(now), len(gold))):
+for r in range(1, min(len(now), len(gold))):
     for c, name in enumerate(now[0]):
         if name not in cols:
             continue
@@ -68,7 +77,7 @@ for r in range(2, min(len(now), len(gold))):
             if bad < 12:
                 print("   trial %s: %s = %s, golden %s" % (now[r][0], name, now[r][c], gold[r][cols[name]]))
             bad += 1
-print("%d trials, %d values compared, %d outside the golden tolerance" % (len(now) - 2, compared, bad))
+print("%d trials, %d values compared, %d outside the golden tolerance" % (len(now) - 1, compared, bad))
 if bad or compared < 16 * 80:
     fails += 1
 sys.exit(1 if fails else 0)

@@ -70,11 +70,17 @@ static void test_points_are_campaigns(void) {
   int good = 1;
   for (size_t r = 0; r < nr; r++) {
     int k = *dr_row_i32(rs, rows, r, dr_schema_find(rs, "design")), dev = *dr_row_i32(rs, rows, r, dr_schema_find(rs, "device"));
-    int nn = 0, ret = 0;
+    int nn = 0, ret = 0, tip[3] = {0, 0, 0}; /* tipped_over 0, 1, -1 (outcomes.h: -1 is undetermined) */
     for (size_t i = 0; i < t->n; i++)
       if (*dr_row_i32(&t->schema, t->rows, i, cdes) == k && *dr_row_i32(&t->schema, t->rows, i, cdev) == dev &&
-          *dr_row_i32(&t->schema, t->rows, i, cst) == 0)
+          *dr_row_i32(&t->schema, t->rows, i, cst) == 0) {
         nn++, ret += dr_summary_retained(&t->schema, t->rows, i);
+        int tv = *dr_row_i32(&t->schema, t->rows, i, dr_schema_find(&t->schema, "tipped_over"));
+        tip[tv == 0 ? 0 : tv == 1 ? 1 : 2]++;
+      }
+    good = good && *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tipped")) == tip[1] &&
+           *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tip_n")) == tip[0] + tip[1] &&
+           *dr_row_i32(rs, rows, r, dr_schema_find(rs, "tip_undetermined")) == tip[2];
     good = good && *dr_row_i32(rs, rows, r, dr_schema_find(rs, "n")) == nn &&
            *dr_row_i32(rs, rows, r, dr_schema_find(rs, "retained")) == ret &&
            fabs(*dr_row_f64(rs, rows, r, dr_schema_find(rs, "rate")) - (double)ret / nn) < 1e-15;
@@ -104,6 +110,8 @@ static void test_points_are_campaigns(void) {
     ENSURE(*dr_row_f64(rs, rows, 1, 1) == 0 && *dr_row_f64(rs, rows, 1, 2) == 0.3);
   }
   free(rows);
+  double complete = 0;
+  ENSURE(dr_h5_read_attr_f64(out, "/", "complete", &complete, err, sizeof err) == 0 && complete == 1);
   char *labels = NULL;
   ENSURE(dr_h5_read_attr_str(out, "/designs", "labels", &labels, err, sizeof err) == 0);
   ENSURE(labels && strstr(labels, "stage.mount=over, battery.mass=0.3"));
@@ -120,6 +128,10 @@ static void test_points_are_campaigns(void) {
   char *md = cu_read_text(repmd);
   ENSURE(strstr(md, "## 9. Design study") && strstr(md, "Best design point (highest retention with the device on)"));
   ENSURE(strstr(md, "| stage.mount=over, battery.mass=0.3 | on | 6 |") != NULL);
+  /* the study section before the configuration dump; pooled McNemar over (point, draw) pairs */
+  const char *s9 = strstr(md, "## 9. Design study"), *sc = strstr(md, "## Configuration");
+  ENSURE(s9 && sc && s9 < sc);
+  ENSURE(strstr(md, "over 24 pairs") != NULL); /* 4 points x 6 draws */
   free(md);
   snprintf(png, sizeof png, "%s/study_retention_on.png", rep);
   ENSURE(cu_exists(png));
