@@ -55,4 +55,41 @@ check(r.returncode == 1 and "no_such_parent/figs" in r.stderr and "cannot create
 r = run("bench", "--figures=")
 check(r.returncode == 2 and "--figures" in r.stderr, "bench --figures with an empty name is a usage error")
 
+
+# one options table per command: every option of the option column is in the usage lines and the
+# man page; a misspelled option or command names the nearest one
+OPT = r"(?<![\w-])--[a-zA-Z][\w-]*"
+cmds = re.findall(r"^  (\w+)\s", run("--help").stdout.split("commands:", 1)[1].split("\n\n", 1)[0], re.M)
+man = subprocess.run([BIN, "--manpage"], capture_output=True, text=True).stdout
+check(man.startswith(".TH DROPRIG 1") and all(s in man for s in (".SH EXAMPLES", ".SH SEE ALSO", ".SH FILES")),
+      "man page sections")
+files = man.split(".SH FILES", 1)[-1].split(".SH", 1)[0]
+check(re.search(r"^\.I /\S+/droprig/config$", files, re.M) is not None, "man FILES names the installed config folder")
+for c in cmds:
+    h = run(c, "--help").stdout
+    usage = h.split("\n\n", 1)[0]
+    check(usage.startswith("usage: droprig " + c), "%s --help starts with its usage" % c)
+    column, short = set(), {}
+    for l in h.splitlines():
+        if re.match(r"^  -", l):
+            longs = re.findall(OPT, l[:22])
+            column.update(longs)
+            m = re.match(r"^  (-\w), ", l)
+            if m and longs:
+                short[longs[0]] = m.group(1)
+    column -= {"--help"}
+    if c != "export":
+        check(len(column) > 0, "%s has an option column" % c)
+    words = set(re.findall(OPT, usage)) | set(re.findall(r"(?<![\w-])-\w\b", usage))
+    missing = {o for o in column if o not in words and short.get(o) not in words}
+    check(not missing, "%s: options missing from the usage line: %s" % (c, sorted(missing)))
+    sec = man.split(".SS %s\n" % c, 1)[-1].split(".SS ", 1)[0]
+    check(all(o in sec for o in column), "%s: man page lists every option" % c)
+r = run("campaign", "-c", smoke, "-o", "x.h5", "--tirals", "3")
+check(r.returncode == 2 and "did you mean '--trials'" in r.stderr and not os.path.exists("x.h5"), "--tirals: did you mean")
+r = run("campain", "-c", smoke)
+check(r.returncode == 2 and "did you mean 'campaign'" in r.stderr, "campain: did you mean")
+r = run("trial", "--se", "3")
+check(r.returncode == 2 and "ambiguous" in r.stderr and "--seed" in r.stderr, "an ambiguous prefix lists the options")
+
 finish("cli_options")

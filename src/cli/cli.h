@@ -23,9 +23,6 @@ typedef struct dr_cli_scenario {
   int nsets;
 } dr_cli_scenario;
 
-/* consumes argv[*i] (and its value) if it is -c/--config/--set; returns 1 if consumed,
- * 0 if not, -1 on error (message printed) */
-int dr_cli_scenario_arg(dr_cli_scenario *sc, int argc, char **argv, int *i);
 /* loads the spec; prints the error and returns DR_EXIT_USAGE on bad input */
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec);
 int dr_cli_is_help(const char *a);
@@ -39,8 +36,77 @@ struct dr_model;
 /* loads the spec and builds the model (malloc'd into *out); on bad input prints
  * "droprig CMD: ..." and returns DR_EXIT_USAGE */
 int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, struct dr_model **out);
-/* value of an option that takes one: argv[++*i], or an error message */
+/* value of an option that takes one: argv[++*i], or an error message (cmd_export.c's own
+ * loop; every other command parses through its dr_cli_cmd table) */
 const char *dr_cli_value(int argc, char **argv, int *i);
+
+/* ---- one options table per command (cli_opts.c): the parser (getopt_long), the usage lines,
+ * `--help` and the man page (cli_man.c) are all made from it, so none can leave an option out */
+typedef struct dr_cli_opt {
+  int id;           /* what dr_cli_next returns for it (a letter, or a DR_O_* value >= 256) */
+  char shrt;        /* its short form -X, or 0 */
+  const char *lng;  /* its long form without "--" */
+  const char *arg;  /* the value's name ("N", "FILE.yaml"), NULL for a flag */
+  const char *help; /* what it does; '\n' starts a continuation line */
+  int flags;        /* DR_OPT_* */
+} dr_cli_opt;
+#define DR_OPT_MANY 1   /* repeatable: "[--set KEY=VAL ...]" in the usage line */
+#define DR_OPT_INARGS 2 /* written in the command's args (required, or part of an alternative) */
+#define DR_OPT_LONG 4   /* the usage line shows the long form even though there is a short one */
+
+typedef struct dr_cli_cmd {
+  const char *name;     /* droprig NAME */
+  const char *summary;  /* one line: `droprig --help` and the man page */
+  const char *args;     /* positional arguments and DR_OPT_INARGS options, as the usage shows them */
+  const char *about;    /* what it does (paragraphs) */
+  const dr_cli_opt *opts; /* ends with an all-zero row; -h/--help is added */
+  const char *after;    /* after the options: output, exit status */
+  const char *examples; /* one command line per line; "# ..." lines say what the next one does */
+} dr_cli_cmd;
+
+/* option rows of dr_cli_scenario (-c/--config, -s/--set) */
+enum { DR_O_CONFIG = 'c', DR_O_SET = 's' };
+#define DR_CLI_OPT_CONFIG_F(help, flags) {DR_O_CONFIG, 'c', "config", "FILE", help, flags}
+#define DR_CLI_OPT_CONFIG(help) DR_CLI_OPT_CONFIG_F(help, 0)
+#define DR_CLI_OPT_SET {DR_O_SET, 's', "set", "KEY=VAL", "override a key (repeatable); `droprig config --keys` lists them", DR_OPT_MANY | DR_OPT_LONG}
+
+enum { DR_CLI_END = -1, DR_CLI_ARG = -2, DR_CLI_HELP = -3, DR_CLI_BAD = -4 };
+typedef struct dr_cli_parser {
+  const dr_cli_cmd *cmd;
+  int argc;
+  char **argv;
+  const char *val; /* the option's value, or the positional argument (DR_CLI_ARG) */
+  int started, rest; /* internal */
+} dr_cli_parser;
+void dr_cli_parser_init(dr_cli_parser *p, const dr_cli_cmd *cmd, int argc, char **argv);
+/* the next option's id (value in p->val), DR_CLI_ARG (a positional in p->val), DR_CLI_END, DR_CLI_HELP
+ * (the help is printed: return DR_EXIT_OK) or DR_CLI_BAD (the message is printed, with the nearest option
+ * name when one is close: return DR_EXIT_USAGE) */
+int dr_cli_next(dr_cli_parser *p);
+/* `droprig NAME --help`: usage lines, about, options, after, examples */
+void dr_cli_help(const dr_cli_cmd *cmd, FILE *f);
+/* the usage lines only ("usage: droprig NAME ..."), wrapped */
+void dr_cli_usage(const dr_cli_cmd *cmd, FILE *f);
+/* applies an option of dr_cli_scenario: 1 when id was one (-c/--set), 0 when not, -1 on error */
+int dr_cli_scenario_opt(dr_cli_scenario *sc, const char *cmd, int id, const char *val);
+/* "unexpected argument" for a positional a command does not take; returns DR_EXIT_USAGE */
+int dr_cli_unexpected(const char *cmd, const char *arg);
+/* Levenshtein distance of a and b (up to 63 characters each; longer: a large number) */
+int dr_cli_edit_distance(const char *a, const char *b);
+
+/* the command tables (each in its cmd_*.c), for main.c and the man page */
+extern const dr_cli_cmd dr_cli_trial_cmd, dr_cli_rig_cmd, dr_cli_config_cmd, dr_cli_campaign_cmd,
+    dr_cli_replay_cmd, dr_cli_merge_cmd, dr_cli_report_cmd, dr_cli_render_cmd, dr_cli_bench_cmd,
+    dr_cli_sensitivity_cmd, dr_cli_sweep_cmd, dr_cli_compare_cmd, dr_cli_contrast_cmd;
+/* cli_man.c: the droprig(1) page in troff from the command tables (ncmds entries; NULL entries
+ * (a command without a table) are written from their `--help` text by help_of) */
+typedef struct dr_cli_entry {
+  const char *name;
+  int (*fn)(int, char **);
+  const char *summary;
+  const dr_cli_cmd *cmd; /* NULL: the command parses its own options (export) */
+} dr_cli_entry;
+void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *version);
 /* writes text to path atomically (temp file + rename); DR_OK, or DR_FAIL with err */
 dr_rc dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err, size_t errlen);
 

@@ -59,32 +59,6 @@ const char *dr_cli_value(int argc, char **argv, int *i) {
   return argv[++*i];
 }
 
-int dr_cli_scenario_arg(dr_cli_scenario *sc, int argc, char **argv, int *i) {
-  const char *a = argv[*i];
-  if (!strcmp(a, "-c") || !strcmp(a, "--config")) {
-    const char *v = dr_cli_value(argc, argv, i);
-    if (!v) return -1;
-    sc->config = v;
-    return 1;
-  }
-  if (!strcmp(a, "--set") || !strcmp(a, "-s")) {
-    const char *v = dr_cli_value(argc, argv, i);
-    if (!v) return -1;
-    if (sc->nsets >= DR_MAX_SETS) {
-      fprintf(stderr, "droprig: too many --set options (at most %d)\n", DR_MAX_SETS);
-      return -1;
-    }
-    sc->sets[sc->nsets++] = v;
-    return 1;
-  }
-  if (!strncmp(a, "--set=", 6)) {
-    if (sc->nsets >= DR_MAX_SETS) return -1;
-    sc->sets[sc->nsets++] = a + 6;
-    return 1;
-  }
-  return 0;
-}
-
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec) {
   char err[1024];
   if (dr_config_load_spec(sc->config, sc->sets, sc->nsets, spec, err, sizeof err) != 0) {

@@ -16,38 +16,46 @@
 #include "mpi_campaign.h"
 #include "progress.h"
 
-static void campaign_help(void) {
-  printf("usage: droprig campaign -c FILE.yaml -o OUT.h5 [--trials N] [--threads N] [--seed S]\n"
-         "                        [--resume] [--shard K/N] [--force] [--quiet] [--max-failed N]\n"
-         "                        [--checkpoint S] [--mpi]\n\n"
-         "Runs a Monte Carlo campaign: the scenario of FILE.yaml (inline keys and/or include:),\n"
-         "its `campaign:` settings and `dispersions:`, trials in parallel, into an HDF5 file\n"
-         "(/trials, /timeseries/<index>, /summary/{retention,orientation,loads,paired}).\n"
-         "  -c, --config FILE   campaign file (see config/smoke.yaml)\n"
-         "  -o, --output FILE   HDF5 output; never overwritten without --force\n"
-         "  --trials N          number of draws (overrides campaign.trials; paired: 2N trials)\n"
-         "  --threads N         worker threads (default: all processors)\n"
-         "  --seed S            campaign seed (overrides campaign.seed)\n"
-         "  --resume            continue a killed or interrupted run of the same campaign\n"
-         "  --shard K/N         run only trial indices i with i mod N == K (combine with merge)\n"
-         "  --force             overwrite an existing output file\n"
-         "  --quiet             no progress or summary line\n"
-         "  --dry-run           write the sampled inputs of every trial as CSV to -o, run nothing\n"
-         "  --max-failed N      stop (exit 1, resumable) when more than N trials have status != ok\n"
-         "  --checkpoint S      rewrite OUT.h5 from the journal every S seconds while running\n"
-         "                      (default 30; 0: only when stopped and at the end)\n"
-         "  --mpi               one campaign over the ranks of an MPI job (mpirun/srun; build\n"
-         "                      with -DDROPRIG_MPI=ON): rank 0 writes OUT.h5, every rank runs\n"
-         "                      --threads threads; the same table as a single run\n"
-         "Finished trials are journalled in OUT.h5.journal (fsync'ed every campaign.flush_every\n"
-         "trials); OUT.h5 is written as OUT.h5.tmp and renamed into place, so after any kill it\n"
-         "is absent or a complete file, and --resume continues from the journal.\n"
-         "Ctrl-C (SIGINT) or SIGTERM at any point stops handing out trials, keeps what is done,\n"
-         "writes OUT.h5 and exits 130 (SIGINT) or 143 (SIGTERM); --resume continues. A second\n"
-         "signal kills at once (the journal is still valid).\n"
-         "Exit status: 0 ok, 1 failure while running, 2 bad input (nothing written), 130/143\n"
-         "interrupted.\n");
-}
+enum { O_TRIALS = 256, O_THREADS, O_SEED, O_RESUME, O_SHARD, O_FORCE, O_DRY_RUN, O_MAX_FAILED, O_CHECKPOINT,
+       O_MPI, O_TRIAL, O_JSON, O_SERIES, O_ALLOW_PARTIAL, O_FIGURES };
+
+static const dr_cli_opt campaign_opts[] = {
+    DR_CLI_OPT_CONFIG_F("campaign file (see config/smoke.yaml)", DR_OPT_INARGS),
+    {'o', 'o', "output", "OUT.h5", "HDF5 output; never overwritten without --force", DR_OPT_INARGS},
+    {O_TRIALS, 0, "trials", "N", "number of draws (overrides campaign.trials; paired: 2N trials)", 0},
+    {O_THREADS, 0, "threads", "N", "worker threads (default: all processors)", 0},
+    {O_SEED, 0, "seed", "S", "campaign seed (overrides campaign.seed)", 0},
+    {O_RESUME, 0, "resume", NULL, "continue a killed or interrupted run of the same campaign", 0},
+    {O_SHARD, 0, "shard", "K/N", "run only trial indices i with i mod N == K (combine with merge)", 0},
+    {O_FORCE, 0, "force", NULL, "overwrite an existing output file", 0},
+    {'q', 'q', "quiet", NULL, "no progress or summary line", DR_OPT_LONG},
+    {O_MAX_FAILED, 0, "max-failed", "N", "stop (exit 1, resumable) when more than N trials have status != ok", 0},
+    {O_CHECKPOINT, 0, "checkpoint", "S",
+     "rewrite OUT.h5 from the journal every S seconds while running\n(default 30; 0: only when stopped and at the end)", 0},
+    {O_DRY_RUN, 0, "dry-run", NULL, "write the sampled inputs of every trial as CSV to -o, run nothing", 0},
+    {O_MPI, 0, "mpi", NULL,
+     "one campaign over the ranks of an MPI job (mpirun/srun; build\nwith -DDROPRIG_MPI=ON): rank 0 writes OUT.h5, every rank runs\n"
+     "--threads threads; the same table as a single run", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_campaign_cmd = {
+    "campaign", "run a Monte Carlo campaign into an HDF5 file", "-c FILE.yaml -o OUT.h5",
+    "Runs a Monte Carlo campaign: the scenario of FILE.yaml (inline keys and/or include:),\n"
+    "its `campaign:` settings and `dispersions:`, trials in parallel, into an HDF5 file\n"
+    "(/trials, /timeseries/<index>, /summary/{retention,orientation,loads,paired}).\n",
+    campaign_opts,
+    "Finished trials are journalled in OUT.h5.journal (fsync'ed every campaign.flush_every\n"
+    "trials); OUT.h5 is written as OUT.h5.tmp and renamed into place, so after any kill it\n"
+    "is absent or a complete file, and --resume continues from the journal.\n"
+    "Ctrl-C (SIGINT) or SIGTERM at any point stops handing out trials, keeps what is done,\n"
+    "writes OUT.h5 and exits 130 (SIGINT) or 143 (SIGTERM); --resume continues. A second\n"
+    "signal kills at once (the journal is still valid).\n"
+    "Exit status: 0 ok, 1 failure while running, 2 bad input (nothing written), 130/143\n"
+    "interrupted.\n",
+    "droprig campaign -c config/smoke.yaml -o smoke.h5\n"
+    "droprig campaign -c config/paper-table3.yaml -o t3.h5 --trials 200 --threads 2\n"
+    "droprig campaign -c config/paper-table3.yaml -o t3.h5 --resume\n"
+    "droprig campaign -c config/smoke.yaml -o inputs.csv --dry-run"};
 
 int dr_cmd_campaign(int argc, char **argv) {
   dr_campaign_signals_install(); /* first: a signal at any phase ends the same way */
@@ -57,62 +65,61 @@ int dr_cmd_campaign(int argc, char **argv) {
   dr_campaign_run_opts o = {NULL, 0, 0, 0, 0, 0, 1, -1, 0, 0, 0};
   unsigned long long x;
   int dry_run = 0, use_mpi = 0;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (!strcmp(a, "--dry-run")) {
-      dry_run = 1;
-      continue;
-    }
-    if (dr_cli_is_help(a)) {
-      campaign_help();
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-c") || !strcmp(a, "--config")) {
-      if (!(cfg = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--trials")) {
-      if (dr_cli_parse_count("campaign", a, dr_cli_value(argc, argv, &i), 1, 100000000, &x)) return DR_EXIT_USAGE;
-      ov.trials = (int)x;
-    } else if (!strcmp(a, "--threads")) {
-      if (dr_cli_parse_count("campaign", a, dr_cli_value(argc, argv, &i), 1, 4096, &x)) return DR_EXIT_USAGE;
-      o.threads = (int)x;
-    } else if (!strcmp(a, "--seed")) {
-      if (dr_cli_parse_u64("campaign", a, dr_cli_value(argc, argv, &i), &x)) return DR_EXIT_USAGE;
-      ov.has_seed = 1;
-      ov.seed = x;
-    } else if (!strcmp(a, "--shard")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      int k, n, used = 0;
-      if (!v) return DR_EXIT_USAGE;
-      if (sscanf(v, "%d/%d%n", &k, &n, &used) != 2 || v[used] || n < 1 || k < 0 || k >= n) {
-        fprintf(stderr, "droprig campaign: option '--shard': value '%s' is not K/N with 0 <= K < N\n", v);
-        return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_campaign_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG: return dr_cli_unexpected("campaign", v);
+      case DR_O_CONFIG: cfg = v; break;
+      case 'o': out = v; break;
+      case O_DRY_RUN: dry_run = 1; break;
+      case O_TRIALS:
+        if (dr_cli_parse_count("campaign", "--trials", v, 1, 100000000, &x)) return DR_EXIT_USAGE;
+        ov.trials = (int)x;
+        break;
+      case O_THREADS:
+        if (dr_cli_parse_count("campaign", "--threads", v, 1, 4096, &x)) return DR_EXIT_USAGE;
+        o.threads = (int)x;
+        break;
+      case O_SEED:
+        if (dr_cli_parse_u64("campaign", "--seed", v, &x)) return DR_EXIT_USAGE;
+        ov.has_seed = 1;
+        ov.seed = x;
+        break;
+      case O_SHARD: {
+        int k, n, used = 0;
+        if (sscanf(v, "%d/%d%n", &k, &n, &used) != 2 || v[used] || n < 1 || k < 0 || k >= n) {
+          fprintf(stderr, "droprig campaign: option '--shard': value '%s' is not K/N with 0 <= K < N\n", v);
+          return DR_EXIT_USAGE;
+        }
+        o.shard_k = k;
+        o.shard_n = n;
+        break;
       }
-      o.shard_k = k;
-      o.shard_n = n;
-    } else if (!strcmp(a, "--max-failed")) {
-      if (dr_cli_parse_count("campaign", a, dr_cli_value(argc, argv, &i), 0, 2000000000ULL, &x)) return DR_EXIT_USAGE;
-      o.has_max_failed = 1;
-      o.max_failed = (int)x;
-    } else if (!strcmp(a, "--checkpoint")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      char *end;
-      if (!v) return DR_EXIT_USAGE;
-      errno = 0;
-      double s = strtod(v, &end);
-      if (end == v || *end || errno == ERANGE || !(s >= 0 && s <= 1e9)) {
-        fprintf(stderr, "droprig campaign: option '--checkpoint': value '%s' is not a number of seconds in "
-                "[0, 1e9]\n", v);
-        return DR_EXIT_USAGE;
+      case O_MAX_FAILED:
+        if (dr_cli_parse_count("campaign", "--max-failed", v, 0, 2000000000ULL, &x)) return DR_EXIT_USAGE;
+        o.has_max_failed = 1;
+        o.max_failed = (int)x;
+        break;
+      case O_CHECKPOINT: {
+        char *end;
+        errno = 0;
+        double sec = strtod(v, &end);
+        if (end == v || *end || errno == ERANGE || !(sec >= 0 && sec <= 1e9)) {
+          fprintf(stderr, "droprig campaign: option '--checkpoint': value '%s' is not a number of seconds in "
+                  "[0, 1e9]\n", v);
+          return DR_EXIT_USAGE;
+        }
+        o.checkpoint_s = sec > 0 ? sec : -1;
+        break;
       }
-      o.checkpoint_s = s > 0 ? s : -1;
-    } else if (!strcmp(a, "--resume")) o.resume = 1;
-    else if (!strcmp(a, "--force")) o.force = 1;
-    else if (!strcmp(a, "--mpi")) use_mpi = 1;
-    else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) o.quiet = 1;
-    else {
-      fprintf(stderr, "droprig campaign: unknown option '%s' (droprig campaign --help)\n", a);
-      return DR_EXIT_USAGE;
+      case O_RESUME: o.resume = 1; break;
+      case O_FORCE: o.force = 1; break;
+      case O_MPI: use_mpi = 1; break;
+      case 'q': o.quiet = 1; break;
     }
   }
   if (!cfg || !out) {
@@ -207,31 +214,43 @@ static dr_rc write_series(const char *path, const dr_series *s) {
   return rc;
 }
 
+static const dr_cli_opt replay_opts[] = {
+    {O_TRIAL, 0, "trial", "I", "the trial's index (the /trials index column)", DR_OPT_INARGS},
+    {O_JSON, 0, "json", NULL, "print the trial's result as JSON (with its draw and parameters)", 0},
+    {O_SERIES, 0, "series", "FILE.csv", "write the trial's telemetry time series", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_replay_cmd = {
+    "replay", "re-run one trial of a campaign file", "OUT.h5 --trial I",
+    "Re-runs trial I of a campaign file from its stored resolved config, dispersions and\n"
+    "seed, and checks that it reproduces the trial's /trials row bit for bit.\n",
+    replay_opts, "Exit status: 0 reproduced, 1 the row differs (the column is named), 2 bad file or index.\n",
+    "droprig replay smoke.h5 --trial 3\n"
+    "droprig replay smoke.h5 --trial 3 --json --series t3.csv"};
+
 int dr_cmd_replay(int argc, char **argv) {
   const char *file = NULL, *series_path = NULL;
   long trial = -1;
   int json = 0;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      printf("usage: droprig replay OUT.h5 --trial I [--json] [--series FILE.csv]\n\n"
-             "Re-runs trial I of a campaign file from its stored resolved config, dispersions and\n"
-             "seed, and checks that it reproduces the trial's /trials row bit for bit.\n"
-             "  --json              print the trial's result as JSON (with its draw and parameters)\n"
-             "  --series FILE.csv   write the trial's telemetry time series\n"
-             "Exit status: 0 reproduced, 1 the row differs (the column is named), 2 bad file or index.\n");
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "--trial")) {
-      unsigned long long t;
-      if (dr_cli_parse_count("replay", a, dr_cli_value(argc, argv, &i), 0, 2147483647ULL, &t)) return DR_EXIT_USAGE;
-      trial = (long)t;
-    } else if (!strcmp(a, "--json")) json = 1;
-    else if (!strcmp(a, "--series")) {
-      if (!(series_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (a[0] == '-' || file) {
-      fprintf(stderr, "droprig replay: unexpected argument '%s' (droprig replay --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else file = a;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_replay_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    unsigned long long t;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (file) return dr_cli_unexpected("replay", v);
+        file = v;
+        break;
+      case O_TRIAL:
+        if (dr_cli_parse_count("replay", "--trial", v, 0, 2147483647ULL, &t)) return DR_EXIT_USAGE;
+        trial = (long)t;
+        break;
+      case O_JSON: json = 1; break;
+      case O_SERIES: series_path = v; break;
+    }
   }
   if (!file || trial < 0) {
     fprintf(stderr, "droprig replay: need OUT.h5 and --trial I (droprig replay --help)\n");
@@ -342,6 +361,25 @@ done:
 
 /* ------------------------------------------------------------------ merge */
 
+static const dr_cli_opt merge_opts[] = {
+    {'o', 'o', "output", "ALL.h5", "the merged file", DR_OPT_INARGS},
+    {O_FORCE, 0, "force", NULL, "overwrite ALL.h5", 0},
+    {O_ALLOW_PARTIAL, 0, "allow-partial", NULL,
+     "merge even when some trials are in none of the inputs (the\nfile's `complete` attribute is then 0; the report says so)", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_merge_cmd = {
+    "merge", "merge campaign shards into one file", "A.h5 B.h5 ... -o ALL.h5",
+    "Combines the shard files of one campaign (`droprig campaign --shard K/N`; same\n"
+    "config text and seed) into one file whose /trials equals a single run's; copies\n"
+    "/timeseries and recomputes /summary. Written as ALL.h5.tmp.PID, renamed into place.\n",
+    merge_opts,
+    "Exit status: 0 ok, 1 trials missing (without --allow-partial) or a write failure,\n"
+    "2 bad input; nothing is written unless 0.\n",
+    "droprig campaign -c config/smoke.yaml -o s0.h5 --shard 0/2\n"
+    "droprig campaign -c config/smoke.yaml -o s1.h5 --shard 1/2\n"
+    "droprig merge s0.h5 s1.h5 -o smoke.h5"};
+
 int dr_cmd_merge(int argc, char **argv) {
   dr_h5_no_atexit();
   signal(SIGXFSZ, SIG_IGN); /* a file-size limit: a write error, reported, not a kill */
@@ -349,31 +387,17 @@ int dr_cmd_merge(int argc, char **argv) {
   int force = 0, allow_partial = 0, n = 0;
   const char **inputs = malloc((size_t)(argc > 0 ? argc : 1) * sizeof *inputs);
   if (!inputs) return DR_EXIT_FAIL;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      printf("usage: droprig merge A.h5 B.h5 ... -o ALL.h5 [--force] [--allow-partial]\n\n"
-             "Combines the shard files of one campaign (`droprig campaign --shard K/N`; same\n"
-             "config text and seed) into one file whose /trials equals a single run's; copies\n"
-             "/timeseries and recomputes /summary. Written as ALL.h5.tmp.PID, renamed into place.\n"
-             "  --allow-partial     merge even when some trials are in none of the inputs (the\n"
-             "                      file's `complete` attribute is then 0; the report says so)\n"
-             "Exit status: 0 ok, 1 trials missing (without --allow-partial) or a write failure,\n"
-             "2 bad input; nothing is written unless 0.\n");
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_merge_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    if (id == DR_CLI_HELP || id == DR_CLI_BAD) {
       free(inputs);
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) {
-        free(inputs);
-        return DR_EXIT_USAGE;
-      }
-    } else if (!strcmp(a, "--force")) force = 1;
-    else if (!strcmp(a, "--allow-partial")) allow_partial = 1;
-    else if (a[0] == '-') {
-      fprintf(stderr, "droprig merge: unknown option '%s' (droprig merge --help)\n", a);
-      free(inputs);
-      return DR_EXIT_USAGE;
-    } else inputs[n++] = a;
+      return id == DR_CLI_HELP ? DR_EXIT_OK : DR_EXIT_USAGE;
+    }
+    if (id == DR_CLI_ARG) inputs[n++] = p.val;
+    else if (id == 'o') out = p.val;
+    else if (id == O_FORCE) force = 1;
+    else if (id == O_ALLOW_PARTIAL) allow_partial = 1;
   }
   if (!out || n < 1) {
     fprintf(stderr, "droprig merge: need input files and -o ALL.h5 (droprig merge --help)\n");
@@ -393,37 +417,45 @@ int dr_cmd_merge(int argc, char **argv) {
 
 /* ------------------------------------------------------------------ bench */
 
+static const dr_cli_opt bench_opts[] = {
+    {O_TRIALS, 0, "trials", "N", "trials of the speedup campaign (default 240)", 0},
+    {O_FIGURES, 0, "figures", "DIR",
+     "also write the scaling figures (bench_height.png, bench_after_contact.png,\nbench_trial_count.png, "
+     "bench_memory.png) and bench.csv into DIR (made if\nmissing; checked before the run starts)", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_bench_cmd = {
+    "bench", "measure stepping cost, thread scaling and logging share", NULL,
+    "Measures, in one run: whether the cores are free (a calibration loop on one and on two\n"
+    "threads); a freefall-15m trial with 1 s after contact against a bare fixed-step Bullet\n"
+    "world of the same bodies (CPU time, ratio; target <= 1.25); cost per trial against\n"
+    "release height (2-100 m) and sim.after_contact; microseconds per physics step inside\n"
+    "Bullet vs per droprig step; trials/s of an N-trial campaign (default 240) on 1 and 2\n"
+    "threads and the speedup (target >= 1.9 on free cores); the HDF5 logging share (< 5 %);\n"
+    "config/paper-table3.yaml (2000 trials, target <= 15 s) and trials/s with peak memory against\n"
+    "trial count.\n",
+    bench_opts, NULL, "droprig bench --figures bench-figures"};
+
 int dr_cmd_bench(int argc, char **argv) {
   unsigned long long trials = 240; /* ~4 s on one core: shorter runs measure the scheduler, not the scaling */
   const char *figures = NULL;
-  for (int i = 1; i < argc; i++) {
-    if (dr_cli_is_help(argv[i])) {
-      printf("usage: droprig bench [--trials N] [--figures DIR]\n\n"
-             "Measures, in one run: whether the cores are free (a calibration loop on one and on two\n"
-             "threads); a freefall-15m trial with 1 s after contact against a bare fixed-step Bullet\n"
-             "world of the same bodies (CPU time, ratio; target <= 1.25); cost per trial against\n"
-             "release height (2-100 m) and sim.after_contact; microseconds per physics step inside\n"
-             "Bullet vs per droprig step; trials/s of an N-trial campaign (default 240) on 1 and 2\n"
-             "threads and the speedup (target >= 1.9 on free cores); the HDF5 logging share (< 5 %%);\n"
-             "config/paper-table3.yaml (2000 trials, target <= 15 s) and trials/s with peak memory against\n"
-             "trial count.\n\n"
-             "  --trials N      trials of the speedup campaign (default 240)\n"
-             "  --figures DIR   also write the scaling figures (bench_height.png, bench_after_contact.png,\n"
-             "                  bench_trial_count.png, bench_memory.png) and bench.csv into DIR (made if\n"
-             "                  missing; checked before the run starts)\n");
-      return DR_EXIT_OK;
-    } else if (!strcmp(argv[i], "--trials")) {
-      if (dr_cli_parse_count("bench", argv[i], dr_cli_value(argc, argv, &i), 2, 100000, &trials)) return DR_EXIT_USAGE;
-    } else if (!strcmp(argv[i], "--figures")) {
-      figures = dr_cli_value(argc, argv, &i);
-      if (!figures) return DR_EXIT_USAGE; /* dr_cli_value said why */
-      if (!*figures) {
-        fprintf(stderr, "droprig bench: --figures needs a directory, not an empty name\n");
-        return DR_EXIT_USAGE;
-      }
-    } else {
-      fprintf(stderr, "droprig bench: unknown option '%s'\n", argv[i]);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_bench_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG: return dr_cli_unexpected("bench", p.val);
+      case O_TRIALS:
+        if (dr_cli_parse_count("bench", "--trials", p.val, 2, 100000, &trials)) return DR_EXIT_USAGE;
+        break;
+      case O_FIGURES:
+        figures = p.val;
+        if (!*figures) {
+          fprintf(stderr, "droprig bench: --figures needs a directory, not an empty name\n");
+          return DR_EXIT_USAGE;
+        }
+        break;
     }
   }
   /* the figures' folder is checked now, not after a run of several minutes */

@@ -10,41 +10,47 @@
 #include "report.h"
 #include "report_reduced.h"
 
-static void contrast_usage(FILE *f) {
-  fprintf(f,
-          "usage: droprig contrast A.h5 B.h5 [-o FILE.md] [--force]\n\n"
-          "Two campaigns of the same setup, one run with model: full and one with model: paper_reduced\n"
-          "(either order; e.g. config/paper-table3.yaml and config/paper-table3-reduced.yaml). Prints a\n"
-          "Markdown section: retention, max tilt, tilt at impact and settling time per model and device\n"
-          "group, and the term that makes them differ (m_s g y_s, the moment of the battery's weight\n"
-          "about the hub, which free fall does not have).\n\n"
-          "  -o FILE   write the section to FILE instead of standard output (refused if FILE exists)\n"
-          "  --force   overwrite FILE\n");
-}
+enum { O_FORCE = 256 };
+
+static const dr_cli_opt contrast_opts[] = {
+    {'o', 'o', "output", "FILE.md", "write the section to FILE instead of standard output (refused if FILE exists)", 0},
+    {O_FORCE, 0, "force", NULL, "overwrite FILE", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_contrast_cmd = {
+    "contrast", "the paper's reduced model beside the full one (two campaign files)", "A.h5 B.h5",
+    "Two campaigns of the same setup, one run with model: full and one with model: paper_reduced\n"
+    "(either order; e.g. config/paper-table3.yaml and config/paper-table3-reduced.yaml). Prints a\n"
+    "Markdown section: retention, max tilt, tilt at impact and settling time per model and device\n"
+    "group, and the term that makes them differ (m_s g y_s, the moment of the battery's weight\n"
+    "about the hub, which free fall does not have).\n",
+    contrast_opts, NULL,
+    "droprig campaign -c config/paper-table3.yaml -o full.h5\n"
+    "droprig campaign -c config/paper-table3-reduced.yaml -o reduced.h5\n"
+    "droprig contrast full.h5 reduced.h5 -o contrast.md"};
 
 int dr_cmd_contrast(int argc, char **argv) {
   const char *files[2] = {NULL, NULL}, *out = NULL;
   int nfiles = 0, force = 0;
-  for (int i = 1; i < argc; i++) {
-    if (dr_cli_is_help(argv[i])) {
-      contrast_usage(stdout);
-      return DR_EXIT_OK;
-    } else if (!strcmp(argv[i], "-o")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(argv[i], "--force")) {
-      force = 1;
-    } else if (argv[i][0] == '-') {
-      fprintf(stderr, "droprig contrast: unknown option '%s'\n", argv[i]);
-      return DR_EXIT_USAGE;
-    } else if (nfiles < 2) {
-      files[nfiles++] = argv[i];
-    } else {
-      fprintf(stderr, "droprig contrast: one full and one reduced campaign file, not '%s' as well\n", argv[i]);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_contrast_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (nfiles == 2) {
+          fprintf(stderr, "droprig contrast: one full and one reduced campaign file, not '%s' as well\n", p.val);
+          return DR_EXIT_USAGE;
+        }
+        files[nfiles++] = p.val;
+        break;
+      case 'o': out = p.val; break;
+      case O_FORCE: force = 1; break;
     }
   }
   if (nfiles != 2) {
-    contrast_usage(stderr);
+    dr_cli_usage(&dr_cli_contrast_cmd, stderr);
     return DR_EXIT_USAGE;
   }
   struct stat st;

@@ -20,60 +20,69 @@ extern char **environ;
 
 #define R_MIN_SIZE 16
 #define R_MAX_SIZE 8192
-#define R_MAX_FPS 1000.0
+#define R_MAX_FPS_INT 1000
+#define R_MAX_FPS ((double)R_MAX_FPS_INT)
 
-static void render_help(void) {
-  printf(
-      "usage: droprig render (-c FILE.yaml [--set key=value ...] | OUT.h5 --trial I) -o DIR\n"
-      "                      [--fps 30] [--size 640x480] [--camera follow|side|fixed] [--mp4] [--force]\n"
-      "                      [--seed S] [--index I]\n\n"
-      "Runs one drop and renders it headless (EGL, no window system; Mesa llvmpipe is enough).\n"
-      "A frame is captured every 1/fps s of simulated time from release (t = 0) to the end of the\n"
-      "run (sim.after_contact after first contact), plus one extra frame at the exact physics\n"
-      "(sub-)step of first contact, inserted in time order.\n\n"
-      "  -c, --config FILE   scenario file (default: built-in defaults = config/rig/quad7.yaml)\n"
-      "  -s, --set KEY=VAL   override a key (repeatable); `droprig config --keys` lists them\n"
-      "  OUT.h5 --trial I    render trial I (0-based index) of a campaign file instead: its stored\n"
-      "                      scenario (config_resolved), that trial's sampled dispersions (and\n"
-      "                      device half when paired) and the campaign seed, as `droprig campaign`\n"
-      "                      ran it; the original YAML files are not needed\n"
-      "  -o, --output DIR    output directory, created if missing (required)\n"
-      "  --fps F             frames per second of simulated time (default 30; at most 1/sim.dt and %g)\n"
-      "  --size WxH          image size in pixels (default 640x480; %d..%d each)\n"
-      "  --camera MODE       follow (default): follows the vehicle; side: fixed, the whole fall\n"
-      "                      from the ground to the release height in view with a height scale\n"
-      "                      on the left; fixed: at the impact point, looking at where it lands\n"
-      "  --mp4               also write DIR/drop.mp4 with ffmpeg (must be on PATH):\n"
-      "                      ffmpeg -y -framerate F -i frame_%%04d.png -pix_fmt yuv420p drop.mp4\n"
-      "  --force             replace an earlier render in DIR (its frame_NNNN.png, filmstrip.png\n"
-      "                      and drop.mp4 are deleted first); without it an earlier render is an error\n"
-      "  --seed S, --index I random streams of the trial (noise, gusts), as for `droprig trial`\n"
-      "                      (with -c only; a campaign trial uses the campaign's)\n\n"
-      "Output in DIR:\n"
-      "  frame_NNNN.png      4-digit sequence from 0000. Parts coloured by class: hub teal, arms\n"
-      "                      black, motors red-orange, landing gear magenta, stage guide and\n"
-      "                      carriages blue, battery yellow. Ground grid (0.5 m) at the ground\n"
-      "                      height with the vehicle's vertical shadow. Contact points as spheres\n"
-      "                      coloured by force (|impulse| / physics step): blue 0 N .. green ..\n"
-      "                      yellow .. red at the trial's peak contact force (found by a first,\n"
-      "                      unrendered run; the colour bar shows it). Overlay: t (s since release), h (m,\n"
-      "                      lowest point above the ground), tilt (deg), contacts and peak force;\n"
-      "                      the first-contact frame also names the part class that hit first.\n"
-      "                      The camera follows the vehicle (kept above the ground so the impact\n"
-      "                      is framed) and looks along the axis of the release tilt or spin, so\n"
-      "                      the tumble is seen side-on.\n"
-      "  filmstrip.png       contact sheet of %d key frames in %d columns chosen by event: release,\n"
-      "                      mid-fall, first contact (HIT with the part class), the peak contact\n"
-      "                      force, the top of the bounce and the rest (last frame); the other\n"
-      "                      tiles split the largest gaps between them. Captions: frame number,\n"
-      "                      t, tilt or the event's value.\n"
-      "  drop.mp4            with --mp4 only.\n\n"
-      "Exit status: 0 ok; 1 the run or rendering failed (no EGL device: the renderer's message),\n"
-      "or --mp4 was asked for and could not be made (ffmpeg missing or failed; the frames and the\n"
-      "filmstrip are written all the same); 2 bad options, config or DIR (including an earlier\n"
-      "render in DIR without --force), detected before anything is written.\n",
-      R_MAX_FPS, R_MIN_SIZE, R_MAX_SIZE, DR_RTRIAL_NKEY, DR_RTRIAL_COLS);
-}
+#define STR_(x) #x
+#define STR(x) STR_(x)
+enum { O_FPS = 256, O_SIZE, O_CAMERA, O_MP4, O_FORCE, O_SEED, O_INDEX, O_TRIAL };
+
+static const dr_cli_opt render_opts[] = {
+    DR_CLI_OPT_CONFIG_F("scenario file (default: built-in defaults = config/rig/quad7.yaml)", DR_OPT_INARGS),
+    {DR_O_SET, 's', "set", "KEY=VAL", "override a key (repeatable); `droprig config --keys` lists them", DR_OPT_MANY | DR_OPT_INARGS},
+    {O_TRIAL, 0, "trial", "I",
+     "with OUT.h5: render trial I (0-based index) of a campaign file instead:\nits stored scenario (config_resolved), "
+     "that trial's sampled dispersions\n(and device half when paired) and the campaign seed, as `droprig\ncampaign` ran it; "
+     "the original YAML files are not needed", DR_OPT_INARGS},
+    {'o', 'o', "output", "DIR", "output directory, created if missing (required)", DR_OPT_INARGS},
+    {O_FPS, 0, "fps", "F", "frames per second of simulated time (default 30; at most 1/sim.dt and " STR(R_MAX_FPS_INT) ")", 0},
+    {O_SIZE, 0, "size", "WxH", "image size in pixels (default 640x480; " STR(R_MIN_SIZE) ".." STR(R_MAX_SIZE) " each)", 0},
+    {O_CAMERA, 0, "camera", "follow|side|fixed",
+     "follow (default): follows the vehicle; side: fixed, the whole fall\nfrom the ground to the release height in view with a "
+     "height scale\non the left; fixed: at the impact point, looking at where it lands", 0},
+    {O_MP4, 0, "mp4", NULL,
+     "also write DIR/drop.mp4 with ffmpeg (must be on PATH):\nffmpeg -y -framerate F -i frame_%04d.png -pix_fmt yuv420p drop.mp4", 0},
+    {O_FORCE, 0, "force", NULL,
+     "replace an earlier render in DIR (its frame_NNNN.png, filmstrip.png\nand drop.mp4 are deleted first); without it an "
+     "earlier render is an error", 0},
+    {O_SEED, 0, "seed", "S", "random streams of the trial (noise, gusts), as for `droprig trial`\n(with -c only; a campaign trial uses the campaign's)", 0},
+    {O_INDEX, 0, "index", "I", "random streams of the trial, with --seed (-c only)", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_render_cmd = {
+    "render", "render a trial headless (EGL) to PNG frames",
+    "(-c FILE.yaml [--set KEY=VAL ...] | OUT.h5 --trial I) -o DIR",
+    "Runs one drop and renders it headless (EGL, no window system; Mesa llvmpipe is enough).\n"
+    "A frame is captured every 1/fps s of simulated time from release (t = 0) to the end of the\n"
+    "run (sim.after_contact after first contact), plus one extra frame at the exact physics\n"
+    "(sub-)step of first contact, inserted in time order.\n",
+    render_opts,
+    "Output in DIR:\n"
+    "  frame_NNNN.png      4-digit sequence from 0000. Parts coloured by class: hub teal, arms\n"
+    "                      black, motors red-orange, landing gear magenta, stage guide and\n"
+    "                      carriages blue, battery yellow. Ground grid (0.5 m) at the ground\n"
+    "                      height with the vehicle's vertical shadow. Contact points as spheres\n"
+    "                      coloured by force (|impulse| / physics step): blue 0 N .. green ..\n"
+    "                      yellow .. red at the trial's peak contact force (found by a first,\n"
+    "                      unrendered run; the colour bar shows it). Overlay: t (s since release), h (m,\n"
+    "                      lowest point above the ground), tilt (deg), contacts and peak force;\n"
+    "                      the first-contact frame also names the part class that hit first.\n"
+    "                      The camera follows the vehicle (kept above the ground so the impact\n"
+    "                      is framed) and looks along the axis of the release tilt or spin, so\n"
+    "                      the tumble is seen side-on.\n"
+    "  filmstrip.png       contact sheet of " STR(DR_RTRIAL_NKEY) " key frames in " STR(DR_RTRIAL_COLS)
+    " columns chosen by event: release,\n"
+    "                      mid-fall, first contact (HIT with the part class), the peak contact\n"
+    "                      force, the top of the bounce and the rest (last frame); the other\n"
+    "                      tiles split the largest gaps between them. Captions: frame number,\n"
+    "                      t, tilt or the event's value.\n"
+    "  drop.mp4            with --mp4 only.\n\n"
+    "Exit status: 0 ok; 1 the run or rendering failed (no EGL device: the renderer's message),\n"
+    "or --mp4 was asked for and could not be made (ffmpeg missing or failed; the frames and the\n"
+    "filmstrip are written all the same); 2 bad options, config or DIR (including an earlier\n"
+    "render in DIR without --force), detected before anything is written.\n",
+    "droprig render -c config/tumble.yaml -o frames --mp4\n"
+    "droprig render smoke.h5 --trial 3 -o frames3 --camera side --fps 60"};
 
 /* ---------- ffmpeg ---------- */
 
@@ -158,58 +167,60 @@ int dr_cmd_render(int argc, char **argv) {
   double fps = 30.0;
   int w = 640, h = 480, mp4 = 0, force = 0, have_trial = 0, have_seed = 0, have_index = 0, camera = DR_RTRIAL_CAM_FOLLOW;
   unsigned long long seed = 1, index = 0, trial = 0;
-  for (int i = 1; i < argc; i++) {
-    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
-    if (rc < 0) return DR_EXIT_USAGE;
-    if (rc) continue;
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      render_help();
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(outdir = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--fps")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      char *end;
-      if (!v) return DR_EXIT_USAGE;
-      fps = strtod(v, &end);
-      if (end == v || *end || !(fps > 0) || fps > R_MAX_FPS) {
-        fprintf(stderr, "droprig render: option '--fps': value '%s' is not a number in (0, %g]\n", v, R_MAX_FPS);
-        return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_render_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    int sr = dr_cli_scenario_opt(&sc, "render", id, v);
+    if (sr < 0) return DR_EXIT_USAGE;
+    if (sr) continue;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (h5) {
+          fprintf(stderr, "droprig render: unexpected argument '%s' (one campaign file at most)\n", v);
+          return DR_EXIT_USAGE;
+        }
+        h5 = v;
+        break;
+      case 'o': outdir = v; break;
+      case O_FPS: {
+        char *end;
+        fps = strtod(v, &end);
+        if (end == v || *end || !(fps > 0) || fps > R_MAX_FPS) {
+          fprintf(stderr, "droprig render: option '--fps': value '%s' is not a number in (0, %g]\n", v, R_MAX_FPS);
+          return DR_EXIT_USAGE;
+        }
+        break;
       }
-    } else if (!strcmp(a, "--size")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      if (!v) return DR_EXIT_USAGE;
-      if (parse_size(v, &w, &h) != 0) {
-        fprintf(stderr, "droprig render: option '--size': value '%s' is not WIDTHxHEIGHT with each in %d..%d (e.g. 640x480)\n",
-                v, R_MIN_SIZE, R_MAX_SIZE);
-        return DR_EXIT_USAGE;
-      }
-    } else if (!strcmp(a, "--camera")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      if (!v) return DR_EXIT_USAGE;
-      if ((camera = dr_render_camera_parse(v)) < 0) {
-        fprintf(stderr, "droprig render: option '--camera': value '%s' is not follow, side or fixed\n", v);
-        return DR_EXIT_USAGE;
-      }
-    } else if (!strcmp(a, "--mp4")) mp4 = 1;
-    else if (!strcmp(a, "--force")) force = 1;
-    else if (!strcmp(a, "--seed")) {
-      if (dr_cli_parse_u64("render", a, dr_cli_value(argc, argv, &i), &seed)) return DR_EXIT_USAGE;
-      have_seed = 1;
-    } else if (!strcmp(a, "--index")) {
-      if (dr_cli_parse_u64("render", a, dr_cli_value(argc, argv, &i), &index)) return DR_EXIT_USAGE;
-      have_index = 1;
-    } else if (!strcmp(a, "--trial")) {
-      if (dr_cli_parse_u64("render", a, dr_cli_value(argc, argv, &i), &trial)) return DR_EXIT_USAGE;
-      have_trial = 1;
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "droprig render: unknown option '%s' (droprig render --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else if (!h5) h5 = a;
-    else {
-      fprintf(stderr, "droprig render: unexpected argument '%s' (one campaign file at most)\n", a);
-      return DR_EXIT_USAGE;
+      case O_SIZE:
+        if (parse_size(v, &w, &h) != 0) {
+          fprintf(stderr, "droprig render: option '--size': value '%s' is not WIDTHxHEIGHT with each in %d..%d (e.g. 640x480)\n",
+                  v, R_MIN_SIZE, R_MAX_SIZE);
+          return DR_EXIT_USAGE;
+        }
+        break;
+      case O_CAMERA:
+        if ((camera = dr_render_camera_parse(v)) < 0) {
+          fprintf(stderr, "droprig render: option '--camera': value '%s' is not follow, side or fixed\n", v);
+          return DR_EXIT_USAGE;
+        }
+        break;
+      case O_MP4: mp4 = 1; break;
+      case O_FORCE: force = 1; break;
+      case O_SEED:
+        if (dr_cli_parse_u64("render", "--seed", v, &seed)) return DR_EXIT_USAGE;
+        have_seed = 1;
+        break;
+      case O_INDEX:
+        if (dr_cli_parse_u64("render", "--index", v, &index)) return DR_EXIT_USAGE;
+        have_index = 1;
+        break;
+      case O_TRIAL:
+        if (dr_cli_parse_u64("render", "--trial", v, &trial)) return DR_EXIT_USAGE;
+        have_trial = 1;
+        break;
     }
   }
   if (!outdir) {

@@ -20,7 +20,8 @@
 
 #define FILM_W 320   /* px per filmstrip tile */
 #define FILM_H 240
-#define FILM_FPS 10.0
+#define FILM_FPS_INT 10 /* frames per simulated second */
+#define FILM_FPS ((double)FILM_FPS_INT)
 
 typedef struct film_ctx {
   int no_renderer;   /* the renderer could not be opened once: not tried again */
@@ -59,30 +60,37 @@ static int render_film(void *user, const char *input, int index, const char *lab
   return -1;
 }
 
-static void report_usage(FILE *f) {
-  fprintf(f,
-          "usage: droprig report CAMPAIGN.h5 -o DIR [--format html,md] [--force] [--no-render]\n\n"
-          "Turns a campaign file into DIR/report.html, DIR/report.md, PNG figures and\n"
-          "DIR/trials.csv (every scalar /trials column, arrays as name_0, name_1, ...).\n"
-          "Section 8 shows the filmstrips DIR/filmstrip_off.png and DIR/filmstrip_on.png: one\n"
-          "device-off and one device-on trial re-run from the file's stored scenario and rendered\n"
-          "headless (EGL) as by `droprig render CAMPAIGN.h5 --trial I`: %d key frames of %dx%d px\n"
-          "picked from frames taken %g times per simulated second (no frame files are kept).\n"
-          "When a filmstrip cannot be rendered (no EGL display, a file without the stored\n"
-          "scenario) the section says why and the report is written all the same.\n\n"
-          "options:\n"
-          "  -o, --out DIR      output folder (created when absent)\n"
-          "  --format LIST      html, md or html,md (default); CSV and PNGs are always written\n"
-          "  --force            overwrite a report already in DIR (filmstrips included)\n"
-          "  --no-render        do not render the filmstrips (faster; section 8 says so)\n"
-          "  --data DIR         folder with paper/table3.csv (default: $DROPRIG_DATA_DIR, else\n"
-          "                     data/ next to the executable's build tree or the source tree)\n"
-          "  -q, --quiet        do not list the written files\n"
-          "  -h, --help         this help\n\n"
-          "Exit status: 0 ok, 1 write failure, 2 bad input (not a campaign file, bad\n"
-          "options, DIR already holds a report or filmstrips without --force).\n",
-          DR_RTRIAL_NKEY, FILM_W, FILM_H, FILM_FPS);
-}
+#define STR_(x) #x
+#define STR(x) STR_(x)
+enum { O_FORMAT = 256, O_FORCE, O_NO_RENDER, O_DATA };
+
+static const dr_cli_opt report_opts[] = {
+    {'o', 'o', "out", "DIR", "output folder (created when absent)", DR_OPT_INARGS},
+    {O_FORMAT, 0, "format", "LIST", "html, md or html,md (default); CSV and PNGs are always written", 0},
+    {O_FORCE, 0, "force", NULL, "overwrite a report already in DIR (filmstrips included)", 0},
+    {O_NO_RENDER, 0, "no-render", NULL, "do not render the filmstrips (faster; section 8 says so)", 0},
+    {O_DATA, 0, "data", "DIR",
+     "folder with paper/table3.csv (default: $DROPRIG_DATA_DIR, else\ndata/ next to the executable's build tree, "
+     "the source tree or\nthe installed share/droprig/data)", 0},
+    {'q', 'q', "quiet", NULL, "do not list the written files", DR_OPT_LONG},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_report_cmd = {
+    "report", "turn a campaign file into an impact-load report", "CAMPAIGN.h5 -o DIR",
+    "Turns a campaign file into DIR/report.html, DIR/report.md, PNG figures and\n"
+    "DIR/trials.csv (every scalar /trials column, arrays as name_0, name_1, ...).\n"
+    "Section 8 shows the filmstrips DIR/filmstrip_off.png and DIR/filmstrip_on.png: one\n"
+    "device-off and one device-on trial re-run from the file's stored scenario and rendered\n"
+    "headless (EGL) as by `droprig render CAMPAIGN.h5 --trial I`: " STR(DR_RTRIAL_NKEY) " key frames of "
+    STR(FILM_W) "x" STR(FILM_H) " px\npicked from frames taken " STR(FILM_FPS_INT) " times per simulated second "
+    "(no frame files are kept).\n"
+    "When a filmstrip cannot be rendered (no EGL display, a file without the stored\n"
+    "scenario) the section says why and the report is written all the same.\n",
+    report_opts,
+    "Exit status: 0 ok, 1 write failure, 2 bad input (not a campaign file, bad\n"
+    "options, DIR already holds a report or filmstrips without --force).\n",
+    "droprig report smoke.h5 -o report\n"
+    "droprig report smoke.h5 -o report --format md --no-render --force"};
 
 /* ---- staging: DIR.tmp-PID, then into DIR */
 
@@ -189,41 +197,38 @@ int dr_cmd_report(int argc, char **argv) {
   film_ctx fc = {0};
   o.filmstrip = render_film;
   o.filmstrip_user = &fc;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      report_usage(stdout);
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--out")) {
-      if (!(o.out_dir = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--format")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      if (!v) return DR_EXIT_USAGE;
-      if (dr_report_parse_formats(v, &o.formats) != 0) {
-        fprintf(stderr, "droprig report: --format '%s': use html, md or html,md\n", v);
-        return DR_EXIT_USAGE;
-      }
-    } else if (!strcmp(a, "--data")) {
-      if (!(o.data_dir = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--force")) {
-      o.force = 1;
-    } else if (!strcmp(a, "--no-render")) {
-      o.filmstrip = NULL;
-      o.no_filmstrip_reason = "`--no-render` was given";
-    } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-      o.log = NULL;
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "droprig report: unknown option '%s' (droprig report --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else if (!o.input) {
-      o.input = a;
-    } else {
-      fprintf(stderr, "droprig report: more than one campaign file ('%s', '%s')\n", o.input, a);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_report_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (o.input) {
+          fprintf(stderr, "droprig report: more than one campaign file ('%s', '%s')\n", o.input, v);
+          return DR_EXIT_USAGE;
+        }
+        o.input = v;
+        break;
+      case 'o': o.out_dir = v; break;
+      case O_FORMAT:
+        if (dr_report_parse_formats(v, &o.formats) != 0) {
+          fprintf(stderr, "droprig report: --format '%s': use html, md or html,md\n", v);
+          return DR_EXIT_USAGE;
+        }
+        break;
+      case O_DATA: o.data_dir = v; break;
+      case O_FORCE: o.force = 1; break;
+      case O_NO_RENDER:
+        o.filmstrip = NULL;
+        o.no_filmstrip_reason = "`--no-render` was given";
+        break;
+      case 'q': o.log = NULL; break;
     }
   }
   if (!o.input || !o.out_dir) {
-    report_usage(stderr);
+    dr_cli_usage(&dr_cli_report_cmd, stderr);
     return DR_EXIT_USAGE;
   }
   char err[2048] = "";

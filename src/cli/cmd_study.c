@@ -43,41 +43,45 @@ static int emit(const char *cmd, const char *path, void (*fmt)(const void *, FIL
 static void sens_text(const void *r, FILE *f) { dr_sens_write_text(r, f); }
 static void sens_json(const void *r, FILE *f) { dr_sens_write_json(r, f); }
 
+enum { O_JSON = 256, O_BOOT, O_FORCE, O_TRIALS, O_THREADS, O_SEED, O_RESUME };
+
+static const dr_cli_opt sens_opts[] = {
+    {O_JSON, 0, "json", NULL, "one JSON object instead of the text tables", 0},
+    {'o', 'o', "output", "FILE", "write to FILE (atomically) instead of stdout", 0},
+    {O_BOOT, 0, "boot", "N", "bootstrap resamples (1..100000)", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_sensitivity_cmd = {
+    "sensitivity", "PRCC and Sobol indices of a campaign's outcomes", "OUT.h5",
+    "Which dispersed parameter drives the outcome: partial rank correlation coefficients\n"
+    "(PRCC) of retained, tipped_over (when present), tilt_at_impact, max_tilt, peak loads\n"
+    "and the largest arm root moment against every p_<key> column, with 95 % percentile\n"
+    "bootstrap intervals (N resamples, default 200, seeded by the campaign seed), per\n"
+    "device half of a paired campaign. For a campaign run with campaign.sampling: saltelli\n"
+    "also Sobol first-order (Saltelli 2010) and total (Jansen) indices.\n",
+    sens_opts, NULL, "droprig sensitivity t3.h5\ndroprig sensitivity t3.h5 --json -o sens.json --boot 1000"};
+
 int dr_cmd_sensitivity(int argc, char **argv) {
   const char *in = NULL, *out = NULL;
   int json = 0, nboot = 200;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      printf("usage: droprig sensitivity OUT.h5 [--json] [-o FILE] [--boot N]\n\n"
-             "Which dispersed parameter drives the outcome: partial rank correlation coefficients\n"
-             "(PRCC) of retained, tipped_over (when present), tilt_at_impact, max_tilt, peak loads\n"
-             "and the largest arm root moment against every p_<key> column, with 95 %% percentile\n"
-             "bootstrap intervals (N resamples, default 200, seeded by the campaign seed), per\n"
-             "device half of a paired campaign. For a campaign run with campaign.sampling: saltelli\n"
-             "also Sobol first-order (Saltelli 2010) and total (Jansen) indices.\n"
-             "  --json     one JSON object instead of the text tables\n"
-             "  -o FILE    write to FILE (atomically) instead of stdout\n"
-             "  --boot N   bootstrap resamples (1..100000)\n");
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "--json")) json = 1;
-    else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--boot")) {
-      const char *v = dr_cli_value(argc, argv, &i);
-      char *end;
-      if (!v) return DR_EXIT_USAGE;
-      errno = 0;
-      long x = strtol(v, &end, 10);
-      if (end == v || *end || errno || x < 1 || x > 100000) {
-        fprintf(stderr, "droprig sensitivity: option '--boot': value '%s' is not an integer in [1, 100000]\n", v);
-        return DR_EXIT_USAGE;
-      }
-      nboot = (int)x;
-    } else if (a[0] == '-' || in) {
-      fprintf(stderr, "droprig sensitivity: unexpected argument '%s' (droprig sensitivity --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else in = a;
+  unsigned long long x;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_sensitivity_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (in) return dr_cli_unexpected("sensitivity", p.val);
+        in = p.val;
+        break;
+      case O_JSON: json = 1; break;
+      case 'o': out = p.val; break;
+      case O_BOOT:
+        if (dr_cli_parse_count("sensitivity", "--boot", p.val, 1, 100000, &x)) return DR_EXIT_USAGE;
+        nboot = (int)x;
+        break;
+    }
   }
   if (!in) {
     fprintf(stderr, "droprig sensitivity: need a campaign file OUT.h5 (droprig sensitivity --help)\n");
@@ -152,27 +156,36 @@ static void cmp_md(const void *c, FILE *f) {
   dr_compare_write_md(cm, f, "compare_retention.png");
 }
 
+static const dr_cli_opt compare_opts[] = {
+    {'o', 'o', "output", "DIR", "output folder (created); an existing compare.md needs --force", DR_OPT_INARGS},
+    {O_FORCE, 0, "force", NULL, "overwrite DIR/compare.md", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_compare_cmd = {
+    "compare", "two campaigns side by side (rates, load shifts, matched trials)", "A.h5 B.h5 -o DIR",
+    "Two campaigns side by side, per device half: retention, tip-over and rest rates with\n"
+    "Wilson intervals and the difference B - A with Newcombe's interval; tilt and peak-load\n"
+    "distributions (median shift, Mann-Whitney and Kolmogorov-Smirnov p); with the same\n"
+    "seed, trials of equal index matched pairwise (McNemar). Writes DIR/compare.md and\n"
+    "DIR/compare_retention.png (DIR/compare_tipover.png when both files have tipped_over).\n",
+    compare_opts, NULL, "droprig compare stiff.h5 soft.h5 -o stiff-vs-soft"};
+
 int dr_cmd_compare(int argc, char **argv) {
   const char *in[2] = {NULL, NULL}, *dir = NULL;
   int nin = 0, force = 0;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      printf("usage: droprig compare A.h5 B.h5 -o DIR [--force]\n\n"
-             "Two campaigns side by side, per device half: retention, tip-over and rest rates with\n"
-             "Wilson intervals and the difference B - A with Newcombe's interval; tilt and peak-load\n"
-             "distributions (median shift, Mann-Whitney and Kolmogorov-Smirnov p); with the same\n"
-             "seed, trials of equal index matched pairwise (McNemar). Writes DIR/compare.md and\n"
-             "DIR/compare_retention.png (DIR/compare_tipover.png when both files have tipped_over).\n"
-             "  -o DIR    output folder (created); an existing compare.md needs --force\n");
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(dir = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--force")) force = 1;
-    else if (a[0] == '-' || nin == 2) {
-      fprintf(stderr, "droprig compare: unexpected argument '%s' (droprig compare --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else in[nin++] = a;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_compare_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (nin == 2) return dr_cli_unexpected("compare", p.val);
+        in[nin++] = p.val;
+        break;
+      case 'o': dir = p.val; break;
+      case O_FORCE: force = 1; break;
+    }
   }
   if (nin != 2 || !dir) {
     fprintf(stderr, "droprig compare: need two campaign files and -o DIR (droprig compare --help)\n");
@@ -222,21 +235,25 @@ int dr_cmd_compare(int argc, char **argv) {
 
 /* ------------------------------------------------------------------ sweep */
 
-static void sweep_help(void) {
-  printf("usage: droprig sweep -c STUDY.yaml -o OUT.h5 [--trials N] [--threads N] [--seed S]\n"
-         "                     [--resume] [--force] [--quiet]\n\n"
-         "Runs a design study: the campaign of STUDY.yaml at every point of its `design:` grid\n"
-         "(lists [a, b], linspace(a, b, n), enum names), all with the same seed (common random\n"
-         "numbers), into one HDF5 file with a `design` column in /trials, a /designs table and\n"
-         "per-point /summary/design_retention and design_paired (Wilson, McNemar). Points run\n"
-         "into OUT.h5.parts/; Ctrl-C or a kill leaves them there and --resume continues.\n"
-         "  --trials N    draws per design point (overrides campaign.trials)\n"
-         "  --threads N   worker threads (default: all processors)\n"
-         "  --seed S      campaign seed of every point\n"
-         "  --resume      continue an interrupted sweep\n"
-         "  --force       overwrite OUT.h5 / discard an unfinished sweep\n"
-         "  --quiet       no progress lines\n");
-}
+static const dr_cli_opt sweep_opts[] = {
+    DR_CLI_OPT_CONFIG_F("study file: a campaign file with a `design:` section", DR_OPT_INARGS),
+    {'o', 'o', "output", "OUT.h5", "HDF5 output of the whole study", DR_OPT_INARGS},
+    {O_TRIALS, 0, "trials", "N", "draws per design point (overrides campaign.trials)", 0},
+    {O_THREADS, 0, "threads", "N", "worker threads (default: all processors)", 0},
+    {O_SEED, 0, "seed", "S", "campaign seed of every point", 0},
+    {O_RESUME, 0, "resume", NULL, "continue an interrupted sweep", 0},
+    {O_FORCE, 0, "force", NULL, "overwrite OUT.h5 / discard an unfinished sweep", 0},
+    {'q', 'q', "quiet", NULL, "no progress lines", DR_OPT_LONG},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_sweep_cmd = {
+    "sweep", "a design study: a campaign per point of a design grid", "-c STUDY.yaml -o OUT.h5",
+    "Runs a design study: the campaign of STUDY.yaml at every point of its `design:` grid\n"
+    "(lists [a, b], linspace(a, b, n), enum names), all with the same seed (common random\n"
+    "numbers), into one HDF5 file with a `design` column in /trials, a /designs table and\n"
+    "per-point /summary/design_retention and design_paired (Wilson, McNemar). Points run\n"
+    "into OUT.h5.parts/; Ctrl-C or a kill leaves them there and --resume continues.\n",
+    sweep_opts, NULL, "droprig sweep -c config/study-gains.yaml -o gains.h5 --trials 50"};
 
 static void print_design_table(const dr_study *s, const char *h5, FILE *f) {
   dr_schema *rs = malloc(sizeof *rs);
@@ -266,31 +283,32 @@ int dr_cmd_sweep(int argc, char **argv) {
   dr_campaign_overrides ov = {0, 0, 0};
   dr_study_run_opts o = {NULL, 0, 0, 0, 0};
   unsigned long long x;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      sweep_help();
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-c") || !strcmp(a, "--config")) {
-      if (!(cfg = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--trials")) {
-      if (dr_cli_parse_count("sweep", a, dr_cli_value(argc, argv, &i), 1, 100000000, &x)) return DR_EXIT_USAGE;
-      ov.trials = (int)x;
-    } else if (!strcmp(a, "--threads")) {
-      if (dr_cli_parse_count("sweep", a, dr_cli_value(argc, argv, &i), 1, 4096, &x)) return DR_EXIT_USAGE;
-      o.threads = (int)x;
-    } else if (!strcmp(a, "--seed")) {
-      if (dr_cli_parse_count("sweep", a, dr_cli_value(argc, argv, &i), 0, ~0ULL, &x)) return DR_EXIT_USAGE;
-      ov.has_seed = 1;
-      ov.seed = x;
-    } else if (!strcmp(a, "--resume")) o.resume = 1;
-    else if (!strcmp(a, "--force")) o.force = 1;
-    else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) o.quiet = 1;
-    else {
-      fprintf(stderr, "droprig sweep: unknown option '%s' (droprig sweep --help)\n", a);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_sweep_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG: return dr_cli_unexpected("sweep", v);
+      case DR_O_CONFIG: cfg = v; break;
+      case 'o': out = v; break;
+      case O_TRIALS:
+        if (dr_cli_parse_count("sweep", "--trials", v, 1, 100000000, &x)) return DR_EXIT_USAGE;
+        ov.trials = (int)x;
+        break;
+      case O_THREADS:
+        if (dr_cli_parse_count("sweep", "--threads", v, 1, 4096, &x)) return DR_EXIT_USAGE;
+        o.threads = (int)x;
+        break;
+      case O_SEED:
+        if (dr_cli_parse_u64("sweep", "--seed", v, &x)) return DR_EXIT_USAGE;
+        ov.has_seed = 1;
+        ov.seed = x;
+        break;
+      case O_RESUME: o.resume = 1; break;
+      case O_FORCE: o.force = 1; break;
+      case 'q': o.quiet = 1; break;
     }
   }
   if (!cfg || !out) {

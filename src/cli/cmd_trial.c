@@ -13,18 +13,25 @@
 #include "series.h"
 #include "trial.h"
 
-static void trial_help(void) {
-  printf("usage: droprig trial [-c FILE.yaml] [--set key=value ...] [--json] [-o FILE.json]\n"
-         "                     [--series FILE.csv] [--seed S] [--index I]\n\n"
-         "Runs one drop and prints a human summary, or with --json one JSON object.\n"
-         "  -c, --config FILE   scenario file (default: built-in defaults = config/rig/quad7.yaml)\n"
-         "  -s, --set KEY=VAL   override a key (repeatable); `droprig config --keys` lists them\n"
-         "  --json              print the result as one JSON object\n"
-         "  -o FILE             also write the JSON to FILE (written only if the run succeeds)\n"
-         "  --series FILE.csv   write the telemetry time series (telemetry.rate) as CSV\n"
-         "  --impact FILE.csv   write the ground force of every physics step in contact as CSV\n"
-         "  --seed S, --index I random streams of the trial (noise, gusts)\n");
-}
+enum { O_JSON = 256, O_SERIES, O_IMPACT, O_SEED, O_INDEX, O_KEYS, O_DISPERSIONS };
+
+static const dr_cli_opt trial_opts[] = {
+    DR_CLI_OPT_CONFIG("scenario file (default: built-in defaults = config/rig/quad7.yaml)"),
+    DR_CLI_OPT_SET,
+    {O_JSON, 0, "json", NULL, "print the result as one JSON object", 0},
+    {'o', 'o', "output", "FILE.json", "also write the JSON to FILE (written only if the run succeeds)", 0},
+    {O_SERIES, 0, "series", "FILE.csv", "write the telemetry time series (telemetry.rate) as CSV", 0},
+    {O_IMPACT, 0, "impact", "FILE.csv", "write the ground force of every physics step in contact as CSV", 0},
+    {O_SEED, 0, "seed", "S", "random streams of the trial (noise, gusts)", 0},
+    {O_INDEX, 0, "index", "I", "random streams of the trial (noise, gusts)", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_trial_cmd = {
+    "trial", "run one drop and print a summary or JSON", NULL,
+    "Runs one drop and prints a human summary, or with --json one JSON object.\n", trial_opts, NULL,
+    "droprig trial -c config/freefall-15m.yaml\n"
+    "droprig trial -c config/freefall-15m.yaml --set release.roll=20 --json -o roll20.json\n"
+    "droprig trial --set release.height=2 --impact impact.csv --series series.csv"};
 
 static void print_summary(const dr_model *m, const dr_result *r) {
   printf("droprig trial: release %.2f m, roll %.2f pitch %.2f yaw %.2f deg, ground %s\n", m->spec.release_height,
@@ -115,29 +122,27 @@ int dr_cmd_trial(int argc, char **argv) {
   int json = 0;
   const char *out = NULL, *series_path = NULL, *impact_path = NULL;
   unsigned long long seed = 1, index = 0;
-  for (int i = 1; i < argc; i++) {
-    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
-    if (rc < 0) return DR_EXIT_USAGE;
-    if (rc) continue;
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      trial_help();
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "--json")) json = 1;
-    else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--impact")) {
-      if (!(impact_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--series")) {
-      if (!(series_path = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--seed") || !strcmp(a, "--index")) {
-      unsigned long long x;
-      if (dr_cli_parse_u64("trial", a, dr_cli_value(argc, argv, &i), &x)) return DR_EXIT_USAGE;
-      if (!strcmp(a, "--seed")) seed = x;
-      else index = x;
-    } else {
-      fprintf(stderr, "droprig trial: unknown option '%s' (droprig trial --help)\n", a);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_trial_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    const char *v = p.val;
+    int sr = dr_cli_scenario_opt(&sc, "trial", id, v);
+    if (sr < 0) return DR_EXIT_USAGE;
+    if (sr) continue;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG: return dr_cli_unexpected("trial", v);
+      case O_JSON: json = 1; break;
+      case 'o': out = v; break;
+      case O_IMPACT: impact_path = v; break;
+      case O_SERIES: series_path = v; break;
+      case O_SEED:
+        if (dr_cli_parse_u64("trial", "--seed", v, &seed)) return DR_EXIT_USAGE;
+        break;
+      case O_INDEX:
+        if (dr_cli_parse_u64("trial", "--index", v, &index)) return DR_EXIT_USAGE;
+        break;
     }
   }
   dr_model *model;
@@ -181,22 +186,43 @@ int dr_cmd_trial(int argc, char **argv) {
   return status;
 }
 
+static const dr_cli_opt rig_opts[] = {
+    DR_CLI_OPT_CONFIG("scenario file (default: built-in defaults = config/rig/quad7.yaml)"),
+    DR_CLI_OPT_SET,
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_rig_cmd = {
+    "rig", "print the rig's parts, masses, CoM and inertia", NULL,
+    "Prints the rig's parts (class, body, mass, position), the bodies' masses, CoMs and\n"
+    "principal inertias, and the system's total mass, CoM and inertia tensor. Inertias are\n"
+    "computed from the part geometry (parallel-axis theorem).\n",
+    rig_opts, NULL, "droprig rig -c config/rig/quad7.yaml --set battery.mass=0.3"};
+
+/* options of rig (-c, --set only) and config: positionals are refused */
+static int scenario_only(const dr_cli_cmd *cmd, dr_cli_scenario *sc, int argc, char **argv, int *keys,
+                         int *dispersions) {
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    int sr = dr_cli_scenario_opt(sc, cmd->name, id, p.val);
+    if (sr < 0) return DR_EXIT_USAGE;
+    if (sr) continue;
+    switch (id) {
+      case DR_CLI_HELP: return DR_CLI_HELP;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG: return dr_cli_unexpected(cmd->name, p.val);
+      case O_KEYS: *keys = 1; break;
+      case O_DISPERSIONS: *dispersions = 1; break;
+    }
+  }
+  return DR_EXIT_OK;
+}
+
 int dr_cmd_rig(int argc, char **argv) {
   dr_cli_scenario sc = {0};
-  for (int i = 1; i < argc; i++) {
-    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
-    if (rc < 0) return DR_EXIT_USAGE;
-    if (rc) continue;
-    if (dr_cli_is_help(argv[i])) {
-      printf("usage: droprig rig [-c FILE.yaml] [--set key=value ...]\n\n"
-             "Prints the rig's parts (class, body, mass, position), the bodies' masses, CoMs and\n"
-             "principal inertias, and the system's total mass, CoM and inertia tensor. Inertias are\n"
-             "computed from the part geometry (parallel-axis theorem).\n");
-      return DR_EXIT_OK;
-    }
-    fprintf(stderr, "droprig rig: unknown option '%s'\n", argv[i]);
-    return DR_EXIT_USAGE;
-  }
+  int unused = 0;
+  int prc = scenario_only(&dr_cli_rig_cmd, &sc, argc, argv, &unused, &unused);
+  if (prc) return prc == DR_CLI_HELP ? DR_EXIT_OK : prc;
   dr_model *model;
   int rc = dr_cli_load_model(&sc, "rig", &model);
   if (rc) return rc;
@@ -252,28 +278,29 @@ static void print_dispersions(void) {
 #undef DR_DIST_LINE
 }
 
+static const dr_cli_opt config_opts[] = {
+    DR_CLI_OPT_CONFIG("scenario, campaign or study file (a campaign or study file is validated)"),
+    DR_CLI_OPT_SET,
+    {O_KEYS, 0, "keys", NULL, "list every key with its range, unit, default and meaning", 0},
+    {O_DISPERSIONS, 0, "dispersions", NULL, "list the distributions of a campaign file's `dispersions:`", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_config_cmd = {
+    "config", "print the resolved configuration or the list of keys", NULL,
+    "Prints the resolved configuration as YAML (every key, with unit and meaning),\n"
+    "with --keys the list of keys with their ranges (the scenario keys, then the\n"
+    "campaign keys as campaign.KEY), or with --dispersions the distributions a\n"
+    "campaign file's `dispersions:` section takes.\n",
+    config_opts, NULL,
+    "droprig config -c config/freefall-15m.yaml --set release.height=5 > mine.yaml\n"
+    "droprig config -c config/smoke.yaml\n"
+    "droprig config --keys"};
+
 int dr_cmd_config(int argc, char **argv) {
   dr_cli_scenario sc = {0};
   int keys = 0, dispersions = 0;
-  for (int i = 1; i < argc; i++) {
-    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
-    if (rc < 0) return DR_EXIT_USAGE;
-    if (rc) continue;
-    if (dr_cli_is_help(argv[i])) {
-      printf("usage: droprig config [-c FILE.yaml] [--set key=value ...] [--keys] [--dispersions]\n\n"
-             "Prints the resolved configuration as YAML (every key, with unit and meaning),\n"
-             "with --keys the list of keys with their ranges (the scenario keys, then the\n"
-             "campaign keys as campaign.KEY), or with --dispersions the distributions a\n"
-             "campaign file's `dispersions:` section takes.\n");
-      return DR_EXIT_OK;
-    }
-    if (!strcmp(argv[i], "--keys")) keys = 1;
-    else if (!strcmp(argv[i], "--dispersions")) dispersions = 1;
-    else {
-      fprintf(stderr, "droprig config: unknown option '%s'\n", argv[i]);
-      return DR_EXIT_USAGE;
-    }
-  }
+  int prc = scenario_only(&dr_cli_config_cmd, &sc, argc, argv, &keys, &dispersions);
+  if (prc) return prc == DR_CLI_HELP ? DR_EXIT_OK : prc;
   if (keys) {
     print_spec_keys();
     print_campaign_keys();

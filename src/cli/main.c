@@ -8,27 +8,21 @@
 
 int dr_cmd_export(int argc, char **argv); /* cmd_export.c */
 
-typedef struct {
-  const char *name;
-  int (*fn)(int, char **);
-  const char *summary;
-} dr_command;
-
-static const dr_command commands[] = {
-    {"trial", dr_cmd_trial, "run one drop and print a summary or JSON"},
-    {"rig", dr_cmd_rig, "print the rig's parts, masses, CoM and inertia"},
-    {"config", dr_cmd_config, "print the resolved configuration or the list of keys"},
-    {"campaign", dr_cmd_campaign, "run a Monte Carlo campaign into an HDF5 file"},
-    {"replay", dr_cmd_replay, "re-run one trial of a campaign file"},
-    {"merge", dr_cmd_merge, "merge campaign shards into one file"},
-    {"report", dr_cmd_report, "turn a campaign file into an impact-load report"},
-    {"export", dr_cmd_export, "write a campaign file's trial table as CSV"},
-    {"render", dr_cmd_render, "render a trial headless (EGL) to PNG frames"},
-    {"sensitivity", dr_cmd_sensitivity, "PRCC and Sobol indices of a campaign's outcomes"},
-    {"sweep", dr_cmd_sweep, "a design study: a campaign per point of a design grid"},
-    {"compare", dr_cmd_compare, "two campaigns side by side (rates, load shifts, matched trials)"},
-    {"bench", dr_cmd_bench, "measure stepping cost, thread scaling and logging share"},
-    {"contrast", dr_cmd_contrast, "the paper's reduced model beside the full one (two campaign files)"},
+static const dr_cli_entry commands[] = {
+    {"trial", dr_cmd_trial, NULL, &dr_cli_trial_cmd},
+    {"rig", dr_cmd_rig, NULL, &dr_cli_rig_cmd},
+    {"config", dr_cmd_config, NULL, &dr_cli_config_cmd},
+    {"campaign", dr_cmd_campaign, NULL, &dr_cli_campaign_cmd},
+    {"replay", dr_cmd_replay, NULL, &dr_cli_replay_cmd},
+    {"merge", dr_cmd_merge, NULL, &dr_cli_merge_cmd},
+    {"report", dr_cmd_report, NULL, &dr_cli_report_cmd},
+    {"export", dr_cmd_export, "write a campaign file's trial table as CSV", NULL},
+    {"render", dr_cmd_render, NULL, &dr_cli_render_cmd},
+    {"sensitivity", dr_cmd_sensitivity, NULL, &dr_cli_sensitivity_cmd},
+    {"sweep", dr_cmd_sweep, NULL, &dr_cli_sweep_cmd},
+    {"compare", dr_cmd_compare, NULL, &dr_cli_compare_cmd},
+    {"bench", dr_cmd_bench, NULL, &dr_cli_bench_cmd},
+    {"contrast", dr_cmd_contrast, NULL, &dr_cli_contrast_cmd},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
@@ -38,7 +32,7 @@ static void usage(FILE *f) {
           "usage: droprig COMMAND [options]    (droprig COMMAND --help for its options)\n\n"
           "commands:\n",
           dr_version());
-  for (size_t i = 0; i < NCOMMANDS; i++) fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].summary);
+  for (size_t i = 0; i < NCOMMANDS; i++) fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].cmd ? commands[i].cmd->summary : commands[i].summary);
   fprintf(f,
           "\noptions:\n  -h, --help     this help\n  -V, --version  print the version\n\n"
           "Units are SI; angles in degrees at the interface. World ENU (z up), body FLU.\n"
@@ -89,9 +83,24 @@ static int run(int argc, char **argv) {
     printf("droprig %s\n", dr_version());
     return DR_EXIT_OK;
   }
-  for (size_t i = 0; i < NCOMMANDS; i++)
+  if (!strcmp(argv[1], "--manpage")) { /* scripts/manpage.sh: the man page from the command tables */
+    dr_cli_write_man(stdout, commands, (int)NCOMMANDS, dr_version());
+    return fflush(stdout) == 0 ? DR_EXIT_OK : DR_EXIT_FAIL;
+  }
+  const char *near = NULL;
+  int best = 1000;
+  for (size_t i = 0; i < NCOMMANDS; i++) {
     if (!strcmp(argv[1], commands[i].name)) return commands[i].fn(argc - 1, argv + 1);
-  fprintf(stderr, "droprig: unknown command '%s' (droprig --help lists the commands)\n", argv[1]);
+    int d = dr_cli_edit_distance(argv[1], commands[i].name);
+    if (d < best) {
+      best = d;
+      near = commands[i].name;
+    }
+  }
+  if (near && best <= (int)strlen(argv[1]) / 3 + (strlen(argv[1]) >= 3))
+    fprintf(stderr, "droprig: unknown command '%s'; did you mean '%s'? (droprig --help lists the commands)\n", argv[1],
+            near);
+  else fprintf(stderr, "droprig: unknown command '%s' (droprig --help lists the commands)\n", argv[1]);
   return DR_EXIT_USAGE;
 }
 
