@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "campaign.h"
+#include "json.h"
 #include "outcomes.h"
 #include "rng.h"
 #include "stats.h"
@@ -433,11 +434,6 @@ static const char *group_name(const dr_sens_group *g) {
   return g->device < 0 ? "all trials" : g->device ? "device on" : "device off";
 }
 
-static void put_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.6g", v);
-  else fputs("null", f);
-}
-
 void dr_sens_write_text(const dr_sens_result *r, FILE *f) {
   static const char *const samp[] = {"random", "lhs", "saltelli"};
   fprintf(f, "droprig sensitivity: %s (sampling %s, %d bootstrap resamples, 95 %% intervals)\n", r->path,
@@ -471,39 +467,64 @@ void dr_sens_write_text(const dr_sens_result *r, FILE *f) {
   }
 }
 
+/* one JSON document through the shared writer (src/json.h: RFC 8259 escaping of the file name
+ * and the parameter names, shortest round-trip numbers, null for what is not finite) */
 void dr_sens_write_json(const dr_sens_result *r, FILE *f) {
   static const char *const samp[] = {"random", "lhs", "saltelli"};
-  fprintf(f, "{\"file\": \"");
-  for (const char *p = r->path; *p; p++) fprintf(f, *p == '"' || *p == '\\' ? "\\%c" : "%c", *p);
-  fprintf(f, "\", \"sampling\": \"%s\", \"bootstrap\": %d, \"level\": 0.95, \"groups\": [", samp[r->sampling],
-          r->nboot);
+  dr_json j;
+  dr_json_init(&j, f);
+  dr_json_object(&j);
+  dr_json_key(&j, "file");
+  dr_json_string(&j, r->path);
+  dr_json_key(&j, "sampling");
+  dr_json_string(&j, samp[r->sampling]);
+  dr_json_key(&j, "bootstrap");
+  dr_json_int(&j, r->nboot);
+  dr_json_key(&j, "level");
+  dr_json_number(&j, 0.95);
+  dr_json_key(&j, "groups");
+  dr_json_array(&j);
   for (int g = 0; g < r->ngroups; g++) {
     const dr_sens_group *G = &r->g[g];
-    fprintf(f, "%s\n  {\"device\": %d, \"n\": %zu, \"n_base\": %zu, \"outputs\": {", g ? "," : "", G->device,
-            G->n, G->n_base);
+    fputc('\n', f);
+    dr_json_object(&j);
+    dr_json_key(&j, "device");
+    dr_json_int(&j, G->device);
+    dr_json_key(&j, "n");
+    dr_json_uint(&j, G->n);
+    dr_json_key(&j, "n_base");
+    dr_json_uint(&j, G->n_base);
+    dr_json_key(&j, "outputs");
+    dr_json_object(&j);
     for (int k = 0; k < r->nout; k++) {
-      fprintf(f, "%s\n    \"%s\": {", k ? "," : "", r->out[k]);
-      for (int j = 0; j < r->nparam; j++) {
-        size_t o = (size_t)k * (size_t)r->nparam + (size_t)j;
-        fprintf(f, "%s\"%s\": {\"prcc\": ", j ? ", " : "", r->param[j]);
-        put_num(f, G->prcc[o]);
-        fputs(", \"prcc_lo\": ", f);
-        put_num(f, G->lo[o]);
-        fputs(", \"prcc_hi\": ", f);
-        put_num(f, G->hi[o]);
+      dr_json_key(&j, r->out[k]);
+      dr_json_object(&j);
+      for (int q = 0; q < r->nparam; q++) {
+        size_t o = (size_t)k * (size_t)r->nparam + (size_t)q;
+        dr_json_key(&j, r->param[q]);
+        dr_json_object(&j);
+        dr_json_key(&j, "prcc");
+        dr_json_number(&j, G->prcc[o]);
+        dr_json_key(&j, "prcc_lo");
+        dr_json_number(&j, G->lo[o]);
+        dr_json_key(&j, "prcc_hi");
+        dr_json_number(&j, G->hi[o]);
         if (G->s1) {
           const double *v[6] = {G->s1, G->s1lo, G->s1hi, G->st, G->stlo, G->sthi};
           static const char *const nm[6] = {"S1", "S1_lo", "S1_hi", "ST", "ST_lo", "ST_hi"};
-          for (int q = 0; q < 6; q++) {
-            fprintf(f, ", \"%s\": ", nm[q]);
-            put_num(f, v[q][o]);
+          for (int m = 0; m < 6; m++) {
+            dr_json_key(&j, nm[m]);
+            dr_json_number(&j, v[m][o]);
           }
         }
-        fputc('}', f);
+        dr_json_end_object(&j);
       }
-      fputc('}', f);
+      dr_json_end_object(&j);
     }
-    fputs("}}", f);
+    dr_json_end_object(&j);
+    dr_json_end_object(&j);
   }
-  fputs("\n]}\n", f);
+  dr_json_end_array(&j);
+  dr_json_end_object(&j);
+  fputc('\n', f);
 }

@@ -5,6 +5,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "json.h"
+
 const char *const dr_status_names[4] = {"ok", "nan", "no_contact", "error"};
 const char *const dr_orient_names[4] = {"none", "upright", "side", "inverted"};
 #define DR_CLASS_NAME_(pass, ID, nm, drag, r, g, b, label) #nm,
@@ -42,37 +44,26 @@ void dr_result_set(dr_result *r, const dr_result_field *f, int c, double v) {
   else *(int *)b = (int)v;
 }
 
-static void put_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.17g", v);
-  else fputs("null", f); /* JSON has no NaN */
-}
-
-static void put_value(const dr_result *r, const dr_result_field *fd, FILE *f) {
+static void put_value(const dr_result *r, const dr_result_field *fd, dr_json *j) {
   if (fd->kind == DR_RES_N) {
     int v = (int)dr_result_get(r, fd, 0);
-    fprintf(f, "\"%s\"", (v >= 0 && v < fd->nnames) ? fd->names[v] : "?");
+    dr_json_string(j, (v >= 0 && v < fd->nnames) ? fd->names[v] : "?");
   } else if (fd->kind == DR_RES_I) {
-    fprintf(f, "%d", (int)dr_result_get(r, fd, 0));
+    dr_json_int(j, (int)dr_result_get(r, fd, 0));
   } else if (fd->kind == DR_RES_D) {
-    put_num(f, dr_result_get(r, fd, 0));
+    dr_json_number(j, dr_result_get(r, fd, 0));
   } else if (fd->count == 9) { /* 3x3 as rows */
-    fputc('[', f);
+    dr_json_array(j);
     for (int rr = 0; rr < 3; rr++) {
-      fprintf(f, "%s[", rr ? "," : "");
-      for (int c = 0; c < 3; c++) {
-        if (c) fputc(',', f);
-        put_num(f, dr_result_get(r, fd, rr * 3 + c));
-      }
-      fputc(']', f);
+      dr_json_array(j);
+      for (int c = 0; c < 3; c++) dr_json_number(j, dr_result_get(r, fd, rr * 3 + c));
+      dr_json_end_array(j);
     }
-    fputc(']', f);
+    dr_json_end_array(j);
   } else {
-    fputc('[', f);
-    for (int c = 0; c < fd->count; c++) {
-      if (c) fputc(',', f);
-      put_num(f, dr_result_get(r, fd, c));
-    }
-    fputc(']', f);
+    dr_json_array(j);
+    for (int c = 0; c < fd->count; c++) dr_json_number(j, dr_result_get(r, fd, c));
+    dr_json_end_array(j);
   }
 }
 
@@ -81,8 +72,7 @@ static void put_value(const dr_result *r, const dr_result_field *fd, FILE *f) {
  * field of its prefix wherever the field sits in DR_RESULT_FIELDS (the table's order is the
  * HDF5 column order, so fields of one object need not be adjacent). Writes at most one member
  * per field: the table is ~100 rows, so the quadratic scan is cheap. */
-static void write_object(const dr_result *r, FILE *f, const char *prefix, size_t plen) {
-  int n = 0;
+static void write_object(const dr_result *r, dr_json *j, const char *prefix, size_t plen) {
   for (int i = 0; i < NFIELDS; i++) {
     const char *p = fields[i].path;
     if (strncmp(p, prefix, plen) != 0) continue;
@@ -90,25 +80,29 @@ static void write_object(const dr_result *r, FILE *f, const char *prefix, size_t
     size_t len = strcspn(rest, ".");
     if (rest[len]) { /* inside an object: written at the first field of its prefix */
       int seen = 0;
-      for (int j = 0; j < i && !seen; j++)
-        seen = strncmp(fields[j].path, p, plen + len + 1) == 0;
+      for (int k = 0; k < i && !seen; k++)
+        seen = strncmp(fields[k].path, p, plen + len + 1) == 0;
       if (seen) continue;
     }
-    if (n++) fputc(',', f);
-    fprintf(f, "\"%.*s\":", (int)len, rest);
+    dr_json_key_n(j, rest, len);
     if (rest[len]) {
-      fputc('{', f);
-      write_object(r, f, p, plen + len + 1);
-      fputc('}', f);
+      dr_json_object(j);
+      write_object(r, j, p, plen + len + 1);
+      dr_json_end_object(j);
     } else {
-      put_value(r, &fields[i], f);
+      put_value(r, &fields[i], j);
     }
   }
 }
 
+void dr_result_write_json_members(const dr_result *r, dr_json *j) { write_object(r, j, "", 0); }
+
 void dr_result_write_json(const dr_result *r, FILE *f, const char *extra_json) {
-  fputc('{', f);
-  write_object(r, f, "", 0);
-  if (extra_json && extra_json[0]) fprintf(f, ",%s", extra_json);
-  fputs("}\n", f);
+  dr_json j;
+  dr_json_init(&j, f);
+  dr_json_object(&j);
+  write_object(r, &j, "", 0);
+  dr_json_members(&j, extra_json);
+  dr_json_end_object(&j);
+  fputc('\n', f);
 }

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "dr_assert.h"
+#include "json.h"
 #include "mathx.h"
 
 dr_spec dr_default_spec(void) {
@@ -326,15 +327,9 @@ int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_ke
   return 1;
 }
 
-/* the shortest %g form that reads back to the same double (0.6, not 0.59999999999999998):
- * %.1g .. %.17g, the first that round-trips (%.17g always does) */
-static const char *fmt_shortest(char *buf, size_t len, double v) {
-  for (int prec = 1; prec <= 17; prec++) {
-    snprintf(buf, len, "%.*g", prec, v);
-    if (strtod(buf, NULL) == v) break;
-  }
-  return buf;
-}
+/* the shortest decimal that reads back to the same double (0.6, not 0.59999999999999998;
+ * 30, not 3e+01): src/json.h */
+static const char *fmt_shortest(char *buf, size_t len, double v) { return dr_fmt_double(buf, len, v); }
 
 void dr_spec_dump(const dr_spec *s, FILE *f) {
   char buf[64], v[3][32];

@@ -62,4 +62,30 @@ if r.returncode == 0:
     d = check_doc(r.stdout, "replay")
     check(d is not None and d.get("trial", {}).get("index") == 1, "replay JSON names its trial")
 
+# a file name with quotes, a backslash, a newline, a tab, a control character and bytes that are not
+# UTF-8 still gives valid JSON (RFC 8259 escaping, one writer: src/json.h) from replay and sensitivity
+name = os.fsencode('we"ird\\na\nme\t\x01') + b"\xff\xfe.h5"
+r = subprocess.run([BIN, "campaign", "-c", SRC + "/config/smoke.yaml", "--trials", "4", "-o", name, "--quiet"],
+                   capture_output=True)
+check(r.returncode == 0, "campaign into a hostile file name: " + r.stderr.decode(errors="replace")[-300:])
+if r.returncode == 0:
+    for args in (["replay", name, "--trial", "2", "--json"], ["sensitivity", name, "--json", "--boot", "10"]):
+        r = subprocess.run([BIN, *args], capture_output=True)
+        what = args[0] + " of a hostile file name"
+        check(r.returncode == 0, "%s: exit %d %s" % (what, r.returncode, r.stderr[-300:]))
+        try:
+            d = json.loads(r.stdout.decode("utf-8"), object_pairs_hook=strict)
+        except (ValueError, Dup) as e:
+            check(False, "%s: not JSON (%s): %r" % (what, e, r.stdout[:300]))
+            continue
+        got = d["trial"]["file"] if args[0] == "replay" else d["file"]
+        check(got == 'we"ird\\na\nme\t\x01\ufffd\ufffd.h5', "%s: the name reads back (%r)" % (what, got))
+        check(b"\n" not in r.stdout.rstrip(b"\n").replace(b"\n  {", b"") or args[0] != "replay", "%s: one line" % what)
+# numbers: the shortest form that reads back, nothing JSON cannot hold
+r = run("trial", "--set", "release.height=2", "--set", "sim.after_contact=0.2", "--json")
+check(re.search(r"[:,\[]\s*-?(nan|inf|infinity)\b", r.stdout, re.I) is None, "no NaN or Infinity values in trial JSON")
+check('"total_mass":1.08,' in r.stdout, "trial JSON writes 1.08, not 1.0800000000000001")
+d = json.loads(r.stdout)
+check(d["total_mass"] == 1.08, "total_mass reads back as 1.08 (%r)" % d["total_mass"])
+
 finish("cli_json")

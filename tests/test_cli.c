@@ -2,6 +2,7 @@
  * value, exit status 2, and no output file written; the library functions behind it return
  * the dr_rc values (src/dr_rc.h) that the exit status is made from. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,7 @@
 
 #include "config.h"
 #include "dr_test.h"
+#include "json.h"
 #include "rig.h"
 #include "series.h"
 #include "trial.h"
@@ -129,7 +131,32 @@ static void library_return_codes(void) {
   dr_series_free(&ser);
 }
 
+/* the shortest decimal that reads back, without an exponent where Python's repr has none */
+static void shortest_numbers(void) {
+  static const struct {
+    double v;
+    const char *s;
+  } c[] = {{30, "30"}, {0.6, "0.6"}, {1e-5, "1e-05"}, {1e-4, "0.0001"}, {0.1 + 0.2, "0.30000000000000004"},
+           {3.1e-6, "3.1e-06"}, {1e16, "1e+16"}, {123456789012345.0, "123456789012345"}, {-0.0, "-0"},
+           {5e4, "50000"}, {1.08, "1.08"}, {-2.5, "-2.5"}};
+  char b[48];
+  for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+    dr_fmt_double(b, sizeof b, c[i].v);
+    if (strcmp(b, c[i].s)) fprintf(stderr, "   %.17g -> %s, not %s\n", c[i].v, b, c[i].s);
+    ENSURE(!strcmp(b, c[i].s) && strtod(b, NULL) == c[i].v);
+  }
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&buf, &len);
+  dr_json_put_string(m, "a\"b\\c\n\x01\x7f\xc3\xa9\xff");
+  dr_json_put_number(m, NAN);
+  fclose(m);
+  ENSURE(buf && !strcmp(buf, "\"a\\\"b\\\\c\\n\\u0001\\u007f\xc3\xa9\\ufffd\"null"));
+  free(buf);
+}
+
 int main(void) {
+  RUN_TEST(shortest_numbers);
   RUN_TEST(library_return_codes);
   RUN_TEST(bad_inputs);
   RUN_TEST(help_and_version);

@@ -13,6 +13,7 @@
 #include "campaign.h"
 #include "cli.h"
 #include "dryrun.h"
+#include "json.h"
 #include "mpi_campaign.h"
 #include "progress.h"
 
@@ -193,11 +194,6 @@ int dr_cmd_campaign(int argc, char **argv) {
 
 /* ------------------------------------------------------------------ replay */
 
-static void put_json_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.17g", v);
-  else fputs("null", f);
-}
-
 static dr_rc write_series(const char *path, const dr_series *s) {
   char *buf = NULL, err[1024];
   size_t len = 0;
@@ -324,30 +320,37 @@ int dr_cmd_replay(int argc, char **argv) {
   if (rc == DR_EXIT_OK)
     fprintf(stderr, "droprig replay: %s trial %ld (draw %d, device %s): reproduced bit for bit (%d columns)\n", file,
             trial, draw, *dr_row_i32(&c->schema, row, 0, c->col_device) ? "on" : "off", compared);
-  if (json) {
-    char *extra = NULL;
-    size_t len = 0;
-    FILE *m = open_memstream(&extra, &len);
-    if (m) {
-      fprintf(m, "\"trial\":{\"file\":\"");
-      for (const char *p = file; *p; p++) {
-        if (*p == '"' || *p == '\\') fputc('\\', m);
-        fputc(*p, m);
-      }
-      fprintf(m, "\",\"index\":%ld,\"draw\":%d,\"seed\":%llu,\"device\":%d,\"reproduced\":%s,\"parameters\":{", trial,
-              draw, (unsigned long long)c->seed, *dr_row_i32(&c->schema, row, 0, c->col_device),
-              rc == DR_EXIT_OK ? "true" : "false");
-      for (int d = 0; d < c->disp.ndims; d++) {
-        char name[64];
-        dr_disp_column(&c->disp, d, name, sizeof name, NULL);
-        fprintf(m, "%s\"%s\":", d ? "," : "", name);
-        put_json_num(m, *dr_row_f64(&c->schema, row, 0, c->col_p0 + d));
-      }
-      fprintf(m, "}}");
-      fclose(m);
+  if (json) { /* the result, then "trial": where it came from (src/json.h escapes the file name) */
+    dr_json j;
+    dr_json_init(&j, stdout);
+    dr_json_object(&j);
+    dr_result_write_json_members(&res, &j);
+    dr_json_key(&j, "trial");
+    dr_json_object(&j);
+    dr_json_key(&j, "file");
+    dr_json_string(&j, file);
+    dr_json_key(&j, "index");
+    dr_json_int(&j, trial);
+    dr_json_key(&j, "draw");
+    dr_json_int(&j, draw);
+    dr_json_key(&j, "seed");
+    dr_json_uint(&j, (unsigned long long)c->seed);
+    dr_json_key(&j, "device");
+    dr_json_int(&j, *dr_row_i32(&c->schema, row, 0, c->col_device));
+    dr_json_key(&j, "reproduced");
+    dr_json_bool(&j, rc == DR_EXIT_OK);
+    dr_json_key(&j, "parameters");
+    dr_json_object(&j);
+    for (int d = 0; d < c->disp.ndims; d++) {
+      char name[64];
+      dr_disp_column(&c->disp, d, name, sizeof name, NULL);
+      dr_json_key(&j, name);
+      dr_json_number(&j, *dr_row_f64(&c->schema, row, 0, c->col_p0 + d));
     }
-    dr_result_write_json(&res, stdout, extra);
-    free(extra);
+    dr_json_end_object(&j);
+    dr_json_end_object(&j);
+    dr_json_end_object(&j);
+    putchar('\n');
   }
   if (series_path && write_series(series_path, &ser) != 0 && rc == DR_EXIT_OK) rc = DR_EXIT_FAIL;
 done:
