@@ -483,6 +483,7 @@ dr_rc dr_campaign_load(const char *path, const dr_campaign_overrides *ov, dr_cam
   }
   static const char *const extra[] = {"campaign", "dispersions", NULL};
   int rc = dr_config_apply(&doc, &c->base, extra, err, errlen);
+  for (int i = 0; ov && rc == 0 && i < ov->nsets; i++) rc = dr_config_apply_set(&c->base, ov->sets[i], err, errlen);
   if (rc == 0) rc = apply_sections(c, &lc, &doc, 0, err, errlen);
   if (rc == 0 && !(c->config_yaml = dup_text(doc.text ? doc.text : ""))) {
     snprintf(err, errlen, "%s: out of memory", path);

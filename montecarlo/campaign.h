@@ -53,6 +53,8 @@ typedef struct dr_campaign_overrides {
   int trials;       /* number of draws; <= 0: campaign.trials */
   int has_seed;
   uint64_t seed;    /* used when has_seed */
+  const char *const *sets; /* nsets `key=value` scenario overrides (--set), applied after the */
+  int nsets;               /* file's keys, before validation; kept in config_resolved */
 } dr_campaign_overrides;
 
 #define DR_CAMPAIGN_MAX_DRAWS 100000000 /* 2 * draws must fit the I32 index column */
