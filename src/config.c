@@ -418,8 +418,9 @@ dr_rc dr_config_apply(const dr_config_doc *doc, dr_spec *spec, const char *const
     snprintf(src, sizeof src, "%s:%d", e->file, e->line);
     const dr_spec_key *k = dr_spec_find(e->key);
     if (!k) {
-      snprintf(err, errlen, "%s: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys",
-               src, e->key, e->value);
+      const char *near = dr_spec_nearest_key(e->key);
+      snprintf(err, errlen, "%s: unknown key '%s' (value '%s');%s%s%s `droprig config --keys` lists the keys",
+               src, e->key, e->value, near ? " did you mean '" : "", near ? near : "", near ? "'?" : "");
       return DR_BAD_INPUT;
     }
     dr_rc rc = dr_spec_set(spec, k, e->value, src, err, errlen);
@@ -441,8 +442,9 @@ dr_rc dr_config_apply_set(dr_spec *spec, const char *assignment, char *err, size
   key[n] = '\0';
   const dr_spec_key *k = dr_spec_find(key);
   if (!k) {
-    snprintf(err, errlen, "--set: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys",
-             key, eq + 1);
+    const char *near = dr_spec_nearest_key(key);
+    snprintf(err, errlen, "--set: unknown key '%s' (value '%s');%s%s%s `droprig config --keys` lists the keys", key,
+             eq + 1, near ? " did you mean '" : "", near ? near : "", near ? "'?" : "");
     return DR_BAD_INPUT;
   }
   return dr_spec_set(spec, k, eq + 1, "--set", err, errlen);

@@ -350,3 +350,36 @@ void dr_spec_dump(const dr_spec *s, FILE *f) {
     fprintf(f, "  # %s; %s\n", k->unit, k->doc);
   }
 }
+
+int dr_edit_distance(const char *a, const char *b) {
+  size_t n = strlen(a), m = strlen(b);
+  if (n > 63 || m > 63) return 1000;
+  int d[64][64];
+  for (size_t i = 0; i <= n; i++) d[i][0] = (int)i;
+  for (size_t j = 0; j <= m; j++) d[0][j] = (int)j;
+  for (size_t i = 1; i <= n; i++)
+    for (size_t j = 1; j <= m; j++) {
+      int sub = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+      int del = d[i - 1][j] + 1, ins = d[i][j - 1] + 1;
+      int best = sub < del ? sub : del;
+      d[i][j] = best < ins ? best : ins;
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < d[i][j])
+        d[i][j] = d[i - 2][j - 2] + 1; /* "heigth" */
+    }
+  return d[n][m];
+}
+
+const char *dr_spec_nearest_key(const char *key) {
+  int n, best = 1000;
+  const dr_spec_key *k = dr_spec_keys(&n), *hit = NULL;
+  for (int i = 0; i < n; i++) {
+    int d = dr_edit_distance(key, k[i].key);
+    if (d < best) {
+      best = d;
+      hit = &k[i];
+    }
+  }
+  int lim = (int)strlen(key) / 4;
+  lim = lim < 1 ? 1 : lim > 3 ? 3 : lim;
+  return hit && best <= lim ? hit->key : NULL;
+}

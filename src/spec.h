@@ -365,6 +365,11 @@ typedef struct dr_spec_key {
 dr_spec dr_default_spec(void);
 const dr_spec_key *dr_spec_keys(int *n);
 const dr_spec_key *dr_spec_find(const char *key);
+/* Levenshtein distance of a and b, a swap of neighbours counting as one edit (up to 63
+ * characters each; longer: 1000) */
+int dr_edit_distance(const char *a, const char *b);
+/* the key nearest to a misspelled one (at most 1 edit per 4 characters, 3 at most), or NULL */
+const char *dr_spec_nearest_key(const char *key);
 /* parse a scalar text value (YAML scalar or --set text) into field k; DR_OK, else
  * DR_BAD_INPUT with a message naming source, key and value in err */
 dr_rc dr_spec_set(dr_spec *s, const dr_spec_key *k, const char *text, const char *source, char *err,

@@ -21,24 +21,7 @@ static int nopts(const dr_cli_cmd *c) {
 
 static const dr_cli_opt help_opt = {'h', 'h', "help", NULL, "this help", DR_OPT_LONG};
 
-int dr_cli_edit_distance(const char *a, const char *b) {
-  size_t n = strlen(a), m = strlen(b);
-  if (n > 63 || m > 63) return 1000;
-  int d[64][64];
-  for (size_t i = 0; i <= n; i++) d[i][0] = (int)i;
-  for (size_t j = 0; j <= m; j++) d[0][j] = (int)j;
-  for (size_t i = 1; i <= n; i++)
-    for (size_t j = 1; j <= m; j++) {
-      int sub = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
-      int del = d[i - 1][j] + 1, ins = d[i][j - 1] + 1;
-      int best = sub < del ? sub : del;
-      d[i][j] = best < ins ? best : ins;
-      /* a swap of two neighbours counts as one edit (--tirals) */
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < d[i][j])
-        d[i][j] = d[i - 2][j - 2] + 1;
-    }
-  return d[n][m];
-}
+int dr_cli_edit_distance(const char *a, const char *b) { return dr_edit_distance(a, b); }
 
 void dr_cli_parser_init(dr_cli_parser *p, const dr_cli_cmd *cmd, int argc, char **argv) {
   memset(p, 0, sizeof *p);

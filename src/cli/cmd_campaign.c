@@ -22,6 +22,7 @@ enum { O_TRIALS = 256, O_THREADS, O_SEED, O_RESUME, O_SHARD, O_FORCE, O_DRY_RUN,
 
 static const dr_cli_opt campaign_opts[] = {
     DR_CLI_OPT_CONFIG_F("campaign file (see config/smoke.yaml)", DR_OPT_INARGS),
+    {DR_O_SET, 's', "set", "KEY=VAL", "override a scenario key of the file (repeatable; kept in the file's\nconfig_resolved, so replay and --resume see it)", DR_OPT_MANY | DR_OPT_LONG},
     {'o', 'o', "output", "OUT.h5", "HDF5 output; never overwritten without --force", DR_OPT_INARGS},
     {O_TRIALS, 0, "trials", "N", "number of draws (overrides campaign.trials; paired: 2N trials)", 0},
     {O_THREADS, 0, "threads", "N", "worker threads (default: all processors)", 0},
@@ -56,13 +57,15 @@ const dr_cli_cmd dr_cli_campaign_cmd = {
     "droprig campaign -c config/smoke.yaml -o smoke.h5\n"
     "droprig campaign -c config/paper-table3.yaml -o t3.h5 --trials 200 --threads 2\n"
     "droprig campaign -c config/paper-table3.yaml -o t3.h5 --resume\n"
-    "droprig campaign -c config/smoke.yaml -o inputs.csv --dry-run"};
+    "droprig campaign -c config/smoke.yaml -o inputs.csv --dry-run\n"
+    "droprig campaign -c config/smoke.yaml -o smoke-5m.h5 --set release.height=5"};
 
 int dr_cmd_campaign(int argc, char **argv) {
   dr_campaign_signals_install(); /* first: a signal at any phase ends the same way */
   dr_h5_no_atexit();
   const char *cfg = NULL, *out = NULL;
-  dr_campaign_overrides ov = {0, 0, 0};
+  dr_cli_scenario sc = {0};
+  dr_campaign_overrides ov = {0, 0, 0, NULL, 0};
   dr_campaign_run_opts o = {NULL, 0, 0, 0, 0, 0, 1, -1, 0, 0, 0};
   unsigned long long x;
   int dry_run = 0, use_mpi = 0;
@@ -75,6 +78,9 @@ int dr_cmd_campaign(int argc, char **argv) {
       case DR_CLI_BAD: return DR_EXIT_USAGE;
       case DR_CLI_ARG: return dr_cli_unexpected("campaign", v);
       case DR_O_CONFIG: cfg = v; break;
+      case DR_O_SET:
+        if (dr_cli_scenario_opt(&sc, "campaign", id, v) < 0) return DR_EXIT_USAGE;
+        break;
       case 'o': out = v; break;
       case O_DRY_RUN: dry_run = 1; break;
       case O_TRIALS:
@@ -123,6 +129,8 @@ int dr_cmd_campaign(int argc, char **argv) {
       case 'q': o.quiet = 1; break;
     }
   }
+  ov.sets = sc.sets;
+  ov.nsets = sc.nsets;
   if (!cfg || !out) {
     fprintf(stderr, "droprig campaign: need -c FILE.yaml and -o OUT.h5 (droprig campaign --help)\n");
     return DR_EXIT_USAGE;

@@ -237,6 +237,7 @@ int dr_cmd_compare(int argc, char **argv) {
 
 static const dr_cli_opt sweep_opts[] = {
     DR_CLI_OPT_CONFIG_F("study file: a campaign file with a `design:` section", DR_OPT_INARGS),
+    {DR_O_SET, 's', "set", "KEY=VAL", "override a scenario key at every design point (repeatable; not a\ndesign key: those take the levels of `design:`)", DR_OPT_MANY | DR_OPT_LONG},
     {'o', 'o', "output", "OUT.h5", "HDF5 output of the whole study", DR_OPT_INARGS},
     {O_TRIALS, 0, "trials", "N", "draws per design point (overrides campaign.trials)", 0},
     {O_THREADS, 0, "threads", "N", "worker threads (default: all processors)", 0},
@@ -280,7 +281,8 @@ static void print_design_table(const dr_study *s, const char *h5, FILE *f) {
 
 int dr_cmd_sweep(int argc, char **argv) {
   const char *cfg = NULL, *out = NULL;
-  dr_campaign_overrides ov = {0, 0, 0};
+  dr_cli_scenario sc = {0};
+  dr_campaign_overrides ov = {0, 0, 0, NULL, 0};
   dr_study_run_opts o = {NULL, 0, 0, 0, 0};
   unsigned long long x;
   dr_cli_parser p;
@@ -292,6 +294,9 @@ int dr_cmd_sweep(int argc, char **argv) {
       case DR_CLI_BAD: return DR_EXIT_USAGE;
       case DR_CLI_ARG: return dr_cli_unexpected("sweep", v);
       case DR_O_CONFIG: cfg = v; break;
+      case DR_O_SET:
+        if (dr_cli_scenario_opt(&sc, "sweep", id, v) < 0) return DR_EXIT_USAGE;
+        break;
       case 'o': out = v; break;
       case O_TRIALS:
         if (dr_cli_parse_count("sweep", "--trials", v, 1, 100000000, &x)) return DR_EXIT_USAGE;
@@ -311,6 +316,8 @@ int dr_cmd_sweep(int argc, char **argv) {
       case 'q': o.quiet = 1; break;
     }
   }
+  ov.sets = sc.sets;
+  ov.nsets = sc.nsets;
   if (!cfg || !out) {
     fprintf(stderr, "droprig sweep: need -c STUDY.yaml and -o OUT.h5 (droprig sweep --help)\n");
     return DR_EXIT_USAGE;
@@ -321,6 +328,16 @@ int dr_cmd_sweep(int argc, char **argv) {
     fprintf(stderr, "droprig sweep: %s\n", err);
     return DR_EXIT_USAGE;
   }
+  for (int i = 0; i < sc.nsets; i++) /* a design key varies by point: --set would flatten the design */
+    for (int j = 0; j < s->nvars; j++) {
+      size_t kl = strlen(s->v[j].key);
+      if (!strncmp(sc.sets[i], s->v[j].key, kl) && sc.sets[i][kl] == '=') {
+        fprintf(stderr, "droprig sweep: --set '%s': %s is a design key of %s (design.%s); change its levels there\n",
+                sc.sets[i], s->v[j].key, cfg, s->v[j].key);
+        dr_study_free(s);
+        return DR_EXIT_USAGE;
+      }
+    }
   o.out_path = out;
   int rc = dr_study_execute(s, &o, o.quiet ? NULL : stderr, err, sizeof err);
   if (rc != DR_CAMPAIGN_OK) fprintf(stderr, "droprig sweep: %s\n", err);
