@@ -77,6 +77,11 @@ void dr_json_init(dr_json *j, FILE *f) {
   j->f = f;
 }
 
+void dr_json_init_members(dr_json *j, FILE *f) {
+  dr_json_init(j, f);
+  j->depth = 1;
+}
+
 /* before a value: the comma after an earlier one of the same container */
 static void sep(dr_json *j) {
   if (j->after_key) {
@@ -140,6 +145,11 @@ void dr_json_uint(dr_json *j, unsigned long long v) {
 void dr_json_bool(dr_json *j, int v) {
   sep(j);
   fputs(v ? "true" : "false", j->f);
+}
+
+void dr_json_null(dr_json *j) {
+  sep(j);
+  fputs("null", j->f);
 }
 
 void dr_json_members(dr_json *j, const char *text) {

@@ -22,6 +22,9 @@ typedef struct dr_json {
 } dr_json;
 
 void dr_json_init(dr_json *j, FILE *f);
+/* a writer of members only, as if inside an object whose braces someone else writes (the
+ * extra_json of dr_result_write_json) */
+void dr_json_init_members(dr_json *j, FILE *f);
 void dr_json_object(dr_json *j); /* { */
 void dr_json_end_object(dr_json *j);
 void dr_json_array(dr_json *j);  /* [ */
@@ -34,6 +37,7 @@ void dr_json_number(dr_json *j, double v);
 void dr_json_int(dr_json *j, long long v);
 void dr_json_uint(dr_json *j, unsigned long long v);
 void dr_json_bool(dr_json *j, int v);
+void dr_json_null(dr_json *j);
 /* members already written as JSON text ("\"a\":1,\"b\":2") added to the open object */
 void dr_json_members(dr_json *j, const char *text);
 

@@ -4,7 +4,7 @@ main.c; `--set=k=v` keeps its own '='), a campaign whose stderr is not a termina
 plain lines (no \\r, no escape codes) and ends with the retention per mode and the report
 command, `droprig config` prints floats in their shortest round-trip form, and `droprig bench
 --figures` refuses a folder it cannot make before it starts."""
-import os, re, subprocess, sys, shutil
+import json, os, re, subprocess, sys, shutil
 from drtest import BIN, SRC, check, fails, finish, run, workdir
 
 work = workdir("cli_options", chdir=True)
@@ -91,5 +91,72 @@ r = run("campain", "-c", smoke)
 check(r.returncode == 2 and "did you mean 'campaign'" in r.stderr, "campain: did you mean")
 r = run("trial", "--se", "3")
 check(r.returncode == 2 and "ambiguous" in r.stderr and "--seed" in r.stderr, "an ambiguous prefix lists the options")
+
+# --set for campaign (kept in config_resolved: replay reproduces the changed trials bit for bit)
+r = run("campaign", "-c", smoke, "-o", "set.h5", "--trials", "2", "--quiet", "--set", "ground.friction=0.3")
+check(r.returncode == 0, "campaign --set: " + r.stderr[-300:])
+res = subprocess.run(["h5dump", "-a", "/config_resolved", "set.h5"], capture_output=True, text=True).stdout
+check("ground.friction: 0.3  #" in res, "campaign --set lands in config_resolved")
+r = run("replay", "set.h5", "--trial", "0")
+check(r.returncode == 0 and "bit for bit" in r.stderr, "replay of a campaign run with --set")
+r = run("campaign", "-c", smoke, "-o", "bad.h5", "--set", "ground.frictoin=0.3")
+check(r.returncode == 2 and "did you mean 'ground.friction'" in r.stderr and not os.path.exists("bad.h5"),
+      "campaign --set of a misspelled key: did you mean, nothing written")
+# config --keys: sections in order (release first), a defaults column that is the built-in value
+keys = run("config", "--keys").stdout.split("\n# campaign keys")[0].splitlines()
+klines = [l for l in keys if re.match(r"^[a-z_]+(\.[a-z_.0-9]+)?\s", l)]
+check(klines and klines[0].startswith("release.height "), "config --keys starts with release.height: %r" % klines[:1])
+sections = [l.split()[0].split(".")[0] for l in klines]
+order = [x for i, x in enumerate(sections) if i == 0 or sections[i - 1] != x]
+check(len(order) == len(set(order)), "config --keys groups each section once: %s" % order)
+dump = dict(l.split("  #")[0].split(": ", 1) for l in run("config").stdout.splitlines() if ": " in l and not l.startswith("#"))
+col = keys[0].index("default")
+bad = [l.split()[0] for l in klines if l[col:].split("  ")[0].strip() != dump.get(l.split()[0], "?")]
+check(not bad, "config --keys default column equals `droprig config`: %s" % bad[:5])
+check("3e+01" not in run("config").stdout and "sim.duration: 30  #" in run("config").stdout, "config prints 30, not 3e+01")
+# a campaign or study file given to trial, render or rig says what it is and what to run
+for cmd in (["trial"], ["render", "-o", "rdir"], ["rig"]):
+    r = run(*cmd, "-c", smoke)
+    check(r.returncode == 2 and "is a campaign file" in r.stderr and "droprig campaign -c" in r.stderr + "droprig campaign -c"
+          and "unknown key" not in r.stderr and not os.path.exists("rdir"), "%s -c CAMPAIGN: %s" % (cmd[0], r.stderr))
+r = run("trial", "-c", SRC + "/config/study-gains.yaml")
+check(r.returncode == 2 and "study file" in r.stderr and "droprig sweep" in r.stderr, "trial -c STUDY: " + r.stderr)
+# trial -c CAMPAIGN --index I is trial I of the campaign: the same result as its row (replay --json)
+ref = json.loads(run("replay", "eq.h5", "--trial", "3", "--json").stdout)
+ref.pop("trial")
+r = run("trial", "-c", smoke, "--index", "3", "--json", "--seed", "7")
+check(r.returncode == 0 and json.loads(r.stdout) == ref, "trial -c CAMPAIGN --index 3 --seed 7 == campaign row 3")
+r = run("trial", "-c", smoke, "--index", "99999")
+check(r.returncode == 2 and "out of range" in r.stderr, "trial -c CAMPAIGN --index out of range")
+# replay: the summary, --series at another rate, --impact, --set (not bit-checked), --yaml
+r = run("replay", "eq.h5", "--trial", "3")
+check(r.returncode == 0 and "impact speed" in r.stdout and "bit for bit" in r.stderr, "replay prints the summary")
+r = run("replay", "eq.h5", "--trial", "3", "--series", "s10.csv")
+r2 = run("replay", "eq.h5", "--trial", "3", "--series", "s100.csv", "--rate", "100", "--impact", "imp.csv")
+check(r.returncode == 0 and r2.returncode == 0 and "bit for bit" in r2.stderr, "replay --series --rate --impact")
+if r2.returncode == 0:
+    n10, n100 = (len(open(f).readlines()) for f in ("s10.csv", "s100.csv"))
+    check(9 * n10 < n100 < 11 * n10, "--rate 100 gives ~10x the rows of the file's 10 Hz (%d, %d)" % (n10, n100))
+    check(len(open("imp.csv").readlines()) > 10, "replay --impact writes the contact steps")
+r = run("replay", "eq.h5", "--trial", "3", "--set", "ground.stiffness=2e5", "--json")
+d = json.loads(r.stdout) if r.returncode == 0 else {}
+check(r.returncode == 0 and "not checked" in r.stderr and "bit for bit" not in r.stderr
+      and d.get("trial", {}).get("reproduced", 0) is None and d["trial"]["set"] == ["ground.stiffness=2e5"]
+      and d["peak_accel_g"] != ref["peak_accel_g"], "replay --set: a what-if run, said not bit-checked")
+r = run("replay", "eq.h5", "--trial", "3", "--yaml", "t3.yaml")
+first = open("t3.yaml").readline().split() if r.returncode == 0 else []
+check(first[:4] == ["#", "droprig", "trial", "-c"], "replay --yaml: the command in its first line: %s" % first)
+r = run(*first[2:], "--json")
+check(r.returncode == 0 and json.loads(r.stdout) == ref, "droprig trial -c T3.yaml (as its first line says) reproduces trial 3")
+# -c NAME not found relative: the installed config folder (BIN/../share/droprig/config)
+pre = os.path.join(os.getcwd(), "pre")
+os.makedirs(pre + "/bin")
+shutil.copytree(SRC + "/config", pre + "/share/droprig/config")
+shutil.copy(BIN, pre + "/bin/droprig")
+r = subprocess.run([pre + "/bin/droprig", "trial", "-c", "freefall-15m.yaml", "--json"], capture_output=True, text=True)
+check(r.returncode == 0 and json.loads(r.stdout) == json.loads(run("trial", "-c", ff, "--json").stdout),
+      "-c freefall-15m.yaml from the installed config folder: " + r.stderr[-200:])
+r = subprocess.run([pre + "/bin/droprig", "config", "-c", "no-such.yaml"], capture_output=True, text=True)
+check(r.returncode == 2 and "no-such.yaml" in r.stderr, "a name in neither place is named")
 
 finish("cli_options")

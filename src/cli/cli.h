@@ -23,6 +23,12 @@ typedef struct dr_cli_scenario {
   int nsets;
 } dr_cli_scenario;
 
+/* the file -c NAME names: NAME when it exists (or is absolute), else NAME in the installed config
+ * folder (BIN/../share/droprig/config, then DR_INSTALL_DATADIR/config) when it is there */
+const char *dr_cli_find_config(const char *name);
+/* DR_EXIT_OK when path is not a campaign or study file; else prints what it is and what to run
+ * instead (for command cmd) and returns DR_EXIT_USAGE */
+int dr_cli_refuse_campaign_file(const char *cmd, const char *path);
 /* loads the spec; prints the error and returns DR_EXIT_USAGE on bad input */
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec);
 int dr_cli_is_help(const char *a);
@@ -109,6 +115,20 @@ typedef struct dr_cli_entry {
 void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *version);
 /* writes text to path atomically (temp file + rename); DR_OK, or DR_FAIL with err */
 dr_rc dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err, size_t errlen);
+
+/* what a trial writes: --json to stdout (else the summary), -o FILE.json, --series, --impact */
+typedef struct dr_cli_trial_out {
+  int json;
+  const char *out, *series, *impact;
+  int nan_ok; /* a trial with status nan or error is not a failure (replay reproduces it) */
+} dr_cli_trial_out;
+struct dr_result;
+/* runs model (seed, index) with the recorders o asks for, prints its summary or JSON (with
+ * extra_json members, may be NULL) and writes o's files; res (may be NULL) receives the result.
+ * DR_EXIT_OK, or DR_EXIT_FAIL (a blow-up, a write error; said on stderr as "droprig CMD: ...") */
+int dr_cli_trial_run_print(const char *cmd, const struct dr_model *model, unsigned long long seed,
+                           unsigned long long index, const dr_cli_trial_out *o, const char *extra_json,
+                           struct dr_result *res);
 
 int dr_cmd_trial(int argc, char **argv);
 int dr_cmd_rig(int argc, char **argv);

@@ -10,6 +10,7 @@
 #include "cli.h"
 #include "config.h"
 #include "rig.h"
+#include "sweep.h"
 
 int dr_cli_exit(int rc) {
   switch (rc) {
@@ -57,6 +58,55 @@ const char *dr_cli_value(int argc, char **argv, int *i) {
     return NULL;
   }
   return argv[++*i];
+}
+
+#ifndef DR_INSTALL_DATADIR
+#define DR_INSTALL_DATADIR "/usr/local/share/droprig"
+#endif
+
+const char *dr_cli_find_config(const char *name) {
+  static char found[4][4096]; /* a command takes at most a few -c */
+  static int nfound;
+  if (!name || !name[0] || name[0] == '/' || access(name, F_OK) == 0) return name;
+  char cand[2][3960];
+  int nc = 0;
+  char exe[4096];
+  ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (k > 0) { /* BIN/../share/droprig/config: the tree `cmake --install --prefix P` made */
+    exe[k] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (slash) {
+      *slash = '\0';
+      snprintf(cand[nc++], sizeof cand[0], "%.3000s/../share/droprig/config/%.900s", exe, name);
+    }
+  }
+  snprintf(cand[nc++], sizeof cand[0], "%.3000s/config/%.900s", DR_INSTALL_DATADIR, name);
+  for (int i = 0; i < nc; i++)
+    if (access(cand[i], F_OK) == 0) {
+      char *slot = found[nfound++ % 4];
+      snprintf(slot, sizeof found[0], "%.4000s", cand[i]);
+      return slot;
+    }
+  return name; /* not found anywhere: the loader's message names it as given */
+}
+
+int dr_cli_refuse_campaign_file(const char *cmd, const char *path) {
+  if (!path || !dr_cli_is_campaign_file(path)) return DR_EXIT_OK;
+  if (dr_study_is_study_file(path))
+    fprintf(stderr, "droprig %s: %s is a study file (design:, campaign:, dispersions:), not a scenario; run it with "
+            "`droprig sweep -c %s -o OUT.h5`\n", cmd, path, path);
+  else if (!strcmp(cmd, "trial"))
+    fprintf(stderr, "droprig %s: %s is a campaign file (campaign:, dispersions:), not a scenario; run it with "
+            "`droprig campaign -c %s -o OUT.h5`, or one of its trials with `droprig trial -c %s --index I`\n", cmd,
+            path, path, path);
+  else if (!strcmp(cmd, "render"))
+    fprintf(stderr, "droprig %s: %s is a campaign file (campaign:, dispersions:), not a scenario; run it with "
+            "`droprig campaign -c %s -o OUT.h5`, then render one of its trials with `droprig render OUT.h5 --trial I "
+            "-o DIR`\n", cmd, path, path);
+  else
+    fprintf(stderr, "droprig %s: %s is a campaign file (campaign:, dispersions:), not a scenario; "
+            "`droprig config -c %s` validates it and prints its resolved scenario\n", cmd, path, path);
+  return DR_EXIT_USAGE;
 }
 
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec) {

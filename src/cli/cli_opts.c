@@ -138,7 +138,7 @@ int dr_cli_unexpected(const char *cmd, const char *arg) {
 
 int dr_cli_scenario_opt(dr_cli_scenario *sc, const char *cmd, int id, const char *val) {
   if (id == DR_O_CONFIG) {
-    sc->config = val;
+    sc->config = dr_cli_find_config(val);
     return 1;
   }
   if (id != DR_O_SET) return 0;

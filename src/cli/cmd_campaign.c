@@ -11,6 +11,7 @@
 
 #include "bench_fig.h"
 #include "campaign.h"
+#include "config.h"
 #include "cli.h"
 #include "dryrun.h"
 #include "json.h"
@@ -18,7 +19,7 @@
 #include "progress.h"
 
 enum { O_TRIALS = 256, O_THREADS, O_SEED, O_RESUME, O_SHARD, O_FORCE, O_DRY_RUN, O_MAX_FAILED, O_CHECKPOINT,
-       O_MPI, O_TRIAL, O_JSON, O_SERIES, O_ALLOW_PARTIAL, O_FIGURES };
+       O_MPI, O_TRIAL, O_JSON, O_SERIES, O_ALLOW_PARTIAL, O_FIGURES, O_RATE, O_IMPACT, O_YAML };
 
 static const dr_cli_opt campaign_opts[] = {
     DR_CLI_OPT_CONFIG_F("campaign file (see config/smoke.yaml)", DR_OPT_INARGS),
@@ -77,7 +78,7 @@ int dr_cmd_campaign(int argc, char **argv) {
       case DR_CLI_HELP: return DR_EXIT_OK;
       case DR_CLI_BAD: return DR_EXIT_USAGE;
       case DR_CLI_ARG: return dr_cli_unexpected("campaign", v);
-      case DR_O_CONFIG: cfg = v; break;
+      case DR_O_CONFIG: cfg = dr_cli_find_config(v); break;
       case DR_O_SET:
         if (dr_cli_scenario_opt(&sc, "campaign", id, v) < 0) return DR_EXIT_USAGE;
         break;
@@ -202,40 +203,153 @@ int dr_cmd_campaign(int argc, char **argv) {
 
 /* ------------------------------------------------------------------ replay */
 
-static dr_rc write_series(const char *path, const dr_series *s) {
-  char *buf = NULL, err[1024];
-  size_t len = 0;
-  FILE *m = open_memstream(&buf, &len);
-  if (!m) {
-    fprintf(stderr, "droprig replay: out of memory\n");
-    return DR_FAIL;
-  }
-  dr_series_write_csv(s, m);
-  fclose(m);
-  dr_rc rc = dr_cli_write_atomic(path, buf, len, err, sizeof err);
-  if (rc) fprintf(stderr, "droprig replay: %s\n", err);
-  free(buf);
-  return rc;
-}
-
 static const dr_cli_opt replay_opts[] = {
     {O_TRIAL, 0, "trial", "I", "the trial's index (the /trials index column)", DR_OPT_INARGS},
-    {O_JSON, 0, "json", NULL, "print the trial's result as JSON (with its draw and parameters)", 0},
+    {O_JSON, 0, "json", NULL, "print the trial's result as JSON (with its draw and parameters)\ninstead of the summary", 0},
     {O_SERIES, 0, "series", "FILE.csv", "write the trial's telemetry time series", 0},
+    {O_RATE, 0, "rate", "HZ", "sample rate of --series (telemetry.rate; default: the file's)", 0},
+    {O_IMPACT, 0, "impact", "FILE.csv", "write the ground force of every physics step in contact as CSV", 0},
+    {DR_O_SET, 's', "set", "KEY=VAL",
+     "change a key of this trial (repeatable): a what-if run, then not\nchecked against the file's row (it says so)", DR_OPT_MANY | DR_OPT_LONG},
+    {O_YAML, 0, "yaml", "FILE.yaml",
+     "write the trial's resolved scenario (with the --set values): `droprig\ntrial -c FILE.yaml --seed S --index I` "
+     "(the command is in its first line)\nreproduces the trial", 0},
     {0, 0, NULL, NULL, NULL, 0}};
 
 const dr_cli_cmd dr_cli_replay_cmd = {
     "replay", "re-run one trial of a campaign file", "OUT.h5 --trial I",
     "Re-runs trial I of a campaign file from its stored resolved config, dispersions and\n"
-    "seed, and checks that it reproduces the trial's /trials row bit for bit.\n",
-    replay_opts, "Exit status: 0 reproduced, 1 the row differs (the column is named), 2 bad file or index.\n",
+    "seed, checks that it reproduces the trial's /trials row bit for bit, and prints the\n"
+    "trial's summary (as `droprig trial` does) or with --json its result. --series, --rate and\n"
+    "--impact look deeper at the same trial; --set re-runs it changed (not bit-checked).\n",
+    replay_opts,
+    "Exit status: 0 reproduced (or run, with --set), 1 the row differs (the column is named) or a\n"
+    "file could not be written, 2 bad file or index.\n",
     "droprig replay smoke.h5 --trial 3\n"
-    "droprig replay smoke.h5 --trial 3 --json --series t3.csv"};
+    "droprig replay smoke.h5 --trial 3 --json --series t3.csv --rate 1000 --impact t3-impact.csv\n"
+    "droprig replay smoke.h5 --trial 3 --set ground.stiffness=2e5\n"
+    "droprig replay smoke.h5 --trial 3 --yaml t3.yaml"};
+
+/* trial's /trials row against row as re-run (column by column, by name, bytes of the packed
+ * values): DR_EXIT_OK, or DR_EXIT_FAIL with the first differing column said on stderr */
+static int compare_row(const char *file, long trial, const dr_schema *fs, const char *stored, const dr_campaign *c,
+                       const void *row, int *compared) {
+  int rc = DR_EXIT_OK;
+  *compared = 0;
+  for (int i = 0; i < fs->ncols; i++) {
+    const dr_col *a = &fs->cols[i];
+    int j = dr_schema_find(&c->schema, a->name);
+    if (j < 0) {
+      fprintf(stderr, "droprig replay: note: column %s of the file is no longer produced\n", a->name);
+      continue;
+    }
+    const dr_col *b = &c->schema.cols[j];
+    size_t w = (size_t)a->count * (a->type == DR_COL_F64 ? sizeof(double) : sizeof(int));
+    if (a->type != b->type || a->count != b->count || memcmp(stored + a->offset, (const char *)row + b->offset, w) != 0) {
+      if (rc == DR_EXIT_OK) {
+        fprintf(stderr, "droprig replay: %s trial %ld: column %s differs:", file, trial, a->name);
+        if (a->type == b->type && a->count == b->count)
+          for (int e = 0; e < a->count; e++) {
+            if (a->type == DR_COL_F64)
+              fprintf(stderr, " stored %.17g replayed %.17g", ((const double *)(stored + a->offset))[e],
+                      ((const double *)((const char *)row + b->offset))[e]);
+            else
+              fprintf(stderr, " stored %d replayed %d", ((const int *)(stored + a->offset))[e],
+                      ((const int *)((const char *)row + b->offset))[e]);
+          }
+        else
+          fprintf(stderr, " type or length changed");
+        fputc('\n', stderr);
+      }
+      rc = DR_EXIT_FAIL;
+    }
+    (*compared)++;
+  }
+  return rc;
+}
+
+/* the bit check: trial's stored row against a re-run through the campaign's own path */
+static int bit_check(const char *file, long trial, const dr_campaign *c, int draw) {
+  char err[2048];
+  dr_schema *fs = malloc(sizeof *fs);
+  void *rows = NULL, *row = NULL;
+  size_t n = 0;
+  int rc = DR_EXIT_USAGE;
+  const char *stored = NULL;
+  dr_result res;
+  if (!fs) goto done;
+  if (dr_h5_read_trials(file, fs, &rows, &n, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig replay: %s\n", err);
+    goto done;
+  }
+  for (size_t i = 0; i < n && !stored; i++)
+    if (*dr_row_i32(fs, rows, i, 0) == (int)trial) stored = (const char *)rows + i * fs->row_size;
+  if (!stored) {
+    fprintf(stderr, "droprig replay: %s has no row for trial %ld (not run yet, or in another shard)\n", file, trial);
+    goto done;
+  }
+  if (!(row = malloc(c->schema.row_size))) goto done;
+  if (dr_campaign_run_trial(c, (int)trial, row, &res, NULL, err, sizeof err) != 0)
+    fprintf(stderr, "droprig replay: note: %s (status error, as a campaign records it)\n", err);
+  int compared;
+  rc = compare_row(file, trial, fs, stored, c, row, &compared);
+  if (rc == DR_EXIT_OK)
+    fprintf(stderr, "droprig replay: %s trial %ld (draw %d, device %s): reproduced bit for bit (%d columns)\n", file,
+            trial, draw, *dr_row_i32(&c->schema, row, 0, c->col_device) ? "on" : "off", compared);
+done:
+  free(row);
+  free(rows);
+  free(fs);
+  return rc;
+}
+
+/* the "trial" member of replay's JSON: where the trial comes from */
+static char *trial_member(const char *file, long trial, int draw, const dr_campaign *c, const dr_spec *spec,
+                          const double *values, int checked, int reproduced, const dr_cli_scenario *sc) {
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&buf, &len);
+  if (!m) return NULL;
+  dr_json j;
+  dr_json_init_members(&j, m);
+  dr_json_key(&j, "trial");
+  dr_json_object(&j);
+  dr_json_key(&j, "file");
+  dr_json_string(&j, file);
+  dr_json_key(&j, "index");
+  dr_json_int(&j, trial);
+  dr_json_key(&j, "draw");
+  dr_json_int(&j, draw);
+  dr_json_key(&j, "seed");
+  dr_json_uint(&j, (unsigned long long)c->seed);
+  dr_json_key(&j, "device");
+  dr_json_int(&j, spec->controller_mode != DR_MODE_OFF);
+  dr_json_key(&j, "reproduced"); /* null: not checked (--set) */
+  if (checked) dr_json_bool(&j, reproduced);
+  else dr_json_null(&j);
+  dr_json_key(&j, "parameters");
+  dr_json_object(&j);
+  for (int d = 0; d < c->disp.ndims; d++) {
+    char name[64];
+    dr_disp_column(&c->disp, d, name, sizeof name, NULL);
+    dr_json_key(&j, name);
+    dr_json_number(&j, values[d]);
+  }
+  dr_json_end_object(&j);
+  dr_json_key(&j, "set");
+  dr_json_array(&j);
+  for (int i = 0; i < sc->nsets; i++) dr_json_string(&j, sc->sets[i]);
+  dr_json_end_array(&j);
+  dr_json_end_object(&j);
+  fclose(m);
+  return buf;
+}
 
 int dr_cmd_replay(int argc, char **argv) {
-  const char *file = NULL, *series_path = NULL;
+  const char *file = NULL, *yaml = NULL, *rate = NULL;
   long trial = -1;
-  int json = 0;
+  dr_cli_scenario sc = {0};
+  dr_cli_trial_out o = {0, NULL, NULL, NULL, 0};
   dr_cli_parser p;
   dr_cli_parser_init(&p, &dr_cli_replay_cmd, argc, argv);
   for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
@@ -252,12 +366,22 @@ int dr_cmd_replay(int argc, char **argv) {
         if (dr_cli_parse_count("replay", "--trial", v, 0, 2147483647ULL, &t)) return DR_EXIT_USAGE;
         trial = (long)t;
         break;
-      case O_JSON: json = 1; break;
-      case O_SERIES: series_path = v; break;
+      case O_JSON: o.json = 1; break;
+      case O_SERIES: o.series = v; break;
+      case O_IMPACT: o.impact = v; break;
+      case O_RATE: rate = v; break;
+      case O_YAML: yaml = v; break;
+      case DR_O_SET:
+        if (dr_cli_scenario_opt(&sc, "replay", id, v) < 0) return DR_EXIT_USAGE;
+        break;
     }
   }
   if (!file || trial < 0) {
     fprintf(stderr, "droprig replay: need OUT.h5 and --trial I (droprig replay --help)\n");
+    return DR_EXIT_USAGE;
+  }
+  if (rate && !o.series) {
+    fprintf(stderr, "droprig replay: --rate is the sample rate of --series; add --series FILE.csv\n");
     return DR_EXIT_USAGE;
   }
   char err[2048];
@@ -266,106 +390,73 @@ int dr_cmd_replay(int argc, char **argv) {
     fprintf(stderr, "droprig replay: %s\n", err);
     return DR_EXIT_USAGE;
   }
-  int rc = DR_EXIT_USAGE;
-  dr_schema *fs = malloc(sizeof *fs);
-  void *rows = NULL, *row = NULL;
-  size_t n = 0;
-  dr_series ser;
-  dr_series_init(&ser);
-  const char *stored = NULL;
-  if (!fs) goto done;
+  int rc = DR_EXIT_USAGE, k, draw = 0, bad = 0, checked = sc.nsets == 0, reproduced = 0;
+  double *values = malloc((size_t)(c->disp.ndims > 0 ? c->disp.ndims : 1) * sizeof *values);
+  dr_model *model = malloc(sizeof *model);
+  char *extra = NULL;
+  dr_spec spec;
+  if (!values || !model) {
+    rc = DR_EXIT_FAIL;
+    goto done;
+  }
   if (trial >= c->n_trials) {
     fprintf(stderr, "droprig replay: %s: trial %ld is out of range [0, %d)\n", file, trial, c->n_trials);
     goto done;
   }
-  if (dr_h5_read_trials(file, fs, &rows, &n, err, sizeof err) != 0) {
-    fprintf(stderr, "droprig replay: %s\n", err);
+  draw = dr_campaign_draw_of(c, (int)trial, &k);
+  if (dr_campaign_trial_spec(c, (int)trial, &spec, values, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig replay: %s trial %ld: %s\n", file, trial, err);
     goto done;
   }
-  for (size_t i = 0; i < n && !stored; i++)
-    if (*dr_row_i32(fs, rows, i, 0) == (int)trial) stored = (const char *)rows + i * fs->row_size;
-  if (!stored) {
-    fprintf(stderr, "droprig replay: %s has no row for trial %ld (not run yet, or in another shard)\n", file, trial);
+  /* the what-if keys, then the series rate: the trial's own scenario, changed */
+  for (int i = 0; i < sc.nsets && !bad; i++) bad = dr_config_apply_set(&spec, sc.sets[i], err, sizeof err) != DR_OK;
+  if (!bad && rate) {
+    char a[96];
+    snprintf(a, sizeof a, "telemetry.rate=%.80s", rate);
+    bad = dr_config_apply_set(&spec, a, err, sizeof err) != DR_OK;
+  }
+  if (!bad) bad = dr_spec_validate(&spec, "--set", err, sizeof err) != DR_OK;
+  if (bad || dr_model_build(&spec, model, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig replay: %s trial %ld: %s\n", file, trial, err);
     goto done;
   }
-  if (!(row = malloc(c->schema.row_size))) goto done;
-  dr_result res;
-  int k, draw = dr_campaign_draw_of(c, (int)trial, &k);
-  if (dr_campaign_run_trial(c, (int)trial, row, &res, series_path ? &ser : NULL, err, sizeof err) != 0)
-    fprintf(stderr, "droprig replay: note: %s (status error, as a campaign records it)\n", err);
-  /* compare column by column, by name, bytes of the packed values */
-  rc = DR_EXIT_OK;
-  int compared = 0;
-  for (int i = 0; i < fs->ncols; i++) {
-    const dr_col *a = &fs->cols[i];
-    int j = dr_schema_find(&c->schema, a->name);
-    if (j < 0) {
-      fprintf(stderr, "droprig replay: note: column %s of the file is no longer produced\n", a->name);
-      continue;
+  if (checked) {
+    rc = bit_check(file, trial, c, draw);
+    if (rc == DR_EXIT_USAGE) goto done;
+    reproduced = rc == DR_EXIT_OK;
+  } else {
+    rc = DR_EXIT_OK;
+    fprintf(stderr, "droprig replay: %s trial %ld (draw %d) with %d --set value%s: a what-if run, not checked against "
+            "the file's row\n", file, trial, draw, sc.nsets, sc.nsets == 1 ? "" : "s");
+  }
+  if (yaml) { /* the scenario that `droprig trial` reproduces the trial from */
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&buf, &len);
+    if (m) {
+      fprintf(m, "# droprig trial -c %s --seed %llu --index %ld\n", yaml, (unsigned long long)c->seed, trial);
+      fprintf(m, "# trial %ld of %s (draw %d%s), resolved: every key\n", trial, file, draw,
+              sc.nsets ? ", with the --set values of the replay" : "");
+      dr_spec_dump(&spec, m);
+      fclose(m);
     }
-    const dr_col *b = &c->schema.cols[j];
-    size_t w = (size_t)a->count * (a->type == DR_COL_F64 ? sizeof(double) : sizeof(int));
-    if (a->type != b->type || a->count != b->count || memcmp(stored + a->offset, (char *)row + b->offset, w) != 0) {
-      if (rc == DR_EXIT_OK) {
-        fprintf(stderr, "droprig replay: %s trial %ld: column %s differs:", file, trial, a->name);
-        if (a->type == b->type && a->count == b->count)
-          for (int e = 0; e < a->count; e++) {
-            if (a->type == DR_COL_F64)
-              fprintf(stderr, " stored %.17g replayed %.17g", ((const double *)(stored + a->offset))[e],
-                      ((const double *)((char *)row + b->offset))[e]);
-            else
-              fprintf(stderr, " stored %d replayed %d", ((const int *)(stored + a->offset))[e],
-                      ((const int *)((char *)row + b->offset))[e]);
-          }
-        else
-          fprintf(stderr, " type or length changed");
-        fputc('\n', stderr);
-      }
+    if (!buf || dr_cli_write_atomic(yaml, buf, len, err, sizeof err) != 0) {
+      fprintf(stderr, "droprig replay: %s\n", buf ? err : "out of memory");
       rc = DR_EXIT_FAIL;
+    } else {
+      fprintf(stderr, "droprig replay: wrote %s; `droprig trial -c %s --seed %llu --index %ld` reproduces the trial\n",
+              yaml, yaml, (unsigned long long)c->seed, trial);
     }
-    compared++;
+    free(buf);
   }
-  if (rc == DR_EXIT_OK)
-    fprintf(stderr, "droprig replay: %s trial %ld (draw %d, device %s): reproduced bit for bit (%d columns)\n", file,
-            trial, draw, *dr_row_i32(&c->schema, row, 0, c->col_device) ? "on" : "off", compared);
-  if (json) { /* the result, then "trial": where it came from (src/json.h escapes the file name) */
-    dr_json j;
-    dr_json_init(&j, stdout);
-    dr_json_object(&j);
-    dr_result_write_json_members(&res, &j);
-    dr_json_key(&j, "trial");
-    dr_json_object(&j);
-    dr_json_key(&j, "file");
-    dr_json_string(&j, file);
-    dr_json_key(&j, "index");
-    dr_json_int(&j, trial);
-    dr_json_key(&j, "draw");
-    dr_json_int(&j, draw);
-    dr_json_key(&j, "seed");
-    dr_json_uint(&j, (unsigned long long)c->seed);
-    dr_json_key(&j, "device");
-    dr_json_int(&j, *dr_row_i32(&c->schema, row, 0, c->col_device));
-    dr_json_key(&j, "reproduced");
-    dr_json_bool(&j, rc == DR_EXIT_OK);
-    dr_json_key(&j, "parameters");
-    dr_json_object(&j);
-    for (int d = 0; d < c->disp.ndims; d++) {
-      char name[64];
-      dr_disp_column(&c->disp, d, name, sizeof name, NULL);
-      dr_json_key(&j, name);
-      dr_json_number(&j, *dr_row_f64(&c->schema, row, 0, c->col_p0 + d));
-    }
-    dr_json_end_object(&j);
-    dr_json_end_object(&j);
-    dr_json_end_object(&j);
-    putchar('\n');
-  }
-  if (series_path && write_series(series_path, &ser) != 0 && rc == DR_EXIT_OK) rc = DR_EXIT_FAIL;
+  extra = trial_member(file, trial, draw, c, &spec, values, checked, reproduced, &sc);
+  o.nan_ok = 1; /* a trial that blew up in the campaign is reproduced as such: not a failure here */
+  int prc = dr_cli_trial_run_print("replay", model, c->seed, (unsigned long long)trial, &o, o.json ? extra : NULL, NULL);
+  if (prc != DR_EXIT_OK && rc == DR_EXIT_OK) rc = prc;
 done:
-  dr_series_free(&ser);
-  free(row);
-  free(rows);
-  free(fs);
+  free(extra);
+  free(model);
+  free(values);
   dr_campaign_free(c);
   return rc;
 }

@@ -121,15 +121,11 @@ int dr_cli_is_campaign_file(const char *path) {
 static int config_study(const dr_cli_scenario *sc);
 
 int dr_cmd_config_campaign(const dr_cli_scenario *sc) {
-  if (sc->nsets > 0) {
-    fprintf(stderr, "droprig config: %s is a campaign file; --set applies to scenario files only "
-            "(put the key in the campaign file)\n", sc->config);
-    return DR_EXIT_USAGE;
-  }
+  dr_campaign_overrides ov = {0, 0, 0, sc->sets, sc->nsets}; /* --set as `droprig campaign --set` takes it */
   if (dr_study_is_study_file(sc->config)) return config_study(sc);
   char err[2048];
   dr_campaign *c;
-  if (dr_campaign_load(sc->config, NULL, &c, err, sizeof err) != 0) {
+  if (dr_campaign_load(sc->config, &ov, &c, err, sizeof err) != 0) {
     fprintf(stderr, "droprig config: %s\n", err);
     return DR_EXIT_USAGE;
   }
@@ -293,7 +289,7 @@ int dr_cmd_sweep(int argc, char **argv) {
       case DR_CLI_HELP: return DR_EXIT_OK;
       case DR_CLI_BAD: return DR_EXIT_USAGE;
       case DR_CLI_ARG: return dr_cli_unexpected("sweep", v);
-      case DR_O_CONFIG: cfg = v; break;
+      case DR_O_CONFIG: cfg = dr_cli_find_config(v); break;
       case DR_O_SET:
         if (dr_cli_scenario_opt(&sc, "sweep", id, v) < 0) return DR_EXIT_USAGE;
         break;
@@ -352,7 +348,8 @@ int dr_cmd_sweep(int argc, char **argv) {
 static int config_study(const dr_cli_scenario *sc) {
   char err[4096];
   dr_study *s;
-  if (dr_study_load(sc->config, NULL, &s, err, sizeof err) != 0) {
+  dr_campaign_overrides ov = {0, 0, 0, sc->sets, sc->nsets};
+  if (dr_study_load(sc->config, &ov, &s, err, sizeof err) != 0) {
     fprintf(stderr, "droprig config: %s\n", err);
     return DR_EXIT_USAGE;
   }

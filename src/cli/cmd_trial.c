@@ -9,8 +9,10 @@
 #include "cli.h"
 #include "config.h"
 #include "dispersion.h"
+#include "json.h"
 #include "rig.h"
 #include "series.h"
+#include "sweep.h"
 #include "trial.h"
 
 enum { O_JSON = 256, O_SERIES, O_IMPACT, O_SEED, O_INDEX, O_KEYS, O_DISPERSIONS };
@@ -23,7 +25,7 @@ static const dr_cli_opt trial_opts[] = {
     {O_SERIES, 0, "series", "FILE.csv", "write the telemetry time series (telemetry.rate) as CSV", 0},
     {O_IMPACT, 0, "impact", "FILE.csv", "write the ground force of every physics step in contact as CSV", 0},
     {O_SEED, 0, "seed", "S", "random streams of the trial (noise, gusts)", 0},
-    {O_INDEX, 0, "index", "I", "random streams of the trial (noise, gusts)", 0},
+    {O_INDEX, 0, "index", "I", "random streams of the trial (noise, gusts); with a campaign file as -c:\nrun its trial I as `droprig campaign` does (its draws and seed)", 0},
     {0, 0, NULL, NULL, NULL, 0}};
 
 const dr_cli_cmd dr_cli_trial_cmd = {
@@ -31,7 +33,8 @@ const dr_cli_cmd dr_cli_trial_cmd = {
     "Runs one drop and prints a human summary, or with --json one JSON object.\n", trial_opts, NULL,
     "droprig trial -c config/freefall-15m.yaml\n"
     "droprig trial -c config/freefall-15m.yaml --set release.roll=20 --json -o roll20.json\n"
-    "droprig trial --set release.height=2 --impact impact.csv --series series.csv"};
+    "droprig trial --set release.height=2 --impact impact.csv --series series.csv\n"
+    "droprig trial -c config/smoke.yaml --index 3 --json"};
 
 static void print_summary(const dr_model *m, const dr_result *r) {
   printf("droprig trial: release %.2f m, roll %.2f pitch %.2f yaw %.2f deg, ground %s\n", m->spec.release_height,
@@ -105,23 +108,109 @@ static void write_series(FILE *f, const trial_recorders *r) { dr_series_write_cs
 static void write_contacts(FILE *f, const trial_recorders *r) { dr_contact_log_write_csv(&r->contacts, f); }
 
 /* formats the CSV in memory, then writes it atomically: a failed run leaves no partial file */
-static dr_rc write_csv(const char *path, void (*fmt)(FILE *, const trial_recorders *), const trial_recorders *r) {
+static dr_rc write_csv(const char *cmd, const char *path, void (*fmt)(FILE *, const trial_recorders *),
+                       const trial_recorders *r) {
   char *buf = NULL, err[1024];
   size_t len = 0;
   FILE *mem = open_memstream(&buf, &len);
   fmt(mem, r);
   fclose(mem);
   dr_rc rc = dr_cli_write_atomic(path, buf, len, err, sizeof err);
-  if (rc != DR_OK) fprintf(stderr, "droprig trial: %s\n", err);
+  if (rc != DR_OK) fprintf(stderr, "droprig %s: %s\n", cmd, err);
   free(buf);
+  return rc;
+}
+
+int dr_cli_trial_run_print(const char *cmd, const dr_model *model, unsigned long long seed, unsigned long long index,
+                           const dr_cli_trial_out *o, const char *extra_json, dr_result *res) {
+  char err[1024];
+  trial_recorders rec;
+  dr_series_init(&rec.series);
+  dr_contact_log_init(&rec.contacts);
+  rec.series_obs = dr_series_observer(&rec.series);
+  dr_observer obs = {&rec, rec_step, rec_substep};
+  dr_result r;
+  if (dr_trial_run(model, seed, index, &r, (o->series || o->impact) ? &obs : NULL, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig %s: %s\n", cmd, err);
+    dr_series_free(&rec.series);
+    dr_contact_log_free(&rec.contacts);
+    return DR_EXIT_FAIL;
+  }
+  if (res) *res = r;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *mem = open_memstream(&buf, &len);
+  if (!mem) {
+    fprintf(stderr, "droprig %s: out of memory\n", cmd);
+    dr_series_free(&rec.series);
+    dr_contact_log_free(&rec.contacts);
+    return DR_EXIT_FAIL;
+  }
+  dr_result_write_json(&r, mem, extra_json);
+  fclose(mem);
+  if (o->json) fputs(buf, stdout);
+  else print_summary(model, &r);
+  int status = DR_EXIT_OK;
+  if ((r.status == DR_STATUS_NAN || r.status == DR_STATUS_ERROR) && !o->nan_ok) {
+    fprintf(stderr, "droprig %s: the trial ended with status %s (numerical blow-up: its values are NaN; "
+            "try a smaller sim.dt or softer contact)\n", cmd, dr_status_names[r.status]);
+    status = DR_EXIT_FAIL;
+  }
+  if (o->out && dr_cli_write_atomic(o->out, buf, len, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig %s: %s\n", cmd, err);
+    status = DR_EXIT_FAIL;
+  }
+  if (o->series && write_csv(cmd, o->series, write_series, &rec) != 0) status = DR_EXIT_FAIL;
+  if (o->impact && write_csv(cmd, o->impact, write_contacts, &rec) != 0) status = DR_EXIT_FAIL;
+  free(buf);
+  dr_series_free(&rec.series);
+  dr_contact_log_free(&rec.contacts);
+  return status;
+}
+
+/* `trial -c CAMPAIGN.yaml --index I`: trial I of the campaign file as `droprig campaign` runs it
+ * (its base scenario with the --set values, that trial's draws, the campaign seed) */
+static int campaign_trial_model(const dr_cli_scenario *sc, int have_seed, unsigned long long *seed,
+                                unsigned long long index, dr_model **out) {
+  char err[2048];
+  dr_campaign_overrides ov = {0, have_seed, *seed, sc->sets, sc->nsets};
+  dr_campaign *c;
+  if (dr_campaign_load(sc->config, &ov, &c, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
+  int rc = DR_EXIT_OK;
+  dr_spec spec;
+  dr_model *m = NULL;
+  if (index >= (unsigned long long)c->n_trials) {
+    fprintf(stderr, "droprig trial: %s: --index %llu is out of range (the campaign has trials 0..%d)\n", sc->config,
+            index, c->n_trials - 1);
+    rc = DR_EXIT_USAGE;
+  } else if (dr_campaign_trial_spec(c, (int)index, &spec, NULL, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s: trial %llu: %s\n", sc->config, index, err);
+    rc = DR_EXIT_USAGE;
+  } else if (!(m = malloc(sizeof *m))) {
+    rc = DR_EXIT_FAIL;
+  } else if (dr_model_build(&spec, m, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig trial: %s: trial %llu: %s\n", sc->config, index, err);
+    rc = DR_EXIT_USAGE;
+  } else {
+    int k, draw = dr_campaign_draw_of(c, (int)index, &k);
+    *seed = c->seed;
+    fprintf(stderr, "droprig trial: %s trial %llu of %d (draw %d%s), campaign seed %llu\n", sc->config, index,
+            c->n_trials, draw, c->paired ? (k ? ", device half" : ", device-off half") : "", *seed);
+  }
+  dr_campaign_free(c);
+  if (rc) free(m);
+  else *out = m;
   return rc;
 }
 
 int dr_cmd_trial(int argc, char **argv) {
   dr_cli_scenario sc = {0};
-  int json = 0;
-  const char *out = NULL, *series_path = NULL, *impact_path = NULL;
+  dr_cli_trial_out o = {0, NULL, NULL, NULL, 0};
   unsigned long long seed = 1, index = 0;
+  int have_seed = 0, have_index = 0;
   dr_cli_parser p;
   dr_cli_parser_init(&p, &dr_cli_trial_cmd, argc, argv);
   for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
@@ -133,57 +222,32 @@ int dr_cmd_trial(int argc, char **argv) {
       case DR_CLI_HELP: return DR_EXIT_OK;
       case DR_CLI_BAD: return DR_EXIT_USAGE;
       case DR_CLI_ARG: return dr_cli_unexpected("trial", v);
-      case O_JSON: json = 1; break;
-      case 'o': out = v; break;
-      case O_IMPACT: impact_path = v; break;
-      case O_SERIES: series_path = v; break;
+      case O_JSON: o.json = 1; break;
+      case 'o': o.out = v; break;
+      case O_IMPACT: o.impact = v; break;
+      case O_SERIES: o.series = v; break;
       case O_SEED:
         if (dr_cli_parse_u64("trial", "--seed", v, &seed)) return DR_EXIT_USAGE;
+        have_seed = 1;
         break;
       case O_INDEX:
         if (dr_cli_parse_u64("trial", "--index", v, &index)) return DR_EXIT_USAGE;
+        have_index = 1;
         break;
     }
   }
-  dr_model *model;
-  int rc = dr_cli_load_model(&sc, "trial", &model);
+  dr_model *model = NULL;
+  int rc;
+  if (sc.config && dr_cli_is_campaign_file(sc.config)) {
+    if (!have_index || dr_study_is_study_file(sc.config)) return dr_cli_refuse_campaign_file("trial", sc.config);
+    rc = campaign_trial_model(&sc, have_seed, &seed, index, &model);
+  } else {
+    rc = dr_cli_load_model(&sc, "trial", &model);
+  }
   if (rc) return rc;
-  char err[1024];
-  trial_recorders rec;
-  dr_series_init(&rec.series);
-  dr_contact_log_init(&rec.contacts);
-  rec.series_obs = dr_series_observer(&rec.series);
-  dr_observer obs = {&rec, rec_step, rec_substep};
-  dr_result r;
-  if (dr_trial_run(model, seed, index, &r, (series_path || impact_path) ? &obs : NULL, err, sizeof err) != 0) {
-    fprintf(stderr, "droprig trial: %s\n", err);
-    free(model);
-    return DR_EXIT_FAIL;
-  }
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *mem = open_memstream(&buf, &len);
-  dr_result_write_json(&r, mem, NULL);
-  fclose(mem);
-  if (json) fputs(buf, stdout);
-  else print_summary(model, &r);
-  int status = DR_EXIT_OK;
-  if (r.status == DR_STATUS_NAN || r.status == DR_STATUS_ERROR) {
-    fprintf(stderr, "droprig trial: the trial ended with status %s (numerical blow-up: its values are NaN; "
-            "try a smaller sim.dt or softer contact)\n", dr_status_names[r.status]);
-    status = DR_EXIT_FAIL;
-  }
-  if (out && dr_cli_write_atomic(out, buf, len, err, sizeof err) != 0) {
-    fprintf(stderr, "droprig trial: %s\n", err);
-    status = DR_EXIT_FAIL;
-  }
-  if (series_path && write_csv(series_path, write_series, &rec) != 0) status = DR_EXIT_FAIL;
-  if (impact_path && write_csv(impact_path, write_contacts, &rec) != 0) status = DR_EXIT_FAIL;
-  free(buf);
-  dr_series_free(&rec.series);
-  dr_contact_log_free(&rec.contacts);
+  rc = dr_cli_trial_run_print("trial", model, seed, index, &o, NULL, NULL);
   free(model);
-  return status;
+  return rc;
 }
 
 static const dr_cli_opt rig_opts[] = {
@@ -223,6 +287,7 @@ int dr_cmd_rig(int argc, char **argv) {
   int unused = 0;
   int prc = scenario_only(&dr_cli_rig_cmd, &sc, argc, argv, &unused, &unused);
   if (prc) return prc == DR_CLI_HELP ? DR_EXIT_OK : prc;
+  if ((prc = dr_cli_refuse_campaign_file("rig", sc.config))) return prc;
   dr_model *model;
   int rc = dr_cli_load_model(&sc, "rig", &model);
   if (rc) return rc;
@@ -231,15 +296,59 @@ int dr_cmd_rig(int argc, char **argv) {
   return DR_EXIT_OK;
 }
 
-/* the spec keys, one line each (readme_cli counts the lines that start with a key) */
+/* the sections of `config --keys` in the order a scenario is described (README's key groups):
+ * where it starts, how it is stepped, what it lands on, the vehicle, its sensing and control,
+ * the thrust scenarios, what is measured; a section missing here comes last, in table order */
+static const char *const key_sections[] = {"release", "sim", "ground", "stage", "rig", "gear", "battery", "aero",
+                                           "imu", "estimator", "controller", "fixture", "model", "rotor", "flight",
+                                           "failure", "loads", "metrics", "telemetry", NULL};
+
+static int section_rank(const char *key) {
+  size_t n = strcspn(key, ".");
+  int i = 0;
+  for (; key_sections[i]; i++)
+    if (strlen(key_sections[i]) == n && !strncmp(key_sections[i], key, n)) return i;
+  return i;
+}
+
+/* the spec keys, one line each (readme_cli counts the lines that start with a key), grouped by
+ * section: range and unit, the default, the meaning */
 static void print_spec_keys(void) {
   int n;
   const dr_spec_key *k = dr_spec_keys(&n);
-  for (int i = 0; i < n; i++) {
-    if (k[i].kind == DR_KIND_E) printf("%-28s one of %-22s %s\n", k[i].key, k[i].choices, k[i].doc);
-    else if (k[i].kind == DR_KIND_B) printf("%-28s true|false %18s %s\n", k[i].key, "", k[i].doc);
-    else printf("%-28s [%g, %g] %s%s  %s\n", k[i].key, k[i].lo, k[i].hi, k[i].unit,
-                k[i].kind == DR_KIND_V ? " (3-vector)" : "", k[i].doc);
+  const dr_spec def = dr_default_spec();
+  int w = 32; /* the range column: as wide as its widest entry */
+  for (int i = 0; i < n; i++)
+    if (k[i].kind == DR_KIND_E && (int)strlen(k[i].choices) + 7 > w) w = (int)strlen(k[i].choices) + 7;
+  printf("# %-26s %-*s %-22s %s\n", "key", w, "range unit", "default", "meaning");
+  for (int rank = 0; rank <= (int)(sizeof key_sections / sizeof key_sections[0]); rank++) {
+    for (int i = 0; i < n; i++) {
+      if (section_rank(k[i].key) != rank) continue;
+      char range[96], dv[96], a[3][48], b[48];
+      switch (k[i].kind) {
+        case DR_KIND_E:
+          snprintf(range, sizeof range, "one of %s", k[i].choices);
+          dr_spec_choice_name(&k[i], (int)dr_spec_get(&def, &k[i], 0), dv, sizeof dv);
+          break;
+        case DR_KIND_B:
+          snprintf(range, sizeof range, "true|false");
+          snprintf(dv, sizeof dv, "%s", dr_spec_get(&def, &k[i], 0) != 0 ? "true" : "false");
+          break;
+        case DR_KIND_V:
+          snprintf(range, sizeof range, "[%s, %s] %s (3-vector)", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
+                   dr_fmt_double(b, sizeof b, k[i].hi), k[i].unit);
+          snprintf(dv, sizeof dv, "[%s, %s, %s]", dr_fmt_double(a[0], sizeof a[0], dr_spec_get(&def, &k[i], 0)),
+                   dr_fmt_double(a[1], sizeof a[1], dr_spec_get(&def, &k[i], 1)),
+                   dr_fmt_double(a[2], sizeof a[2], dr_spec_get(&def, &k[i], 2)));
+          break;
+        default:
+          snprintf(range, sizeof range, "[%s, %s] %s", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
+                   dr_fmt_double(b, sizeof b, k[i].hi), k[i].unit);
+          dr_fmt_double(dv, sizeof dv, dr_spec_get(&def, &k[i], 0));
+          break;
+      }
+      printf("%-28s %-*s %-22s %s\n", k[i].key, w, range, dv, k[i].doc);
+    }
   }
 }
 
@@ -266,8 +375,7 @@ static void print_campaign_keys(void) {
       }
       case DR_CAMPAIGN_KIND_TS: snprintf(range, sizeof range, "K|all|[i, j, ...]"); break;
     }
-    printf("%-28s %-29s %s%s%s\n", name, range, k[i].doc, k[i].def ? "; default " : " (required)",
-           k[i].def ? k[i].def : "");
+    printf("%-28s %-32s %-22s %s\n", name, range, k[i].def ? k[i].def : "(required)", k[i].doc);
   }
 }
 
