@@ -479,6 +479,58 @@ void dr_config_locate_error(const dr_config_doc *doc, const char *path, char *er
   snprintf(err, errlen, "%s:%d: %s", e->file, e->line, rest);
 }
 
+/* the value an assignment list gives key (the last one), or NULL */
+static const char *set_value(const char *const *sets, int nsets, const char *key, size_t klen) {
+  const char *v = NULL;
+  for (int i = 0; i < nsets; i++)
+    if (!strncmp(sets[i], key, klen) && sets[i][klen] == '=') v = sets[i] + klen + 1;
+  return v;
+}
+
+/* a validation error names its first key ("SRC: key 'K': ...") and, for a check across keys, the
+ * others as dotted words. When K is not one the user gave but another named key is (--set first, it
+ * is applied last, then the file), the message is put to that key: "--set: key 'K2': value 'V2'
+ * conflicts: ..." so the value the user typed is the one blamed; a K given by --set is said to come from --set. */
+static void blame_user_key(const dr_config_doc *doc, const char *const *sets, int nsets, char *err, size_t errlen) {
+  const char *p = strstr(err, ": key '");
+  if (!p) return;
+  const char *k = p + 7, *q = strchr(k, '\'');
+  if (!q) return;
+  size_t kl = (size_t)(q - k);
+  if (set_value(sets, nsets, k, kl)) { /* K is the user's, given last by --set: say so */
+    char rest[1024];
+    snprintf(rest, sizeof rest, "%s", p + 2);
+    snprintf(err, errlen, "--set: %s", rest);
+    return;
+  }
+  if (doc && last_entry(doc, k, kl)) return; /* K is the file's: dr_config_locate_error names its line */
+  const char *src = NULL, *val = NULL;
+  char key[128] = "", where[300] = "";
+  for (const char *w = q + 1; *w && !src; w++) { /* the other dotted keys the message names */
+    if (!(w[-1] == ' ' || w[-1] == '(' || w[-1] == '\'') || !(*w >= 'a' && *w <= 'z')) continue;
+    size_t n = strspn(w, "abcdefghijklmnopqrstuvwxyz_.0123456789");
+    while (n > 0 && w[n - 1] == '.') n--;
+    if (n < 3 || !memchr(w, '.', n) || n >= sizeof key || !dr_spec_find_n(w, n)) continue;
+    const dr_config_entry *e = doc ? last_entry(doc, w, n) : NULL;
+    if ((val = set_value(sets, nsets, w, n))) src = "--set";
+    else if (e) {
+      snprintf(where, sizeof where, "%s:%d", e->file, e->line);
+      src = where;
+      val = e->value;
+    }
+    if (src) {
+      memcpy(key, w, n);
+      key[n] = '\0';
+    }
+  }
+  if (!src) return;
+  char rest[1024], first[128], v[512];
+  snprintf(rest, sizeof rest, "%s", p + 2);
+  snprintf(first, sizeof first, "%.*s", (int)(kl < sizeof first ? kl : sizeof first - 1), k);
+  snprintf(v, sizeof v, "%s", val);
+  snprintf(err, errlen, "%s: key '%s': value '%s' conflicts with %s (its default): %s", src, key, v, first, rest);
+}
+
 dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
                           char *err, size_t errlen) {
   *spec = dr_default_spec();
@@ -493,8 +545,10 @@ dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, 
     }
   }
   for (int i = 0; i < nsets && rc == DR_OK; i++) rc = dr_config_apply_set(spec, sets[i], err, errlen);
-  if (rc == DR_OK && (rc = dr_spec_validate(spec, path ? path : "(defaults)", err, errlen)) != DR_OK && path)
-    dr_config_locate_error(&doc, path, err, errlen);
+  if (rc == DR_OK && (rc = dr_spec_validate(spec, path ? path : "(defaults)", err, errlen)) != DR_OK) {
+    blame_user_key(path ? &doc : NULL, sets, nsets, err, errlen);
+    if (path) dr_config_locate_error(&doc, path, err, errlen);
+  }
   dr_config_free(&doc);
   return rc;
 }

@@ -42,6 +42,12 @@ const dr_spec_key *dr_spec_find(const char *key) {
   return NULL;
 }
 
+const dr_spec_key *dr_spec_find_n(const char *key, size_t n) {
+  for (int i = 0; i < DR_NKEYS; i++)
+    if (strlen(dr_keys[i].key) == n && strncmp(dr_keys[i].key, key, n) == 0) return &dr_keys[i];
+  return NULL;
+}
+
 #define UNIT_ROW(u, si, f, g) {u, si, f, g},
 static const dr_spec_unit dr_units[] = {DR_SPEC_UNITS(UNIT_ROW)};
 #define DR_NUNITS ((int)(sizeof dr_units / sizeof dr_units[0]))
@@ -90,8 +96,9 @@ static int parse_double(const char *text, double *out) {
   char *end;
   errno = 0;
   double v = strtod(text, &end);
+  if (end == text) return -1; /* nothing read: "" and a blank " " alike (not 0) */
   while (*end == ' ' || *end == '\t') end++;
-  if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+  if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
   *out = v;
   return 0;
 }
@@ -304,6 +311,11 @@ dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t e
   if (s->loads_force_window > s->loads_impact_window) {
     snprintf(err, errlen, "%s: key 'loads.force_window': value '%g' s is longer than loads.impact_window = %g s",
              source, s->loads_force_window, s->loads_impact_window);
+    return DR_BAD_INPUT;
+  }
+  if (!(0.5 * s->rig_gear_length - s->rig_gear_radius > 0)) { /* a leg is a capsule: its length holds both caps */
+    snprintf(err, errlen, "%s: key 'rig.gear_length': value '%g' m is not longer than the leg's diameter "
+             "(2 x rig.gear_radius = %g m)", source, s->rig_gear_length, 2 * s->rig_gear_radius);
     return DR_BAD_INPUT;
   }
   if (s->rig_arm_root >= s->rig_arm_length) {

@@ -365,6 +365,8 @@ typedef struct dr_spec_key {
 dr_spec dr_default_spec(void);
 const dr_spec_key *dr_spec_keys(int *n);
 const dr_spec_key *dr_spec_find(const char *key);
+/* the same for the first n characters of key */
+const dr_spec_key *dr_spec_find_n(const char *key, size_t n);
 /* Levenshtein distance of a and b, a swap of neighbours counting as one edit (up to 63
  * characters each; longer: 1000) */
 int dr_edit_distance(const char *a, const char *b);

@@ -80,6 +80,22 @@ static void bad_inputs(void) {
   expect_bad("-c cli_missing.yaml", h, 2);
   const char *i[] = {"--bogus"};
   expect_bad("--bogus", i, 1);
+  /* a blank value is refused like an empty one (it read as 0) */
+  const char *j[] = {"--set", "ground.friction", "' '", "not a number"};
+  expect_bad("--set 'ground.friction= '", j, 4);
+  write_file("cli_blank.yaml", "ground:\n  friction: \" \"\n");
+  const char *k[] = {"cli_blank.yaml:2", "ground.friction", "not a number"};
+  expect_bad("-c cli_blank.yaml", k, 3);
+  const char *l[] = {"release.omega", "not a number"};
+  expect_bad("--set 'release.omega=[1, , 2]'", l, 2);
+  /* a check across keys blames the key the user gave, not the default it collides with */
+  const char *m[] = {"--set: key 'rig.gear_radius': value '0.5'", "rig.gear_length", "diameter"};
+  expect_bad("--set rig.gear_radius=0.5", m, 3);
+  write_file("cli_gear.yaml", "rig:\n  gear_radius: 0.3\n");
+  const char *n[] = {"cli_gear.yaml:2: key 'rig.gear_radius': value '0.3'", "rig.gear_length"};
+  expect_bad("-c cli_gear.yaml", n, 2);
+  const char *o[] = {"did you mean 'release.height'"};
+  expect_bad("--set release.heigth=3", o, 1);
 }
 
 static void help_and_version(void) {
