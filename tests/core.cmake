@@ -8,6 +8,10 @@ dr_add_test(test_pivot ${CMAKE_CURRENT_SOURCE_DIR}/test_pivot.c droprig_core)
 dr_add_test(test_rig ${CMAKE_CURRENT_SOURCE_DIR}/test_rig.c droprig_core)
 dr_add_test(test_cli ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.c droprig_core)
 add_dependencies(test_cli droprig)
+# the YAML and --set hostile corpus (tests/hostile/yaml) against every command that reads a scenario
+add_test(NAME test_hostile_yaml COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_yaml.sh)
+set_tests_properties(test_hostile_yaml PROPERTIES TIMEOUT 600 ENVIRONMENT
+  "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
 dr_add_test(test_contact ${CMAKE_CURRENT_SOURCE_DIR}/test_contact.c droprig_core)
 dr_add_test(test_contact_overflow ${CMAKE_CURRENT_SOURCE_DIR}/test_contact_overflow.c droprig_core)
 dr_add_test(test_assert ${CMAKE_CURRENT_SOURCE_DIR}/test_assert.c droprig_core)

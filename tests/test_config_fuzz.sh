@@ -4,7 +4,7 @@
 # lengths, contradictory keys, ...) plus /dev/zero, a directory, a FIFO and a 2 MiB file.
 # Each must make `droprig trial -c F` and `droprig campaign -c F -o OUT` exit 2 within 5 s
 # (no crash, no hang, no output file), with a message naming the file (content errors:
-# FILE:LINE: and the key). Run by ctest (DROPRIG_BIN, DROPRIG_SOURCE_DIR); also under the
+# FILE:LINE: and the key; `trial` given a campaign file says it is one). Run by ctest (DROPRIG_BIN, DROPRIG_SOURCE_DIR); also under the
 # sanitizer build.
 set -u
 bin="${DROPRIG_BIN:?run through ctest}"
@@ -33,6 +33,7 @@ check() { # path, 1 when the message must name FILE:LINE: and a key
     base=$(basename "$f")
     if [ "$rc" -ne 2 ]; then why="exit $rc (want 2)"
     elif [ -e "$out" ] || [ -e "$out.journal" ]; then why="wrote an output file"
+    elif [ "$cmd" = trial ] && grep -Fq "is a campaign file" "$work/stderr"; then : # trial says what the file is
     elif [ "$located" = 1 ] && ! grep -Eq "\.yaml:[0-9]+: (.*key '|campaign\.|dispersions\.)" "$work/stderr"; then why="no FILE:LINE: key '...'"
     elif ! grep -Fq "$base" "$work/stderr" && ! grep -Fq ".yaml" "$work/stderr"; then why="does not name the file"
     fi

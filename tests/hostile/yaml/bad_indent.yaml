@@ -1,0 +1,3 @@
+release:
+  height: 15
+   roll: 3

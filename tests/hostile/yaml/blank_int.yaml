@@ -1,0 +1,2 @@
+sim:
+  contact_substeps: "  "

@@ -1,0 +1,2 @@
+ground:
+  friction: "\t"

@@ -1,0 +1,2 @@
+sim:
+  coast: maybe

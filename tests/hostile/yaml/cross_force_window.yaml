@@ -1,0 +1,3 @@
+loads:
+  force_window: 0.5
+  impact_window: 0.1

@@ -1,0 +1,2 @@
+rig:
+  gear_radius: 0.3

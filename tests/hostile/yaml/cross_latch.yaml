@@ -1,0 +1,3 @@
+controller:
+  latch_in: 20
+  latch_out: 10

@@ -1,0 +1,2 @@
+stage:
+  offset_x: 0.03

@@ -1,0 +1,2 @@
+metrics:
+  upright_tilt: 130

@@ -1,0 +1,3 @@
+include: include_self.yaml
+release:
+  height: 3

@@ -1,0 +1,2 @@
+sim:
+  contact_substeps: 2.5

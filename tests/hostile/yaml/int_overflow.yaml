@@ -1,0 +1,2 @@
+sim:
+  solver_iterations: 99999999999999999999

@@ -1,0 +1,2 @@
+release:
+  heigth: 15

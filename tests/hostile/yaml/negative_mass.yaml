@@ -1,0 +1,2 @@
+battery:
+  mass: -0.2

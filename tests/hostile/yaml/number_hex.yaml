@@ -1,0 +1,2 @@
+sim:
+  solver_iterations: 0x10

@@ -1,0 +1,2 @@
+ground:
+  stiffness: 5_000

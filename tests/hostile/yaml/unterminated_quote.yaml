@@ -1,0 +1,2 @@
+release:
+  height: "15

@@ -1,0 +1,3 @@
+release:
+  height:
+    value: 15

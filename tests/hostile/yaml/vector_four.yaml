@@ -1,0 +1,2 @@
+release:
+  velocity: [1, 2, 3, 4]
