@@ -318,6 +318,35 @@ dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t e
              "(2 x rig.gear_radius = %g m)", source, s->rig_gear_length, 2 * s->rig_gear_radius);
     return DR_BAD_INPUT;
   }
+  /* the rotor drag -k w v (src/rotor.h) is applied as an explicit force once a step: on the lightest end
+     of the vehicle it may carry (a motor and a third of its arm) it damps at up to k w_max / m; an
+     explicit damping step is stable only below 2 / dt (issue 32: in-range values blew up to NaN) */
+  double m_end = s->rig_motor_mass + s->rig_arm_mass / 3.0, rot_rate = s->flight_rotor_drag * s->rotor_w_max / m_end;
+  if (s->flight_enabled && rot_rate * s->sim_dt > 2.0) {
+    snprintf(err, errlen, "%s: key 'flight.rotor_drag': value '%g' N s^2/m is too large for sim.dt = %g s: applied once a "
+             "step, the rotor drag damps a rotor's end of the vehicle (rig.motor_mass + rig.arm_mass / 3 = %g kg) at up "
+             "to k x rotor.w_max / m = %g 1/s, above 2 / sim.dt = %g 1/s (it would oscillate and blow up); lower "
+             "flight.rotor_drag, sim.dt or rotor.w_max", source, s->flight_rotor_drag, s->sim_dt, m_end, rot_rate,
+             2.0 / s->sim_dt);
+    return DR_BAD_INPUT;
+  }
+  /* the stage's bodies hang in a chain of sliders: frame - x carriage - y carriage with the battery.
+     The sequential-impulse solver that keeps the sliders together converges badly when linked bodies
+     differ in mass by more than ~100 times (issue 32: a 0.1 g carriage under a 0.2 kg battery blew up
+     to NaN while every value was in its range) */
+  double m_frame = s->rig_hub_mass + 4.0 * (s->rig_arm_mass + s->rig_motor_mass + s->rig_gear_mass) + s->rig_stage_mass;
+  double m_x = s->rig_carriage_mass, m_y = s->rig_carriage_mass + s->battery_mass;
+  double r_fx = fmax(m_frame, m_x) / fmin(m_frame, m_x), r_xy = fmax(m_x, m_y) / fmin(m_x, m_y);
+  if (r_fx > DR_STAGE_MASS_RATIO || r_xy > DR_STAGE_MASS_RATIO) {
+    int fx = r_fx > DR_STAGE_MASS_RATIO;
+    snprintf(err, errlen, "%s: key 'rig.carriage_mass': value '%g' kg makes the %s %.0f times %s the %s (%g kg against "
+             "%g kg; at most %g): the slider solver of the stage does not converge for such mass ratios (a trial "
+             "blows up to NaN); change rig.carriage_mass, %s", source, s->rig_carriage_mass, fx ? "frame" : "y carriage with the battery",
+             fx ? r_fx : r_xy, (fx ? m_frame > m_x : m_y > m_x) ? "heavier than" : "lighter than",
+             fx ? "x carriage" : "x carriage", fx ? m_frame : m_y, m_x, (double)DR_STAGE_MASS_RATIO,
+             fx ? "or the frame's masses (rig.hub_mass, rig.arm_mass, rig.motor_mass, rig.gear_mass)" : "or battery.mass");
+    return DR_BAD_INPUT;
+  }
   if (s->rig_arm_root >= s->rig_arm_length) {
     snprintf(err, errlen, "%s: key 'rig.arm_root': value '%g' m is not inside the arm (rig.arm_length = %g m)",
              source, s->rig_arm_root, s->rig_arm_length);

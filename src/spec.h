@@ -385,6 +385,9 @@ void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v);
 /* the IMU (src/imu.h) delivers each sample imu.latency after measuring it, from a ring of
  * DR_IMU_BUF samples; dr_spec_validate refuses a spec whose samples in flight do not fit */
 #define DR_IMU_BUF 256
+/* largest mass ratio between linked stage bodies (frame - x carriage - y carriage + battery) that
+ * dr_spec_validate admits (the slider solver's convergence; issue 32) */
+#define DR_STAGE_MASS_RATIO 100
 /* worst case of samples in flight for latency (s) and rate (Hz): every sample of one latency
  * window plus the one just taken */
 double dr_spec_imu_in_flight(double latency, double rate);

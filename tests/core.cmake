@@ -12,6 +12,11 @@ add_dependencies(test_cli droprig)
 add_test(NAME test_hostile_yaml COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile_yaml.sh)
 set_tests_properties(test_hostile_yaml PROPERTIES TIMEOUT 600 ENVIRONMENT
   "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+# seeded random in-range values for every key: status ok or a refusal naming a key, never nan
+add_test(NAME cli_config_random COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_config_random.py)
+set_tests_properties(cli_config_random PROPERTIES TIMEOUT 600 ENVIRONMENT
+  "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
 dr_add_test(test_contact ${CMAKE_CURRENT_SOURCE_DIR}/test_contact.c droprig_core)
 dr_add_test(test_contact_overflow ${CMAKE_CURRENT_SOURCE_DIR}/test_contact_overflow.c droprig_core)
 dr_add_test(test_assert ${CMAKE_CURRENT_SOURCE_DIR}/test_assert.c droprig_core)

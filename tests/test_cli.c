@@ -94,6 +94,11 @@ static void bad_inputs(void) {
   write_file("cli_gear.yaml", "rig:\n  gear_radius: 0.3\n");
   const char *n[] = {"cli_gear.yaml:2: key 'rig.gear_radius': value '0.3'", "rig.gear_length"};
   expect_bad("-c cli_gear.yaml", n, 2);
+  /* in-range values the model cannot run are refused, saying why (issue 32: status nan) */
+  const char *q[] = {"flight.rotor_drag", "sim.dt", "blow up"};
+  expect_bad("--set flight.enabled=true --set flight.rotor_drag=0.5", q, 3);
+  const char *r[] = {"rig.carriage_mass", "times heavier", "battery.mass"};
+  expect_bad("--set rig.carriage_mass=0.01 --set battery.mass=5", r, 3);
   const char *o[] = {"did you mean 'release.height'"};
   expect_bad("--set release.heigth=3", o, 1);
 }

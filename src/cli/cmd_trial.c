@@ -342,8 +342,8 @@ static void print_spec_keys(void) {
                    dr_fmt_double(a[2], sizeof a[2], dr_spec_get(&def, &k[i], 2)));
           break;
         default:
-          snprintf(range, sizeof range, "[%s, %s] %s", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
-                   dr_fmt_double(b, sizeof b, k[i].hi), k[i].unit);
+          snprintf(range, sizeof range, "[%s, %s] %s%s", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
+                   dr_fmt_double(b, sizeof b, k[i].hi), k[i].unit, k[i].kind == DR_KIND_I ? " (integer)" : "");
           dr_fmt_double(dv, sizeof dv, dr_spec_get(&def, &k[i], 0));
           break;
       }

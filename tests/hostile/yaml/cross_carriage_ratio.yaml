@@ -1,0 +1,2 @@
+rig:
+  carriage_mass: 0.0001

@@ -1,0 +1,3 @@
+flight:
+  enabled: true
+  rotor_drag: 0.5
