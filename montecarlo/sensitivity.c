@@ -473,6 +473,7 @@ void dr_sens_write_json(const dr_sens_result *r, FILE *f) {
   static const char *const samp[] = {"random", "lhs", "saltelli"};
   dr_json j;
   dr_json_init(&j, f);
+  dr_json_spaced(&j); /* as before: ": " and ", " */
   dr_json_object(&j);
   dr_json_key(&j, "file");
   dr_json_string(&j, r->path);

@@ -531,8 +531,8 @@ static void blame_user_key(const dr_config_doc *doc, const char *const *sets, in
   snprintf(err, errlen, "%s: key '%s': value '%s' conflicts with %s (its default): %s", src, key, v, first, rest);
 }
 
-dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
-                          char *err, size_t errlen) {
+static dr_rc load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, int runnable, char *err,
+                       size_t errlen) {
   *spec = dr_default_spec();
   dr_config_doc doc;
   memset(&doc, 0, sizeof doc);
@@ -545,10 +545,22 @@ dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, 
     }
   }
   for (int i = 0; i < nsets && rc == DR_OK; i++) rc = dr_config_apply_set(spec, sets[i], err, errlen);
-  if (rc == DR_OK && (rc = dr_spec_validate(spec, path ? path : "(defaults)", err, errlen)) != DR_OK) {
+  const char *src = path ? path : "(defaults)";
+  if (rc == DR_OK && ((rc = dr_spec_validate(spec, src, err, errlen)) != DR_OK ||
+                      (runnable && (rc = dr_spec_check_runnable(spec, src, err, errlen)) != DR_OK))) {
     blame_user_key(path ? &doc : NULL, sets, nsets, err, errlen);
     if (path) dr_config_locate_error(&doc, path, err, errlen);
   }
   dr_config_free(&doc);
   return rc;
+}
+
+dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, char *err,
+                          size_t errlen) {
+  return load_spec(path, sets, nsets, spec, 0, err, errlen);
+}
+
+dr_rc dr_config_load_trial_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, char *err,
+                                size_t errlen) {
+  return load_spec(path, sets, nsets, spec, 1, err, errlen);
 }

@@ -55,4 +55,9 @@ void dr_config_locate_error(const dr_config_doc *doc, const char *path, char *er
 dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
                           char *err, size_t errlen);
 
+/* the same, then dr_spec_check_runnable (what a trial needs beyond validation), its message put
+ * to the key the user gave like a validation error's */
+dr_rc dr_config_load_trial_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
+                                char *err, size_t errlen);
+
 #endif

@@ -75,6 +75,13 @@ void dr_json_put_string(FILE *f, const char *str) {
 void dr_json_init(dr_json *j, FILE *f) {
   memset(j, 0, sizeof *j);
   j->f = f;
+  j->colon = ":";
+  j->comma = ",";
+}
+
+void dr_json_spaced(dr_json *j) {
+  j->colon = ": ";
+  j->comma = ", ";
 }
 
 void dr_json_init_members(dr_json *j, FILE *f) {
@@ -88,7 +95,7 @@ static void sep(dr_json *j) {
     j->after_key = 0;
     return;
   }
-  if (j->depth > 0 && j->n[j->depth - 1]++) fputc(',', j->f);
+  if (j->depth > 0 && j->n[j->depth - 1]++) fputs(j->comma, j->f);
 }
 
 static void open_(dr_json *j, char c) {
@@ -116,7 +123,7 @@ void dr_json_key_n(dr_json *j, const char *key, size_t n) {
   buf[n] = '\0';
   sep(j);
   dr_json_put_string(j->f, buf);
-  fputc(':', j->f);
+  fputs(j->colon, j->f);
   j->after_key = 1;
 }
 
@@ -155,6 +162,6 @@ void dr_json_null(dr_json *j) {
 void dr_json_members(dr_json *j, const char *text) {
   if (!text || !text[0]) return;
   DR_ASSERT(j->depth > 0 && !j->after_key);
-  if (j->n[j->depth - 1]++) fputc(',', j->f);
+  if (j->n[j->depth - 1]++) fputs(j->comma, j->f);
   fputs(text, j->f);
 }

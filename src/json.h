@@ -19,9 +19,12 @@ typedef struct dr_json {
   int depth;                          /* open objects and arrays */
   unsigned char n[DR_JSON_MAX_DEPTH]; /* values written so far at each depth (0, or 1 = more) */
   int after_key;                      /* a key was written: its value follows without a comma */
+  const char *colon, *comma;          /* separators: ":" and "," (dr_json_init), or ": " and ", " */
 } dr_json;
 
 void dr_json_init(dr_json *j, FILE *f);
+/* separators with a space after them (": ", ", "), for a document people read */
+void dr_json_spaced(dr_json *j);
 /* a writer of members only, as if inside an object whose braces someone else writes (the
  * extra_json of dr_result_write_json) */
 void dr_json_init_members(dr_json *j, FILE *f);

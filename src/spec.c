@@ -330,23 +330,6 @@ dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t e
              2.0 / s->sim_dt);
     return DR_BAD_INPUT;
   }
-  /* the stage's bodies hang in a chain of sliders: frame - x carriage - y carriage with the battery.
-     The sequential-impulse solver that keeps the sliders together converges badly when linked bodies
-     differ in mass by more than ~100 times (issue 32: a 0.1 g carriage under a 0.2 kg battery blew up
-     to NaN while every value was in its range) */
-  double m_frame = s->rig_hub_mass + 4.0 * (s->rig_arm_mass + s->rig_motor_mass + s->rig_gear_mass) + s->rig_stage_mass;
-  double m_x = s->rig_carriage_mass, m_y = s->rig_carriage_mass + s->battery_mass;
-  double r_fx = fmax(m_frame, m_x) / fmin(m_frame, m_x), r_xy = fmax(m_x, m_y) / fmin(m_x, m_y);
-  if (r_fx > DR_STAGE_MASS_RATIO || r_xy > DR_STAGE_MASS_RATIO) {
-    int fx = r_fx > DR_STAGE_MASS_RATIO;
-    snprintf(err, errlen, "%s: key 'rig.carriage_mass': value '%g' kg makes the %s %.0f times %s the %s (%g kg against "
-             "%g kg; at most %g): the slider solver of the stage does not converge for such mass ratios (a trial "
-             "blows up to NaN); change rig.carriage_mass, %s", source, s->rig_carriage_mass, fx ? "frame" : "y carriage with the battery",
-             fx ? r_fx : r_xy, (fx ? m_frame > m_x : m_y > m_x) ? "heavier than" : "lighter than",
-             fx ? "x carriage" : "x carriage", fx ? m_frame : m_y, m_x, (double)DR_STAGE_MASS_RATIO,
-             fx ? "or the frame's masses (rig.hub_mass, rig.arm_mass, rig.motor_mass, rig.gear_mass)" : "or battery.mass");
-    return DR_BAD_INPUT;
-  }
   if (s->rig_arm_root >= s->rig_arm_length) {
     snprintf(err, errlen, "%s: key 'rig.arm_root': value '%g' m is not inside the arm (rig.arm_length = %g m)",
              source, s->rig_arm_root, s->rig_arm_length);
@@ -423,4 +406,25 @@ const char *dr_spec_nearest_key(const char *key) {
   int lim = (int)strlen(key) / 4;
   lim = lim < 1 ? 1 : lim > 3 ? 3 : lim;
   return hit && best <= lim ? hit->key : NULL;
+}
+
+dr_rc dr_spec_check_runnable(const dr_spec *s, const char *source, char *err, size_t errlen) {
+  /* the stage's bodies hang in a chain of sliders: frame - x carriage - y carriage with the battery.
+     The sequential-impulse solver that keeps the sliders together converges badly when linked bodies
+     differ in mass by more than ~100 times (issue 32: a 0.1 g carriage under a 0.2 kg battery blew up
+     to NaN while every value was in its range) */
+  double m_frame = s->rig_hub_mass + 4.0 * (s->rig_arm_mass + s->rig_motor_mass + s->rig_gear_mass) + s->rig_stage_mass;
+  double m_x = s->rig_carriage_mass, m_y = s->rig_carriage_mass + s->battery_mass;
+  double r_fx = fmax(m_frame, m_x) / fmin(m_frame, m_x), r_xy = fmax(m_x, m_y) / fmin(m_x, m_y);
+  if (r_fx > DR_STAGE_MASS_RATIO || r_xy > DR_STAGE_MASS_RATIO) {
+    int fx = r_fx > DR_STAGE_MASS_RATIO;
+    snprintf(err, errlen, "%s: key 'rig.carriage_mass': value '%g' kg makes the %s %.0f times %s the %s (%g kg against "
+             "%g kg; at most %g): the slider solver of the stage does not converge for such mass ratios (a trial "
+             "blows up to NaN); change rig.carriage_mass, %s", source, s->rig_carriage_mass, fx ? "frame" : "y carriage with the battery",
+             fx ? r_fx : r_xy, (fx ? m_frame > m_x : m_y > m_x) ? "heavier than" : "lighter than",
+             fx ? "x carriage" : "x carriage", fx ? m_frame : m_y, m_x, (double)DR_STAGE_MASS_RATIO,
+             fx ? "or the frame's masses (rig.hub_mass, rig.arm_mass, rig.motor_mass, rig.gear_mass)" : "or battery.mass");
+    return DR_BAD_INPUT;
+  }
+  return DR_OK;
 }

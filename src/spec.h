@@ -397,6 +397,10 @@ dr_rc dr_spec_check_imu(const dr_spec *s, char *err, size_t errlen);
 /* every range and the cross-field checks (e.g. offsets within travel); DR_OK, or
  * DR_BAD_INPUT with the message in err */
 dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t errlen);
+/* the checks a spec that validates must also pass to be run as a trial (a model can still be built
+ * from it, e.g. to compute inertias): today the mass ratio of the stage's linked bodies
+ * (DR_STAGE_MASS_RATIO). DR_OK, or DR_BAD_INPUT with a message that says why. */
+dr_rc dr_spec_check_runnable(const dr_spec *s, const char *source, char *err, size_t errlen);
 int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_key);
 /* write every key as YAML (key: value  # unit, doc) */
 void dr_spec_dump(const dr_spec *s, FILE *f);

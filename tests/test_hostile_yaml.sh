@@ -3,7 +3,8 @@
 # tests/hostile/yaml/set_values.txt, one --set value a line) run against every command that reads
 # a scenario: trial, rig, config, render, campaign, sweep (and replay for --set). Each case must
 # exit 2 within 10 s (a crash or signal is reported as such), write nothing (no -o file, journal,
-# parts folder or render folder), and name the file (YAML) or the key / --set (values). Run by
+# parts folder or render folder), and name the file (YAML) or the key / --set (values); run_*.yaml
+# are refused by the commands that run a trial only (rig and config print them). Run by
 # ctest (DROPRIG_BIN, DROPRIG_SOURCE_DIR); also under the sanitizer build.
 set -u
 bin="${DROPRIG_BIN:?run through ctest}"
@@ -39,8 +40,11 @@ run() {
 for f in "$src"/tests/hostile/yaml/*.yaml; do
   b=$(basename "$f")
   run "trial -c $b" "$b" trial -c "$f"
-  run "rig -c $b" "$b" rig -c "$f"
-  run "config -c $b" "$b" config -c "$f"
+  case "$b" in # run_*.yaml: a model can be built (rig, config) but no trial run (dr_spec_check_runnable)
+    run_*) ;;
+    *) run "rig -c $b" "$b" rig -c "$f"
+       run "config -c $b" "$b" config -c "$f" ;;
+  esac
   run "render -c $b" "$b" render -c "$f" -o rdir
   run "campaign -c $b" "$b" campaign -c "$f" -o out.h5 --quiet
   run "sweep -c $b" "$b" sweep -c "$f" -o out.h5 --quiet

@@ -31,6 +31,8 @@ const char *dr_cli_find_config(const char *name);
 int dr_cli_refuse_campaign_file(const char *cmd, const char *path);
 /* loads the spec; prints the error and returns DR_EXIT_USAGE on bad input */
 int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec);
+/* the same with dr_spec_check_runnable: a spec to run as a trial (trial, render) */
+int dr_cli_load_trial_spec(const dr_cli_scenario *sc, dr_spec *spec);
 int dr_cli_is_help(const char *a);
 /* a whole number in [lo, hi] for option opt of command cmd; prints the error and returns -1 */
 int dr_cli_parse_count(const char *cmd, const char *opt, const char *v, unsigned long long lo,
@@ -39,9 +41,9 @@ int dr_cli_parse_count(const char *cmd, const char *opt, const char *v, unsigned
  * already reported) returns -1; prints the error and returns -1 when v is not one */
 int dr_cli_parse_u64(const char *cmd, const char *opt, const char *v, unsigned long long *out);
 struct dr_model;
-/* loads the spec and builds the model (malloc'd into *out); on bad input prints
- * "droprig CMD: ..." and returns DR_EXIT_USAGE */
-int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, struct dr_model **out);
+/* loads the spec (runnable: as a trial, dr_cli_load_trial_spec) and builds the model (malloc'd
+ * into *out); on bad input prints "droprig CMD: ..." and returns DR_EXIT_USAGE */
+int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, int runnable, struct dr_model **out);
 /* value of an option that takes one: argv[++*i], or an error message (cmd_export.c's own
  * loop; every other command parses through its dr_cli_cmd table) */
 const char *dr_cli_value(int argc, char **argv, int *i);

@@ -118,6 +118,15 @@ int dr_cli_load_spec(const dr_cli_scenario *sc, dr_spec *spec) {
   return DR_EXIT_OK;
 }
 
+int dr_cli_load_trial_spec(const dr_cli_scenario *sc, dr_spec *spec) {
+  char err[1024];
+  if (dr_config_load_trial_spec(sc->config, sc->sets, sc->nsets, spec, err, sizeof err) != 0) {
+    fprintf(stderr, "droprig: %s\n", err);
+    return DR_EXIT_USAGE;
+  }
+  return DR_EXIT_OK;
+}
+
 dr_rc dr_cli_write_atomic(const char *path, const char *data, size_t n, char *err, size_t errlen) {
   char tmp[4096];
   snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
@@ -147,10 +156,10 @@ dr_rc dr_cli_write_atomic(const char *path, const char *data, size_t n, char *er
   return DR_OK;
 }
 
-int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, dr_model **out) {
+int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, int runnable, dr_model **out) {
   *out = NULL;
   dr_spec spec;
-  int rc = dr_cli_load_spec(sc, &spec);
+  int rc = runnable ? dr_cli_load_trial_spec(sc, &spec) : dr_cli_load_spec(sc, &spec);
   if (rc) return rc;
   char err[1024];
   dr_model *m = malloc(sizeof *m);

@@ -415,7 +415,8 @@ int dr_cmd_replay(int argc, char **argv) {
     snprintf(a, sizeof a, "telemetry.rate=%.80s", rate);
     bad = dr_config_apply_set(&spec, a, err, sizeof err) != DR_OK;
   }
-  if (!bad) bad = dr_spec_validate(&spec, "--set", err, sizeof err) != DR_OK;
+  if (!bad && (sc.nsets || rate)) bad = dr_spec_validate(&spec, "--set", err, sizeof err) != DR_OK ||
+                              dr_spec_check_runnable(&spec, "--set", err, sizeof err) != DR_OK;
   if (bad || dr_model_build(&spec, model, err, sizeof err) != 0) {
     fprintf(stderr, "droprig replay: %s trial %ld: %s\n", file, trial, err);
     goto done;

@@ -257,7 +257,7 @@ int dr_cmd_render(int argc, char **argv) {
     snprintf(src_buf, sizeof src_buf, "%s trial %llu", h5, trial);
   } else {
     int rc = dr_cli_refuse_campaign_file("render", sc.config);
-    if (!rc) rc = dr_cli_load_spec(&sc, &spec);
+    if (!rc) rc = dr_cli_load_trial_spec(&sc, &spec);
     if (rc) return rc;
   }
   const char *src = h5 ? src_buf : sc.config ? sc.config : "(defaults)";

@@ -186,7 +186,8 @@ static int campaign_trial_model(const dr_cli_scenario *sc, int have_seed, unsign
     fprintf(stderr, "droprig trial: %s: --index %llu is out of range (the campaign has trials 0..%d)\n", sc->config,
             index, c->n_trials - 1);
     rc = DR_EXIT_USAGE;
-  } else if (dr_campaign_trial_spec(c, (int)index, &spec, NULL, err, sizeof err) != 0) {
+  } else if (dr_campaign_trial_spec(c, (int)index, &spec, NULL, err, sizeof err) != 0 ||
+             dr_spec_check_runnable(&spec, "the drawn values", err, sizeof err) != 0) {
     fprintf(stderr, "droprig trial: %s: trial %llu: %s\n", sc->config, index, err);
     rc = DR_EXIT_USAGE;
   } else if (!(m = malloc(sizeof *m))) {
@@ -242,7 +243,7 @@ int dr_cmd_trial(int argc, char **argv) {
     if (!have_index || dr_study_is_study_file(sc.config)) return dr_cli_refuse_campaign_file("trial", sc.config);
     rc = campaign_trial_model(&sc, have_seed, &seed, index, &model);
   } else {
-    rc = dr_cli_load_model(&sc, "trial", &model);
+    rc = dr_cli_load_model(&sc, "trial", 1, &model);
   }
   if (rc) return rc;
   rc = dr_cli_trial_run_print("trial", model, seed, index, &o, NULL, NULL);
@@ -289,7 +290,7 @@ int dr_cmd_rig(int argc, char **argv) {
   if (prc) return prc == DR_CLI_HELP ? DR_EXIT_OK : prc;
   if ((prc = dr_cli_refuse_campaign_file("rig", sc.config))) return prc;
   dr_model *model;
-  int rc = dr_cli_load_model(&sc, "rig", &model);
+  int rc = dr_cli_load_model(&sc, "rig", 0, &model);
   if (rc) return rc;
   dr_model_print(model, stdout);
   free(model);
