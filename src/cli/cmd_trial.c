@@ -25,7 +25,7 @@ static const dr_cli_opt trial_opts[] = {
     {O_SERIES, 0, "series", "FILE.csv", "write the telemetry time series (telemetry.rate) as CSV", 0},
     {O_IMPACT, 0, "impact", "FILE.csv", "write the ground force of every physics step in contact as CSV", 0},
     {O_SEED, 0, "seed", "S", "random streams of the trial (noise, gusts)", 0},
-    {O_INDEX, 0, "index", "I", "random streams of the trial (noise, gusts); with a campaign file as -c:\nrun its trial I as `droprig campaign` does (its draws and seed)", 0},
+    {O_INDEX, 0, "index", "I", "random streams of the trial (noise, gusts); with a campaign file as -c:\nrun its trial I as `droprig campaign` does (its draws and seed, for\nthe file's campaign.trials: lhs and saltelli draws depend on the count;\n`droprig replay OUT.h5 --trial I` re-runs a trial of a campaign as run)", 0},
     {0, 0, NULL, NULL, NULL, 0}};
 
 const dr_cli_cmd dr_cli_trial_cmd = {
@@ -36,8 +36,8 @@ const dr_cli_cmd dr_cli_trial_cmd = {
     "droprig trial --set release.height=2 --impact impact.csv --series series.csv\n"
     "droprig trial -c config/smoke.yaml --index 3 --json"};
 
-static void print_summary(const dr_model *m, const dr_result *r) {
-  printf("droprig trial: release %.2f m, roll %.2f pitch %.2f yaw %.2f deg, ground %s\n", m->spec.release_height,
+static void print_summary(const char *cmd, const dr_model *m, const dr_result *r) {
+  printf("droprig %s: release %.2f m, roll %.2f pitch %.2f yaw %.2f deg, ground %s\n", cmd, m->spec.release_height,
          m->spec.release_roll, m->spec.release_pitch, m->spec.release_yaw, m->spec.ground_enabled ? "on" : "off");
   if (m->spec.model == DR_MODEL_PAPER_REDUCED) printf("  model             paper_reduced: the paper's eqs. 15-16 (torque m_s g y_s about the hub), not free-fall physics\n");
   printf("  status            %s\n", dr_status_names[r->status]);
@@ -149,7 +149,7 @@ int dr_cli_trial_run_print(const char *cmd, const dr_model *model, unsigned long
   dr_result_write_json(&r, mem, extra_json);
   fclose(mem);
   if (o->json) fputs(buf, stdout);
-  else print_summary(model, &r);
+  else print_summary(cmd, model, &r);
   int status = DR_EXIT_OK;
   if ((r.status == DR_STATUS_NAN || r.status == DR_STATUS_ERROR) && !o->nan_ok) {
     fprintf(stderr, "droprig %s: the trial ended with status %s (numerical blow-up: its values are NaN; "
