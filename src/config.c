@@ -418,8 +418,9 @@ dr_rc dr_config_apply(const dr_config_doc *doc, dr_spec *spec, const char *const
     snprintf(src, sizeof src, "%s:%d", e->file, e->line);
     const dr_spec_key *k = dr_spec_find(e->key);
     if (!k) {
-      snprintf(err, errlen, "%s: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys",
-               src, e->key, e->value);
+      const char *near = dr_spec_nearest_key(e->key);
+      snprintf(err, errlen, "%s: unknown key '%s' (value '%s');%s%s%s `droprig config --keys` lists the keys",
+               src, e->key, e->value, near ? " did you mean '" : "", near ? near : "", near ? "'?" : "");
       return DR_BAD_INPUT;
     }
     dr_rc rc = dr_spec_set(spec, k, e->value, src, err, errlen);
@@ -441,8 +442,9 @@ dr_rc dr_config_apply_set(dr_spec *spec, const char *assignment, char *err, size
   key[n] = '\0';
   const dr_spec_key *k = dr_spec_find(key);
   if (!k) {
-    snprintf(err, errlen, "--set: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys",
-             key, eq + 1);
+    const char *near = dr_spec_nearest_key(key);
+    snprintf(err, errlen, "--set: unknown key '%s' (value '%s');%s%s%s `droprig config --keys` lists the keys", key,
+             eq + 1, near ? " did you mean '" : "", near ? near : "", near ? "'?" : "");
     return DR_BAD_INPUT;
   }
   return dr_spec_set(spec, k, eq + 1, "--set", err, errlen);
@@ -477,8 +479,60 @@ void dr_config_locate_error(const dr_config_doc *doc, const char *path, char *er
   snprintf(err, errlen, "%s:%d: %s", e->file, e->line, rest);
 }
 
-dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
-                          char *err, size_t errlen) {
+/* the value an assignment list gives key (the last one), or NULL */
+static const char *set_value(const char *const *sets, int nsets, const char *key, size_t klen) {
+  const char *v = NULL;
+  for (int i = 0; i < nsets; i++)
+    if (!strncmp(sets[i], key, klen) && sets[i][klen] == '=') v = sets[i] + klen + 1;
+  return v;
+}
+
+/* a validation error names its first key ("SRC: key 'K': ...") and, for a check across keys, the
+ * others as dotted words. When K is not one the user gave but another named key is (--set first, it
+ * is applied last, then the file), the message is put to that key: "--set: key 'K2': value 'V2'
+ * conflicts: ..." so the value the user typed is the one blamed; a K given by --set is said to come from --set. */
+static void blame_user_key(const dr_config_doc *doc, const char *const *sets, int nsets, char *err, size_t errlen) {
+  const char *p = strstr(err, ": key '");
+  if (!p) return;
+  const char *k = p + 7, *q = strchr(k, '\'');
+  if (!q) return;
+  size_t kl = (size_t)(q - k);
+  if (set_value(sets, nsets, k, kl)) { /* K is the user's, given last by --set: say so */
+    char rest[1024];
+    snprintf(rest, sizeof rest, "%s", p + 2);
+    snprintf(err, errlen, "--set: %s", rest);
+    return;
+  }
+  if (doc && last_entry(doc, k, kl)) return; /* K is the file's: dr_config_locate_error names its line */
+  const char *src = NULL, *val = NULL;
+  char key[128] = "", where[300] = "";
+  for (const char *w = q + 1; *w && !src; w++) { /* the other dotted keys the message names */
+    if (!(w[-1] == ' ' || w[-1] == '(' || w[-1] == '\'') || !(*w >= 'a' && *w <= 'z')) continue;
+    size_t n = strspn(w, "abcdefghijklmnopqrstuvwxyz_.0123456789");
+    while (n > 0 && w[n - 1] == '.') n--;
+    if (n < 3 || !memchr(w, '.', n) || n >= sizeof key || !dr_spec_find_n(w, n)) continue;
+    const dr_config_entry *e = doc ? last_entry(doc, w, n) : NULL;
+    if ((val = set_value(sets, nsets, w, n))) src = "--set";
+    else if (e) {
+      snprintf(where, sizeof where, "%s:%d", e->file, e->line);
+      src = where;
+      val = e->value;
+    }
+    if (src) {
+      memcpy(key, w, n);
+      key[n] = '\0';
+    }
+  }
+  if (!src) return;
+  char rest[1024], first[128], v[512];
+  snprintf(rest, sizeof rest, "%s", p + 2);
+  snprintf(first, sizeof first, "%.*s", (int)(kl < sizeof first ? kl : sizeof first - 1), k);
+  snprintf(v, sizeof v, "%s", val);
+  snprintf(err, errlen, "%s: key '%s': value '%s' conflicts with %s (its default): %s", src, key, v, first, rest);
+}
+
+static dr_rc load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, int runnable, char *err,
+                       size_t errlen) {
   *spec = dr_default_spec();
   dr_config_doc doc;
   memset(&doc, 0, sizeof doc);
@@ -491,8 +545,22 @@ dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, 
     }
   }
   for (int i = 0; i < nsets && rc == DR_OK; i++) rc = dr_config_apply_set(spec, sets[i], err, errlen);
-  if (rc == DR_OK && (rc = dr_spec_validate(spec, path ? path : "(defaults)", err, errlen)) != DR_OK && path)
-    dr_config_locate_error(&doc, path, err, errlen);
+  const char *src = path ? path : "(defaults)";
+  if (rc == DR_OK && ((rc = dr_spec_validate(spec, src, err, errlen)) != DR_OK ||
+                      (runnable && (rc = dr_spec_check_runnable(spec, src, err, errlen)) != DR_OK))) {
+    blame_user_key(path ? &doc : NULL, sets, nsets, err, errlen);
+    if (path) dr_config_locate_error(&doc, path, err, errlen);
+  }
   dr_config_free(&doc);
   return rc;
+}
+
+dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, char *err,
+                          size_t errlen) {
+  return load_spec(path, sets, nsets, spec, 0, err, errlen);
+}
+
+dr_rc dr_config_load_trial_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec, char *err,
+                                size_t errlen) {
+  return load_spec(path, sets, nsets, spec, 1, err, errlen);
 }

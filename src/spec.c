@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "dr_assert.h"
+#include "json.h"
 #include "mathx.h"
 
 dr_spec dr_default_spec(void) {
@@ -38,6 +39,12 @@ const dr_spec_key *dr_spec_keys(int *n) {
 const dr_spec_key *dr_spec_find(const char *key) {
   for (int i = 0; i < DR_NKEYS; i++)
     if (strcmp(dr_keys[i].key, key) == 0) return &dr_keys[i];
+  return NULL;
+}
+
+const dr_spec_key *dr_spec_find_n(const char *key, size_t n) {
+  for (int i = 0; i < DR_NKEYS; i++)
+    if (strlen(dr_keys[i].key) == n && strncmp(dr_keys[i].key, key, n) == 0) return &dr_keys[i];
   return NULL;
 }
 
@@ -89,8 +96,9 @@ static int parse_double(const char *text, double *out) {
   char *end;
   errno = 0;
   double v = strtod(text, &end);
+  if (end == text) return -1; /* nothing read: "" and a blank " " alike (not 0) */
   while (*end == ' ' || *end == '\t') end++;
-  if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+  if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
   *out = v;
   return 0;
 }
@@ -305,6 +313,23 @@ dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t e
              source, s->loads_force_window, s->loads_impact_window);
     return DR_BAD_INPUT;
   }
+  if (!(0.5 * s->rig_gear_length - s->rig_gear_radius > 0)) { /* a leg is a capsule: its length holds both caps */
+    snprintf(err, errlen, "%s: key 'rig.gear_length': value '%g' m is not longer than the leg's diameter "
+             "(2 x rig.gear_radius = %g m)", source, s->rig_gear_length, 2 * s->rig_gear_radius);
+    return DR_BAD_INPUT;
+  }
+  /* the rotor drag -k w v (src/rotor.h) is applied as an explicit force once a step: on the lightest end
+     of the vehicle it may carry (a motor and a third of its arm) it damps at up to k w_max / m; an
+     explicit damping step is stable only below 2 / dt (issue 32: in-range values blew up to NaN) */
+  double m_end = s->rig_motor_mass + s->rig_arm_mass / 3.0, rot_rate = s->flight_rotor_drag * s->rotor_w_max / m_end;
+  if (s->flight_enabled && rot_rate * s->sim_dt > 2.0) {
+    snprintf(err, errlen, "%s: key 'flight.rotor_drag': value '%g' N s^2/m is too large for sim.dt = %g s: applied once a "
+             "step, the rotor drag damps a rotor's end of the vehicle (rig.motor_mass + rig.arm_mass / 3 = %g kg) at up "
+             "to k x rotor.w_max / m = %g 1/s, above 2 / sim.dt = %g 1/s (it would oscillate and blow up); lower "
+             "flight.rotor_drag, sim.dt or rotor.w_max", source, s->flight_rotor_drag, s->sim_dt, m_end, rot_rate,
+             2.0 / s->sim_dt);
+    return DR_BAD_INPUT;
+  }
   if (s->rig_arm_root >= s->rig_arm_length) {
     snprintf(err, errlen, "%s: key 'rig.arm_root': value '%g' m is not inside the arm (rig.arm_length = %g m)",
              source, s->rig_arm_root, s->rig_arm_length);
@@ -326,15 +351,9 @@ int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_ke
   return 1;
 }
 
-/* the shortest %g form that reads back to the same double (0.6, not 0.59999999999999998):
- * %.1g .. %.17g, the first that round-trips (%.17g always does) */
-static const char *fmt_shortest(char *buf, size_t len, double v) {
-  for (int prec = 1; prec <= 17; prec++) {
-    snprintf(buf, len, "%.*g", prec, v);
-    if (strtod(buf, NULL) == v) break;
-  }
-  return buf;
-}
+/* the shortest decimal that reads back to the same double (0.6, not 0.59999999999999998;
+ * 30, not 3e+01): src/json.h */
+static const char *fmt_shortest(char *buf, size_t len, double v) { return dr_fmt_double(buf, len, v); }
 
 void dr_spec_dump(const dr_spec *s, FILE *f) {
   char buf[64], v[3][32];
@@ -354,4 +373,58 @@ void dr_spec_dump(const dr_spec *s, FILE *f) {
     }
     fprintf(f, "  # %s; %s\n", k->unit, k->doc);
   }
+}
+
+int dr_edit_distance(const char *a, const char *b) {
+  size_t n = strlen(a), m = strlen(b);
+  if (n > 63 || m > 63) return 1000;
+  int d[64][64];
+  for (size_t i = 0; i <= n; i++) d[i][0] = (int)i;
+  for (size_t j = 0; j <= m; j++) d[0][j] = (int)j;
+  for (size_t i = 1; i <= n; i++)
+    for (size_t j = 1; j <= m; j++) {
+      int sub = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+      int del = d[i - 1][j] + 1, ins = d[i][j - 1] + 1;
+      int best = sub < del ? sub : del;
+      d[i][j] = best < ins ? best : ins;
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < d[i][j])
+        d[i][j] = d[i - 2][j - 2] + 1; /* "heigth" */
+    }
+  return d[n][m];
+}
+
+const char *dr_spec_nearest_key(const char *key) {
+  int n, best = 1000;
+  const dr_spec_key *k = dr_spec_keys(&n), *hit = NULL;
+  for (int i = 0; i < n; i++) {
+    int d = dr_edit_distance(key, k[i].key);
+    if (d < best) {
+      best = d;
+      hit = &k[i];
+    }
+  }
+  int lim = (int)strlen(key) / 4;
+  lim = lim < 1 ? 1 : lim > 3 ? 3 : lim;
+  return hit && best <= lim ? hit->key : NULL;
+}
+
+dr_rc dr_spec_check_runnable(const dr_spec *s, const char *source, char *err, size_t errlen) {
+  /* the stage's bodies hang in a chain of sliders: frame - x carriage - y carriage with the battery.
+     The sequential-impulse solver that keeps the sliders together converges badly when linked bodies
+     differ in mass by more than ~100 times (issue 32: a 0.1 g carriage under a 0.2 kg battery blew up
+     to NaN while every value was in its range) */
+  double m_frame = s->rig_hub_mass + 4.0 * (s->rig_arm_mass + s->rig_motor_mass + s->rig_gear_mass) + s->rig_stage_mass;
+  double m_x = s->rig_carriage_mass, m_y = s->rig_carriage_mass + s->battery_mass;
+  double r_fx = fmax(m_frame, m_x) / fmin(m_frame, m_x), r_xy = fmax(m_x, m_y) / fmin(m_x, m_y);
+  if (r_fx > DR_STAGE_MASS_RATIO || r_xy > DR_STAGE_MASS_RATIO) {
+    int fx = r_fx > DR_STAGE_MASS_RATIO;
+    snprintf(err, errlen, "%s: key 'rig.carriage_mass': value '%g' kg makes the %s %.0f times %s the %s (%g kg against "
+             "%g kg; at most %g): the slider solver of the stage does not converge for such mass ratios (a trial "
+             "blows up to NaN); change rig.carriage_mass, %s", source, s->rig_carriage_mass, fx ? "frame" : "y carriage with the battery",
+             fx ? r_fx : r_xy, (fx ? m_frame > m_x : m_y > m_x) ? "heavier than" : "lighter than",
+             fx ? "x carriage" : "x carriage", fx ? m_frame : m_y, m_x, (double)DR_STAGE_MASS_RATIO,
+             fx ? "or the frame's masses (rig.hub_mass, rig.arm_mass, rig.motor_mass, rig.gear_mass)" : "or battery.mass");
+    return DR_BAD_INPUT;
+  }
+  return DR_OK;
 }

@@ -365,6 +365,13 @@ typedef struct dr_spec_key {
 dr_spec dr_default_spec(void);
 const dr_spec_key *dr_spec_keys(int *n);
 const dr_spec_key *dr_spec_find(const char *key);
+/* the same for the first n characters of key */
+const dr_spec_key *dr_spec_find_n(const char *key, size_t n);
+/* Levenshtein distance of a and b, a swap of neighbours counting as one edit (up to 63
+ * characters each; longer: 1000) */
+int dr_edit_distance(const char *a, const char *b);
+/* the key nearest to a misspelled one (at most 1 edit per 4 characters, 3 at most), or NULL */
+const char *dr_spec_nearest_key(const char *key);
 /* parse a scalar text value (YAML scalar or --set text) into field k; DR_OK, else
  * DR_BAD_INPUT with a message naming source, key and value in err */
 dr_rc dr_spec_set(dr_spec *s, const dr_spec_key *k, const char *text, const char *source, char *err,
@@ -378,6 +385,9 @@ void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v);
 /* the IMU (src/imu.h) delivers each sample imu.latency after measuring it, from a ring of
  * DR_IMU_BUF samples; dr_spec_validate refuses a spec whose samples in flight do not fit */
 #define DR_IMU_BUF 256
+/* largest mass ratio between linked stage bodies (frame - x carriage - y carriage + battery) that
+ * dr_spec_validate admits (the slider solver's convergence; issue 32) */
+#define DR_STAGE_MASS_RATIO 100
 /* worst case of samples in flight for latency (s) and rate (Hz): every sample of one latency
  * window plus the one just taken */
 double dr_spec_imu_in_flight(double latency, double rate);
@@ -387,6 +397,10 @@ dr_rc dr_spec_check_imu(const dr_spec *s, char *err, size_t errlen);
 /* every range and the cross-field checks (e.g. offsets within travel); DR_OK, or
  * DR_BAD_INPUT with the message in err */
 dr_rc dr_spec_validate(const dr_spec *s, const char *source, char *err, size_t errlen);
+/* the checks a spec that validates must also pass to be run as a trial (a model can still be built
+ * from it, e.g. to compute inertias): today the mass ratio of the stage's linked bodies
+ * (DR_STAGE_MASS_RATIO). DR_OK, or DR_BAD_INPUT with a message that says why. */
+dr_rc dr_spec_check_runnable(const dr_spec *s, const char *source, char *err, size_t errlen);
 int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_key);
 /* write every key as YAML (key: value  # unit, doc) */
 void dr_spec_dump(const dr_spec *s, FILE *f);
