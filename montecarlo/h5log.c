@@ -26,6 +26,7 @@
 #include "spec.h"
 
 #define DR_TRIALS_TMP "/trials.finish_tmp" /* sorted copy while finishing, then renamed */
+#define DR_ARRAYS_TMP "/trials_arrays.finish_tmp"
 #define DR_SUMMARY_GROUP "/summary"
 #define DR_COLUMNS "/columns" /* name, unit, doc of each /trials member */
 #define DR_TABLE_CHUNK_ROWS 256
@@ -36,8 +37,12 @@ _Static_assert(sizeof(int) == 4, "I32 columns are stored as C int / H5T_NATIVE_I
 struct dr_h5 {
   hid_t file;
   hid_t trials;   /* the /trials dataset */
-  hid_t mtype;    /* memory compound type of `schema` */
-  hsize_t nrows;  /* current extent of /trials */
+  hid_t mtype;    /* memory compound type of its members in a row of `schema` */
+  hid_t arrays;   /* /trials_arrays (index and the array columns), or invalid: no array
+                     columns, or a format 1 file resumed (arrays in /trials) */
+  hid_t amtype;   /* memory compound type of its members */
+  int part;       /* the columns /trials holds: DR_H5I_PART_SCALARS with arrays, else ALL */
+  hsize_t nrows;  /* current extent of /trials (and /trials_arrays) */
   int in_order;   /* /trials was empty at create and every row since came with a strictly
                      increasing index: already sorted and unique, dr_h5_finish reads nothing */
   int last_index; /* index of the last row appended (in_order) */
@@ -57,8 +62,9 @@ static hsize_t table_chunk_rows(size_t row_size) {
 }
 
 /* /columns: one row (name, unit, doc; variable-length UTF-8 strings) per member of
- * /trials, in member order, so a reader needs no positional attribute arrays */
-static int write_columns_table(hid_t file, const dr_schema *s) {
+ * /trials (the columns of s in part), in member order, so a reader needs no positional
+ * attribute arrays */
+static int write_columns_table(hid_t file, const dr_schema *s, int part) {
   typedef struct {
     const char *name, *unit, *doc;
   } crow;
@@ -66,8 +72,9 @@ static int write_columns_table(hid_t file, const dr_schema *s) {
   hid_t st = dr_h5i_vlen_str_type(H5T_CSET_UTF8), t = H5I_INVALID_HID, sp = H5I_INVALID_HID, d = H5I_INVALID_HID;
   crow *rows = malloc((size_t)(s->ncols ? s->ncols : 1) * sizeof *rows);
   if (st < 0 || !rows) goto done;
-  for (int i = 0; i < s->ncols; i++) rows[i] = (crow){s->cols[i].name, s->cols[i].unit, s->cols[i].doc};
-  hsize_t n = (hsize_t)s->ncols;
+  hsize_t n = 0;
+  for (int i = 0; i < s->ncols; i++)
+    if (dr_h5i_col_in_part(s, i, part)) rows[n++] = (crow){s->cols[i].name, s->cols[i].unit, s->cols[i].doc};
   if ((t = H5Tcreate(H5T_COMPOUND, sizeof(crow))) < 0 || H5Tinsert(t, "name", offsetof(crow, name), st) < 0 ||
       H5Tinsert(t, "unit", offsetof(crow, unit), st) < 0 || H5Tinsert(t, "doc", offsetof(crow, doc), st) < 0)
     goto done;
@@ -84,16 +91,20 @@ done:
   return ok ? 0 : -1;
 }
 
-/* creates an empty extendible compound table with units/docs attributes */
-static hid_t create_table(hid_t file, const char *path, const dr_schema *s, hid_t mtype) {
+/* creates an empty extendible compound table of the columns of s in part (mtype: their
+ * memory type) with units/docs attributes; /trials also gets /columns, the arrays part
+ * (/trials_arrays) the attribute positions: each member's column in the row of s */
+static hid_t create_table(hid_t file, const char *path, const dr_schema *s, hid_t mtype, int part) {
   hid_t ftype = H5I_INVALID_HID, space = H5I_INVALID_HID, dcpl = H5I_INVALID_HID;
   hid_t dset = H5I_INVALID_HID;
   const char **units = NULL, **docs = NULL;
+  int *pos = NULL;
   void *fill = NULL;
   int ok = 0;
-  hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = table_chunk_rows(s->row_size);
+  hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk;
   /* packed on disk: no padding bytes in the file, HDF5 converts on read/write */
   if ((ftype = H5Tcopy(mtype)) < 0 || H5Tpack(ftype) < 0) goto done;
+  chunk = table_chunk_rows(H5Tget_size(ftype) > 0 ? H5Tget_size(ftype) : s->row_size);
   if ((space = H5Screate_simple(1, &dims, &maxdims)) < 0) goto done;
   if ((dcpl = H5Pcreate(H5P_DATASET_CREATE)) < 0 || H5Pset_chunk(dcpl, 1, &chunk) < 0) goto done;
   if (!(fill = calloc(1, s->row_size))) goto done;
@@ -103,18 +114,25 @@ static hid_t create_table(hid_t file, const char *path, const dr_schema *s, hid_
   if (dset < 0) goto done;
   units = malloc((size_t)s->ncols * sizeof *units);
   docs = malloc((size_t)s->ncols * sizeof *docs);
-  if (!units || !docs) goto done;
+  pos = malloc((size_t)s->ncols * sizeof *pos);
+  if (!units || !docs || !pos) goto done;
+  size_t n = 0;
   for (int i = 0; i < s->ncols; i++) {
-    units[i] = s->cols[i].unit;
-    docs[i] = s->cols[i].doc;
+    if (!dr_h5i_col_in_part(s, i, part)) continue;
+    units[n] = s->cols[i].unit;
+    docs[n] = s->cols[i].doc;
+    pos[n++] = i;
   }
-  if (dr_h5i_write_attr_strings(dset, "units", units, (size_t)s->ncols) < 0) goto done;
-  if (dr_h5i_write_attr_strings(dset, "docs", docs, (size_t)s->ncols) < 0) goto done;
-  if (!strcmp(path, DR_TRIALS) && write_columns_table(file, s) < 0) goto done;
+  if (dr_h5i_write_attr_strings(dset, "units", units, n) < 0) goto done;
+  if (dr_h5i_write_attr_strings(dset, "docs", docs, n) < 0) goto done;
+  if (part == DR_H5I_PART_ARRAYS && dr_h5i_write_attr_raw(dset, "positions", H5T_STD_I32LE, H5T_NATIVE_INT, n, pos) < 0)
+    goto done;
+  if (!strcmp(path, DR_TRIALS) && write_columns_table(file, s, part) < 0) goto done;
   ok = 1;
 done:
   free(units);
   free(docs);
+  free(pos);
   free(fill);
   dr_h5i_close_id(&dcpl, H5Pclose);
   dr_h5i_close_id(&space, H5Sclose);
@@ -158,6 +176,8 @@ const char *dr_h5_path(const dr_h5 *h) {
 
 static void h5_free(dr_h5 *h) {
   if (!h) return;
+  dr_h5i_close_id(&h->arrays, H5Dclose);
+  dr_h5i_close_id(&h->amtype, H5Tclose);
   dr_h5i_close_id(&h->trials, H5Dclose);
   dr_h5i_close_id(&h->mtype, H5Tclose);
   dr_h5i_close_id(&h->file, H5Fclose);
@@ -168,7 +188,8 @@ static void h5_free(dr_h5 *h) {
 static dr_h5 *h5_alloc(const char *path, const dr_schema *schema) {
   dr_h5 *h = calloc(1, sizeof *h);
   if (!h) return NULL;
-  h->file = h->trials = h->mtype = H5I_INVALID_HID;
+  h->file = h->trials = h->mtype = h->arrays = h->amtype = H5I_INVALID_HID;
+  h->part = DR_H5I_PART_ALL;
   h->schema = *schema;
   if (!(h->path = dr_h5i_dup_str(path))) {
     free(h);
@@ -242,8 +263,14 @@ static int create_impl(const char *path, int force, const dr_h5_meta *meta,
       dr_h5i_write_attr_raw(h->file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &fv) < 0)
     goto bad;
   what = "/trials";
-  if ((h->mtype = schema_mtype(&h->schema)) < 0) goto bad;
-  if ((h->trials = create_table(h->file, DR_TRIALS, &h->schema, h->mtype)) < 0) goto bad;
+  h->part = dr_h5i_schema_has_arrays(&h->schema) ? DR_H5I_PART_SCALARS : DR_H5I_PART_ALL;
+  if ((h->mtype = dr_h5i_schema_mtype_part(&h->schema, H5I_INVALID_HID, h->part)) < 0) goto bad;
+  if ((h->trials = create_table(h->file, DR_TRIALS, &h->schema, h->mtype, h->part)) < 0) goto bad;
+  if (h->part == DR_H5I_PART_SCALARS) {
+    what = DR_TRIALS_ARRAYS;
+    if ((h->amtype = dr_h5i_schema_mtype_part(&h->schema, H5I_INVALID_HID, DR_H5I_PART_ARRAYS)) < 0) goto bad;
+    if ((h->arrays = create_table(h->file, DR_TRIALS_ARRAYS, &h->schema, h->amtype, DR_H5I_PART_ARRAYS)) < 0) goto bad;
+  }
   h->in_order = 1;
   h->last_index = -1;
   what = "groups /timeseries and /summary";
@@ -305,10 +332,12 @@ static int open_resume_impl(const char *path, const dr_schema *schema, dr_h5 **o
   unsigned char *flags = NULL;
   int *idx = NULL;
   dr_schema *stored = NULL;
+  dr_h5i_rows rows;
+  dr_h5i_rows_init(&rows);
   hid_t itype = H5I_INVALID_HID;
   rc = -1;
   int r = dr_h5i_read_attr_num(h->file, "format_version", H5T_NATIVE_INT, &fv);
-  if (r != 0 || fv != DR_H5_FORMAT_VERSION) {
+  if (r != 0 || fv < 1 || fv > DR_H5_FORMAT_VERSION) {
     if (r < 0)
       dr_h5i_h5fail(err, errlen, "%s: cannot read root attribute format_version", path);
     else if (r == 1)
@@ -325,29 +354,33 @@ static int open_resume_impl(const char *path, const dr_schema *schema, dr_h5 **o
     goto done;
   }
   h->n_trials = nt;
-  /* a kill inside finish before its close can leave the sorted copy: drop it */
-  int tmp = dr_h5i_path_exists(h->file, DR_TRIALS_TMP);
-  if (tmp > 0 && H5Ldelete(h->file, DR_TRIALS_TMP, H5P_DEFAULT) < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot remove leftover %s", path, DR_TRIALS_TMP);
-    goto done;
-  }
-  if ((h->trials = H5Dopen2(h->file, DR_TRIALS, H5P_DEFAULT)) < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot open /trials", path);
-    goto done;
+  /* a kill inside finish before its close can leave the sorted copies: drop them */
+  const char *const tmps[2] = {DR_TRIALS_TMP, DR_ARRAYS_TMP};
+  for (int k = 0; k < 2; k++) {
+    int tmp = dr_h5i_path_exists(h->file, tmps[k]);
+    if (tmp > 0 && H5Ldelete(h->file, tmps[k], H5P_DEFAULT) < 0) {
+      dr_h5i_h5fail(err, errlen, "%s: cannot remove leftover %s", path, tmps[k]);
+      goto done;
+    }
   }
   if (!(stored = malloc(sizeof *stored))) {
     dr_h5i_fail(err, errlen, "%s: out of memory", path);
     goto done;
   }
-  if (dr_h5i_schema_from_dataset(h->trials, stored, path, DR_TRIALS, err, errlen) < 0) goto done;
+  /* /trials and /trials_arrays as they are: a format 1 file keeps its arrays in /trials */
+  if ((rc = dr_h5i_rows_open(h->file, path, stored, &rows, err, errlen)) < 0) goto done;
+  rc = -1;
   if (!dr_schema_equal(stored, schema)) {
     describe_mismatch(stored, schema, path, err, errlen);
     goto done;
   }
-  if ((h->mtype = schema_mtype(&h->schema)) < 0 || dr_h5i_table_nrows(h->trials, &h->nrows) < 0) {
-    dr_h5i_h5fail(err, errlen, "%s: cannot read the shape of /trials", path);
-    goto done;
-  }
+  h->trials = rows.trials;
+  h->mtype = rows.mt;
+  h->arrays = rows.arrays;
+  h->amtype = rows.amt;
+  h->nrows = rows.nrows;
+  h->part = h->arrays >= 0 ? DR_H5I_PART_SCALARS : DR_H5I_PART_ALL;
+  dr_h5i_rows_init(&rows); /* the handle owns them now */
   if (dr_h5i_ensure_group(h->file, DR_TS_GROUP) < 0 || dr_h5i_ensure_group(h->file, DR_SUMMARY_GROUP) < 0) {
     dr_h5i_h5fail(err, errlen, "%s: cannot create /timeseries or /summary", path);
     goto done;
@@ -385,6 +418,7 @@ static int open_resume_impl(const char *path, const dr_schema *schema, dr_h5 **o
   h = NULL;
   rc = 0;
 done:
+  dr_h5i_rows_close(&rows);
   dr_h5i_close_id(&itype, H5Tclose);
   free(stored);
   free(idx);
@@ -420,10 +454,16 @@ dr_rc dr_h5_append(dr_h5 *h, const void *rows, size_t nrows, char *err, size_t e
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
   int rc = 0;
-  if (table_write(h->trials, h->mtype, h->nrows, (hsize_t)nrows, rows) < 0)
+  if (table_write(h->trials, h->mtype, h->nrows, (hsize_t)nrows, rows) < 0) {
     rc = dr_h5i_h5fail(err, errlen, "%s: cannot append %zu rows to /trials at row %llu", h->path,
                 nrows, (unsigned long long)h->nrows);
-  else {
+  } else if (h->arrays >= 0 && table_write(h->arrays, h->amtype, h->nrows, (hsize_t)nrows, rows) < 0) {
+    rc = dr_h5i_h5fail(err, errlen, "%s: cannot append %zu rows to " DR_TRIALS_ARRAYS " at row %llu", h->path,
+                nrows, (unsigned long long)h->nrows);
+    hid_t stack = H5Eget_current_stack(); /* both tables keep their rows before the batch */
+    H5Dset_extent(h->trials, &h->nrows);
+    if (stack >= 0) H5Eclose_stack(stack);
+  } else {
     h->nrows += nrows;
     h->in_order = in_order;
     h->last_index = last;
@@ -501,9 +541,19 @@ dr_rc dr_h5_write_timeseries(dr_h5 *h, int index, int nsamples, int nchan, const
 
 static int read_all_impl(dr_h5 *h, void **rows, size_t *nrows, int *changed, char *err,
                          size_t errlen) {
-  int r = dr_h5i_table_read(h->trials, h->mtype, &h->schema, rows, nrows);
-  if (r == -2) return dr_h5i_fail(err, errlen, "%s: out of memory reading /trials", h->path);
-  if (r < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot read /trials", h->path);
+  *rows = NULL;
+  *nrows = 0;
+  *changed = 0;
+  if (h->nrows == 0) return 0;
+  dr_h5i_rows v = {h->trials, h->arrays, h->mtype, h->amtype, h->nrows}; /* a view: not closed */
+  if (h->nrows > SIZE_MAX / h->schema.row_size || !(*rows = malloc((size_t)h->nrows * h->schema.row_size)))
+    return dr_h5i_fail(err, errlen, "%s: out of memory reading /trials", h->path);
+  if (dr_h5i_rows_read(&v, &h->schema, 0, h->nrows, *rows) < 0) {
+    free(*rows);
+    *rows = NULL;
+    return dr_h5i_h5fail(err, errlen, "%s: cannot read /trials", h->path);
+  }
+  *nrows = (size_t)h->nrows;
   if (dr_rows_sort_dedupe_changed(&h->schema, *rows, nrows, changed) < 0) {
     free(*rows);
     *rows = NULL;
@@ -547,7 +597,7 @@ static int write_summary_impl(dr_h5 *h, const char *name, const dr_schema *s, co
     return dr_h5i_h5fail(err, errlen, "%s: cannot replace existing %s", h->path, dpath);
   hid_t mt = schema_mtype(s), d = H5I_INVALID_HID;
   int rc = -1;
-  if (mt >= 0 && (d = create_table(h->file, dpath, s, mt)) >= 0 &&
+  if (mt >= 0 && (d = create_table(h->file, dpath, s, mt, DR_H5I_PART_ALL)) >= 0 &&
       table_write(d, mt, 0, (hsize_t)n, rows) == 0)
     rc = 0;
   if (rc < 0) dr_h5i_h5fail(err, errlen, "%s: cannot write %s (%zu rows)", h->path, dpath, n);
@@ -677,22 +727,37 @@ static int finish_impl(dr_h5 *h, char *err, size_t errlen) {
   if (!h->in_order && read_all_impl(h, &rows, &n, &changed, err, errlen) < 0) return -1;
   int rc = 0;
   if (changed) {
-    /* write the sorted table beside the old one and swap links: a kill before the
-     * final close leaves the old table (metadata is not written before close) */
-    hid_t d = create_table(h->file, DR_TRIALS_TMP, &h->schema, h->mtype);
-    if (d < 0 || table_write(d, h->mtype, 0, (hsize_t)n, rows) < 0) {
+    /* write the sorted tables beside the old ones and swap links: a kill before the
+     * final close leaves the old tables (metadata is not written before close) */
+    hid_t d = create_table(h->file, DR_TRIALS_TMP, &h->schema, h->mtype, h->part), a = H5I_INVALID_HID;
+    int ok = d >= 0 && table_write(d, h->mtype, 0, (hsize_t)n, rows) == 0;
+    if (ok && h->arrays >= 0)
+      ok = (a = create_table(h->file, DR_ARRAYS_TMP, &h->schema, h->amtype, DR_H5I_PART_ARRAYS)) >= 0 &&
+           table_write(a, h->amtype, 0, (hsize_t)n, rows) == 0;
+    if (!ok) {
       rc = dr_h5i_h5fail(err, errlen, "%s: cannot write the sorted trial table", h->path);
       dr_h5i_close_id(&d, H5Dclose);
+      dr_h5i_close_id(&a, H5Dclose);
       H5Ldelete(h->file, DR_TRIALS_TMP, H5P_DEFAULT);
+      if (h->arrays >= 0) H5Ldelete(h->file, DR_ARRAYS_TMP, H5P_DEFAULT);
     } else {
       dr_h5i_close_id(&h->trials, H5Dclose);
       if (H5Ldelete(h->file, DR_TRIALS, H5P_DEFAULT) < 0 ||
           H5Lmove(h->file, DR_TRIALS_TMP, h->file, DR_TRIALS, H5P_DEFAULT, H5P_DEFAULT) < 0)
         rc = dr_h5i_h5fail(err, errlen, "%s: cannot replace /trials by the sorted table", h->path);
+      if (rc == 0 && h->arrays >= 0) {
+        dr_h5i_close_id(&h->arrays, H5Dclose);
+        if (H5Ldelete(h->file, DR_TRIALS_ARRAYS, H5P_DEFAULT) < 0 ||
+            H5Lmove(h->file, DR_ARRAYS_TMP, h->file, DR_TRIALS_ARRAYS, H5P_DEFAULT, H5P_DEFAULT) < 0)
+          rc = dr_h5i_h5fail(err, errlen, "%s: cannot replace " DR_TRIALS_ARRAYS " by the sorted table", h->path);
+      }
       dr_h5i_close_id(&d, H5Dclose);
+      dr_h5i_close_id(&a, H5Dclose);
     }
   }
   free(rows);
+  dr_h5i_close_id(&h->arrays, H5Dclose);
+  dr_h5i_close_id(&h->amtype, H5Tclose);
   dr_h5i_close_id(&h->trials, H5Dclose);
   dr_h5i_close_id(&h->mtype, H5Tclose);
   if (H5Fclose(h->file) < 0 && rc == 0) rc = dr_h5i_h5fail(err, errlen, "%s: close failed", h->path);

@@ -2,7 +2,7 @@
  * finish, commit. The row schema is schema.h; reading is h5read.h (h5read.c); the HDF5
  * helpers both share are h5util.c.
  *
- * File layout, format_version 1 (HDF5 default file format: no SWMR, no LIBVER_LATEST,
+ * File layout, format_version 2 (HDF5 default file format: no SWMR, no LIBVER_LATEST,
  * readable by h5dump, h5py and HDF5 >= 1.8):
  *
  *   /                         root attributes:
@@ -12,21 +12,32 @@
  *     n_trials                int32    planned trial count (indices are 0..n_trials-1)
  *     created                 string   ISO-8601 UTC creation time, "2024-05-01T12:34:56Z"
  *     shard                   string   "K/N" for shard K of N, "0/1" when not sharded
- *     format_version          int32    1
+ *     format_version          int32    2 (1: arrays inside /trials, see below)
  *   /trials                   1-D compound dataset, one row per trial, chunked, extendible
- *                             (maxdims unlimited), uncompressed. Members follow the schema
- *                             in order: F64 -> IEEE double, I32 -> 32-bit int, count > 1 ->
- *                             1-D array member of that length. Member 0 is `index` (trial
- *                             index), member 1 `status`. Fill value: index = -1 (a row that
- *                             was never written). After dr_h5_finish the rows are sorted by
+ *                             (maxdims unlimited), uncompressed. Members: the scalar
+ *                             columns of the schema in order (F64 -> IEEE double, I32 ->
+ *                             32-bit int), so that numpy/pandas read it as a plain table.
+ *                             Member 0 is `index` (trial index), member 1 `status`. Fill
+ *                             value: index = -1 (a row that was never written). After dr_h5_finish the rows are sorted by
  *                             index with no duplicate index; before it (run killed, not
  *                             finished) they are in completion order and may repeat.
  *                             Integer code columns (status, first_contact_part,
  *                             orientation_at_impact, device, cfg_controller_mode) are
  *                             H5T_ENUM over int32, so h5dump and h5py show their names;
- *                             array members also appear as scalar columns (com_x, ...,
+ *                             the array columns also appear as scalar columns (com_x, ...,
  *                             inertia_xx, ..., loads_arm_root_moment_max_0, ...).
  *     units, docs             attributes: string arrays aligned with the members
+ *   /trials_arrays            (only when the schema has array columns) the same kind of
+ *                             table, row for row with /trials (same count, same index in
+ *                             the same row, sorted and rewritten with it): member 0
+ *                             `index`, then the array columns (count > 1 -> 1-D array
+ *                             member of that length) in schema order.
+ *     units, docs             attributes as for /trials
+ *     positions               int32 array: each member's column number in the schema (the
+ *                             row readers rebuild, index = 0)
+ *                             Format 1 files have no /trials_arrays: their /trials holds
+ *                             every column in schema order, arrays included. Every reader
+ *                             (h5read.h) reads both layouts as the same row of the schema.
  *   /columns                  1-D compound (name, unit, doc: UTF-8 strings), one row per
  *                             /trials member in order
  *   /timeseries/<index>       2-D double dataset [n_samples x n_channels] for selected
@@ -58,7 +69,7 @@
 
 #include "schema.h"
 
-#define DR_H5_FORMAT_VERSION 1
+#define DR_H5_FORMAT_VERSION 2 /* 1: arrays in /trials (read, resumed in place in its layout) */
 
 /* ---- writer ---- */
 

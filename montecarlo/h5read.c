@@ -23,11 +23,12 @@ struct dr_h5r {
 
 struct dr_h5r_table {
   dr_h5r *r;
-  hid_t dset, ftype, fspace;
+  hid_t dset[2], ftype[2], fspace[2]; /* [1]: /trials_arrays joined to /trials (format 2), else invalid */
   char *dset_path;
   size_t nrows;
   int nm;
   dr_h5r_member *m;
+  int *src, *smi; /* member mi is member smi[mi] of dataset src[mi] */
 };
 
 /* ------------------------------------------------------------ files */
@@ -179,6 +180,35 @@ static void describe(hid_t ftype, unsigned mi, dr_h5r_member *m) {
   dr_h5i_close_id(&mt, H5Tclose);
 }
 
+/* /trials_arrays of a format 2 file joined to the open /trials: the file's layout checked
+ * (dr_h5i_rows_open), the members of both listed in the row's order */
+static int open_arrays(dr_h5r_table *t, char *err, size_t errlen) {
+  dr_h5r *r = t->r;
+  dr_schema *s = malloc(sizeof *s);
+  dr_h5i_rows rows;
+  int rc = s ? dr_h5i_rows_open(r->file, r->path, s, &rows, err, errlen) : dr_h5i_fail(err, errlen, "%s: out of memory", r->path);
+  if (s) dr_h5i_rows_close(&rows);
+  free(s);
+  if (rc < 0) return rc;
+  int na = t->nm, nb = 0, bad = 0;
+  if ((t->dset[1] = H5Dopen2(r->file, DR_TRIALS_ARRAYS, H5P_DEFAULT)) < 0 || (t->ftype[1] = H5Dget_type(t->dset[1])) < 0 ||
+      (t->fspace[1] = H5Dget_space(t->dset[1])) < 0 || (nb = H5Tget_nmembers(t->ftype[1])) < 1)
+    return dr_h5i_h5fail(err, errlen, "%s: cannot open " DR_TRIALS_ARRAYS, r->path);
+  int *pos = malloc((size_t)nb * sizeof *pos), pr = pos ? dr_h5i_read_attr_ints(t->dset[1], "positions", (size_t)nb, pos) : -1;
+  t->nm = na + nb - 1;
+  free(t->m);
+  t->m = calloc((size_t)t->nm + 1, sizeof *t->m);
+  t->src = calloc((size_t)t->nm + 1, sizeof *t->src);
+  t->smi = calloc((size_t)t->nm + 1, sizeof *t->smi);
+  if (!pos || !t->m || !t->src || !t->smi || pr < 0) rc = dr_h5i_fail(err, errlen, "%s: cannot list the members of %s", r->path, DR_TRIALS_ARRAYS);
+  else if (dr_h5i_join_order(na, nb, pr == 0 ? pos : NULL, t->src, t->smi, &bad) < 0)
+    rc = dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " attribute positions is invalid", r->path);
+  free(pos);
+  if (rc < 0) return rc;
+  for (int i = 0; i < t->nm; i++) describe(t->ftype[t->src[i]], (unsigned)t->smi[i], &t->m[i]);
+  return 0;
+}
+
 dr_rc dr_h5r_table_open(dr_h5r *r, const char *dset, dr_h5r_table **out, char *err, size_t errlen) {
   DR_ASSERT(r && dset && out);
   *out = NULL;
@@ -188,31 +218,33 @@ dr_rc dr_h5r_table_open(dr_h5r *r, const char *dset, dr_h5r_table **out, char *e
     return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: out of memory opening %s", r->path, dset));
   }
   t->r = r;
-  t->dset = t->ftype = t->fspace = H5I_INVALID_HID;
+  for (int k = 0; k < 2; k++) t->dset[k] = t->ftype[k] = t->fspace[k] = H5I_INVALID_HID;
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  int rc = -1;
+  int rc = -1, trials = !strcmp(dset, DR_TRIALS);
   hsize_t n = 0;
-  if (dr_h5i_path_exists(r->file, dset) <= 0 || (t->dset = H5Dopen2(r->file, dset, H5P_DEFAULT)) < 0) {
+  if (dr_h5i_path_exists(r->file, dset) <= 0 || (t->dset[0] = H5Dopen2(r->file, dset, H5P_DEFAULT)) < 0) {
     dr_h5i_fail(err, errlen, "%s: no %s dataset", r->path, dset);
-  } else if ((t->ftype = H5Dget_type(t->dset)) < 0 || H5Tget_class(t->ftype) != H5T_COMPOUND) {
+  } else if ((t->ftype[0] = H5Dget_type(t->dset[0])) < 0 || H5Tget_class(t->ftype[0]) != H5T_COMPOUND) {
     dr_h5i_fail(err, errlen, "%s: %s is not a compound (table) dataset", r->path, dset);
-  } else if ((t->fspace = H5Dget_space(t->dset)) < 0 || H5Sget_simple_extent_ndims(t->fspace) != 1 ||
-             H5Sget_simple_extent_dims(t->fspace, &n, NULL) < 0) {
+  } else if ((t->fspace[0] = H5Dget_space(t->dset[0])) < 0 || H5Sget_simple_extent_ndims(t->fspace[0]) != 1 ||
+             H5Sget_simple_extent_dims(t->fspace[0], &n, NULL) < 0) {
     dr_h5i_fail(err, errlen, "%s: %s is not a 1-D table", r->path, dset);
-  } else if ((t->nm = H5Tget_nmembers(t->ftype)) < 0 || !(t->m = calloc((size_t)t->nm + 1, sizeof *t->m))) {
+  } else if ((t->nm = H5Tget_nmembers(t->ftype[0])) < 0 || !(t->m = calloc((size_t)t->nm + 1, sizeof *t->m))) {
     dr_h5i_fail(err, errlen, "%s: cannot list the members of %s", r->path, dset);
-  } else if (!strcmp(dset, DR_TRIALS) && dr_h5i_check_trials(r->file, t->dset, r->path, n, err, errlen) < 0) {
+  } else if (trials && dr_h5i_check_trials(r->file, t->dset[0], r->path, n, err, errlen) < 0) {
     rc = DR_H5I_BAD; /* the campaign table: its contract checked before a row is read */
   } else {
-    for (int i = 0; i < t->nm; i++) describe(t->ftype, (unsigned)i, &t->m[i]);
+    for (int i = 0; i < t->nm; i++) describe(t->ftype[0], (unsigned)i, &t->m[i]);
     t->nrows = (size_t)n;
-    rc = 0;
+    int two = trials ? dr_h5i_is_dataset(r->file, DR_TRIALS_ARRAYS) : 0;
+    rc = two < 0 ? dr_h5i_fail(err, errlen, "%s: cannot look up " DR_TRIALS_ARRAYS, r->path)
+                 : two ? open_arrays(t, err, errlen) : 0;
   }
   dr_h5i_quiet_end(&q);
   if (rc != 0) {
     dr_h5r_table_close(t);
-    return rc == DR_H5I_BAD || !strcmp(dset, DR_TRIALS) ? DR_BAD_INPUT : DR_FAIL;
+    return rc == DR_H5I_BAD || trials ? DR_BAD_INPUT : DR_FAIL;
   }
   *out = t;
   return DR_OK;
@@ -222,14 +254,22 @@ void dr_h5r_table_close(dr_h5r_table *t) {
   if (!t) return;
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  dr_h5i_close_id(&t->fspace, H5Sclose);
-  dr_h5i_close_id(&t->ftype, H5Tclose);
-  dr_h5i_close_id(&t->dset, H5Dclose);
+  for (int k = 0; k < 2; k++) {
+    dr_h5i_close_id(&t->fspace[k], H5Sclose);
+    dr_h5i_close_id(&t->ftype[k], H5Tclose);
+    dr_h5i_close_id(&t->dset[k], H5Dclose);
+  }
   dr_h5i_quiet_end(&q);
   free(t->m);
+  free(t->src);
+  free(t->smi);
   free(t->dset_path);
   free(t);
 }
+
+/* dataset, stored type and member number of member mi */
+static int msrc(const dr_h5r_table *t, int mi) { return t->src ? t->src[mi] : 0; }
+static unsigned mnum(const dr_h5r_table *t, int mi) { return t->smi ? (unsigned)t->smi[mi] : (unsigned)mi; }
 
 size_t dr_h5r_table_nrows(const dr_h5r_table *t) { return t->nrows; }
 int dr_h5r_table_nmembers(const dr_h5r_table *t) { return t->nm; }
@@ -248,7 +288,28 @@ int dr_h5r_table_find(const dr_h5r_table *t, const char *name) {
 int dr_h5r_table_member_strings(dr_h5r_table *t, const char *attr, char ***v) {
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  int rc = t->nm > 0 ? dr_h5i_read_attr_strings(t->dset, attr, (size_t)t->nm, v) : 1;
+  *v = NULL;
+  int rc = 1;
+  if (!t->src) {
+    rc = t->nm > 0 ? dr_h5i_read_attr_strings(t->dset[0], attr, (size_t)t->nm, v) : 1;
+  } else { /* joined: the attribute of each dataset, in the row's order */
+    int n[2] = {H5Tget_nmembers(t->ftype[0]), H5Tget_nmembers(t->ftype[1])};
+    char **part[2] = {NULL, NULL};
+    if (n[0] > 0 && n[1] > 0 && dr_h5i_read_attr_strings(t->dset[0], attr, (size_t)n[0], &part[0]) == 0 &&
+        dr_h5i_read_attr_strings(t->dset[1], attr, (size_t)n[1], &part[1]) == 0 &&
+        (*v = calloc((size_t)t->nm + 1, sizeof **v))) {
+      rc = 0;
+      for (int i = 0; i < t->nm; i++) { /* moved out of the parts: each string freed once */
+        (*v)[i] = part[t->src[i]][t->smi[i]];
+        part[t->src[i]][t->smi[i]] = NULL;
+      }
+    }
+    for (int k = 0; k < 2; k++) {
+      if (!part[k]) continue;
+      for (int i = 0; i < n[k]; i++) free(part[k][i]);
+      free(part[k]);
+    }
+  }
   dr_h5i_quiet_end(&q);
   if (rc != 0) *v = NULL;
   return rc == 0;
@@ -258,7 +319,7 @@ int dr_h5r_table_enum_name(const dr_h5r_table *t, int mi, int code, char *buf, s
   if (mi < 0 || mi >= t->nm || t->m[mi].kind != DR_H5R_ENUM) return -1;
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  hid_t et = H5Tget_member_type(t->ftype, (unsigned)mi);
+  hid_t et = H5Tget_member_type(t->ftype[msrc(t, mi)], mnum(t, mi));
   int rc = et >= 0 && H5Tenum_nameof(et, &code, buf, len) >= 0 ? 0 : -1;
   dr_h5i_close_id(&et, H5Tclose);
   dr_h5i_quiet_end(&q);
@@ -271,7 +332,7 @@ int dr_h5r_table_enum_name(const dr_h5r_table *t, int mi, int code, char *buf, s
 static hid_t member_mtype(const dr_h5r_table *t, int mi) {
   const dr_h5r_member *m = &t->m[mi];
   if (m->kind == DR_H5R_ENUM) {
-    hid_t fm = H5Tget_member_type(t->ftype, (unsigned)mi), mt = H5I_INVALID_HID;
+    hid_t fm = H5Tget_member_type(t->ftype[msrc(t, mi)], mnum(t, mi)), mt = H5I_INVALID_HID;
     if (fm < 0) return fm;
     if (!strcmp(m->name, "first_contact_part")) {
       mt = H5Tenum_create(H5T_NATIVE_INT);
@@ -301,26 +362,37 @@ static int table_read(dr_h5r_table *t, const int *sel, int nsel, size_t start, s
   if (start > t->nrows || nrows > t->nrows - start)
     return dr_h5i_fail(err, errlen, "%s: %s has %zu rows, rows %zu..%zu asked", path, ds, t->nrows, start, start + nrows);
   if (nrows == 0 || nsel == 0) return 0;
-  hid_t mt = H5Tcreate(H5T_COMPOUND, rowd * sizeof(double)), ms = H5I_INVALID_HID;
+  /* one read per dataset holding selected members; the second fills the members the first
+     left alone (HDF5 keeps what a compound memory type does not name) */
+  hid_t mt = H5I_INVALID_HID, ms = H5I_INVALID_HID;
   int rc = -1;
-  if (mt < 0) goto h5bad;
-  size_t off = 0;
-  for (int k = 0; k < nsel; k++) {
-    hid_t et = member_mtype(t, sel[k]);
-    herr_t e = et >= 0 ? H5Tinsert(mt, t->m[sel[k]].name, off * sizeof(double), et) : -1;
-    dr_h5i_close_id(&et, H5Tclose);
-    if (e < 0) goto h5bad;
-    off += (size_t)t->m[sel[k]].count;
-  }
   hsize_t hs = (hsize_t)start, hn = (hsize_t)nrows;
-  if ((ms = H5Screate_simple(1, &hn, NULL)) < 0 ||
-      H5Sselect_hyperslab(t->fspace, H5S_SELECT_SET, &hs, NULL, &hn, NULL) < 0 ||
-      H5Dread(t->dset, mt, ms, t->fspace, H5P_DEFAULT, out) < 0) {
-    dr_h5i_fail(err, errlen, "%s: cannot read %s rows %zu..%zu", path, ds, start, start + nrows - 1);
-    goto done;
+  if ((ms = H5Screate_simple(1, &hn, NULL)) < 0) goto h5bad;
+  for (int src = 0; src < 2; src++) {
+    if (t->dset[src] < 0) continue;
+    if ((mt = H5Tcreate(H5T_COMPOUND, rowd * sizeof(double))) < 0) goto h5bad;
+    size_t off = 0;
+    int any = 0;
+    for (int k = 0; k < nsel; k++) {
+      if (msrc(t, sel[k]) == src) {
+        hid_t et = member_mtype(t, sel[k]);
+        herr_t e = et >= 0 ? H5Tinsert(mt, t->m[sel[k]].name, off * sizeof(double), et) : -1;
+        dr_h5i_close_id(&et, H5Tclose);
+        if (e < 0) goto h5bad;
+        any = 1;
+      }
+      off += (size_t)t->m[sel[k]].count;
+    }
+    if (any && (H5Sselect_hyperslab(t->fspace[src], H5S_SELECT_SET, &hs, NULL, &hn, NULL) < 0 ||
+                H5Dread(t->dset[src], mt, ms, t->fspace[src], H5P_DEFAULT, out) < 0)) {
+      dr_h5i_fail(err, errlen, "%s: cannot read %s rows %zu..%zu", path, src ? DR_TRIALS_ARRAYS : ds, start,
+                  start + nrows - 1);
+      goto done;
+    }
+    dr_h5i_close_id(&mt, H5Tclose);
   }
   /* enums were read as native ints into their double slot: widen them in place */
-  off = 0;
+  size_t off = 0;
   for (int k = 0; k < nsel; k++) {
     if (t->m[sel[k]].kind == DR_H5R_ENUM)
       for (size_t i = 0; i < nrows; i++) {
@@ -439,7 +511,8 @@ void dr_h5_meta_read_free(dr_h5_meta_read *m) {
   m->version = m->config_yaml = m->created = m->shard = NULL;
 }
 
-/* the one way a table is opened for packed rows: the campaign file checked, dataset dset,
+/* the one way a table other than /trials (dr_h5i_rows_open) is opened for packed rows: the
+ * campaign file checked, dataset dset,
  * its schema rebuilt from the stored type, the memory type, the row count. On error the ids
  * opened so far are left in *f, *d, *mt for the caller to close. */
 static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f, hid_t *d, hid_t *mt, hsize_t *n,
@@ -450,12 +523,7 @@ static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f,
   if (orc < 0) return orc;
   if (dr_h5i_is_dataset(*f, dset) <= 0) return dr_h5i_fail(err, errlen, "%s: no dataset %s", path, dset);
   if ((*d = H5Dopen2(*f, dset, H5P_DEFAULT)) < 0) return dr_h5i_h5fail(err, errlen, "%s: cannot open %s", path, dset);
-  int trials = !strcmp(dset, DR_TRIALS);
-  if (trials) { /* the campaign table: its contract checked before a row is read */
-    if (dr_h5i_table_nrows(*d, n) < 0) return dr_h5i_bad(err, errlen, "%s: /trials is not a 1-D table", path);
-    if ((orc = dr_h5i_check_trials(*f, *d, path, *n, err, errlen)) < 0) return orc;
-  }
-  if (dr_h5i_schema_from_dataset(*d, s, path, dset, err, errlen) < 0) return trials ? DR_H5I_BAD : -1;
+  if (dr_h5i_schema_from_dataset(*d, s, path, dset, err, errlen) < 0) return -1;
   hid_t ft = H5Dget_type(*d);
   *mt = ft >= 0 ? dr_h5i_schema_mtype_for(s, ft) : H5I_INVALID_HID;
   dr_h5i_close_id(&ft, H5Tclose);
@@ -464,10 +532,34 @@ static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f,
   return 0;
 }
 
+/* the trial rows of a file (/trials joined with /trials_arrays), whole */
+static int read_trials_impl(const char *path, dr_schema *s, void **rows, size_t *nrows, char *err, size_t errlen) {
+  hid_t f;
+  int rc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &f, err, errlen);
+  if (rc < 0) return rc;
+  dr_h5i_rows r;
+  rc = dr_h5i_rows_open(f, path, s, &r, err, errlen);
+  if (rc == 0 && r.nrows > 0) {
+    void *buf = r.nrows <= SIZE_MAX / s->row_size ? malloc((size_t)r.nrows * s->row_size) : NULL;
+    if (!buf) rc = dr_h5i_fail(err, errlen, "%s: out of memory reading %s", path, DR_TRIALS);
+    else if (dr_h5i_rows_read(&r, s, 0, r.nrows, buf) < 0) {
+      rc = dr_h5i_h5fail(err, errlen, "%s: cannot read %s", path, DR_TRIALS);
+      free(buf);
+    } else {
+      *rows = buf;
+      *nrows = (size_t)r.nrows;
+    }
+  }
+  dr_h5i_rows_close(&r);
+  dr_h5i_close_id(&f, H5Fclose);
+  return rc;
+}
+
 static int read_table_impl(const char *path, const char *dset, dr_schema *s, void **rows,
                            size_t *nrows, char *err, size_t errlen) {
   *rows = NULL;
   *nrows = 0;
+  if (!strcmp(dset, DR_TRIALS)) return read_trials_impl(path, s, rows, nrows, err, errlen);
   hid_t f, d, mt;
   hsize_t n;
   int rc = open_rows(path, dset, s, &f, &d, &mt, &n, err, errlen);
@@ -498,8 +590,8 @@ dr_rc dr_h5_read_trials(const char *path, dr_schema *schema_out, void **rows, si
 }
 
 struct dr_h5_trials_reader {
-  hid_t file, dset, mtype;
-  hsize_t nrows;
+  hid_t file;
+  dr_h5i_rows rows; /* /trials and /trials_arrays */
   dr_schema schema;
   char *path;
 };
@@ -508,8 +600,7 @@ void dr_h5_trials_close(dr_h5_trials_reader *r) {
   if (!r) return;
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  dr_h5i_close_id(&r->mtype, H5Tclose);
-  dr_h5i_close_id(&r->dset, H5Dclose);
+  dr_h5i_rows_close(&r->rows);
   dr_h5i_close_id(&r->file, H5Fclose);
   dr_h5i_quiet_end(&q);
   free(r->path);
@@ -517,7 +608,8 @@ void dr_h5_trials_close(dr_h5_trials_reader *r) {
 }
 
 static int trials_open_impl(const char *path, dr_schema *s, dr_h5_trials_reader *r, char *err, size_t errlen) {
-  int rc = open_rows(path, DR_TRIALS, s, &r->file, &r->dset, &r->mtype, &r->nrows, err, errlen);
+  int rc = dr_h5i_open_campaign(path, H5F_ACC_RDONLY, &r->file, err, errlen);
+  if (rc == 0) rc = dr_h5i_rows_open(r->file, path, s, &r->rows, err, errlen);
   if (rc == 0) r->schema = *s;
   return rc;
 }
@@ -532,7 +624,8 @@ dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_re
     free(r);
     return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: out of memory", path));
   }
-  r->file = r->dset = r->mtype = H5I_INVALID_HID;
+  r->file = H5I_INVALID_HID;
+  dr_h5i_rows_init(&r->rows);
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
   int rc = trials_open_impl(path, schema_out, r, err, errlen);
@@ -542,30 +635,21 @@ dr_rc dr_h5_trials_open(const char *path, dr_schema *schema_out, dr_h5_trials_re
     return dr_h5i_rc(rc);
   }
   *out = r;
-  *nrows = (size_t)r->nrows;
+  *nrows = (size_t)r->rows.nrows;
   return DR_OK;
 }
 
 dr_rc dr_h5_trials_read(dr_h5_trials_reader *r, size_t start, size_t n, void *rows, char *err, size_t errlen) {
   DR_ASSERT(r && (n == 0 || rows));
   if (n == 0) return DR_OK;
-  if (start > (size_t)r->nrows || n > (size_t)r->nrows - start)
+  if (start > (size_t)r->rows.nrows || n > (size_t)r->rows.nrows - start)
     return dr_h5i_rc(dr_h5i_fail(err, errlen, "%s: rows [%zu, %zu) of %s are past its %llu rows", r->path, start,
-                                 start + n, DR_TRIALS, (unsigned long long)r->nrows));
+                                 start + n, DR_TRIALS, (unsigned long long)r->rows.nrows));
   dr_h5i_quiet q;
   dr_h5i_quiet_begin(&q);
-  hsize_t st = start, cnt = n;
-  hid_t fspace = H5Dget_space(r->dset), mspace = H5Screate_simple(1, &cnt, NULL);
-  int rc = -1;
-  if (fspace >= 0 && mspace >= 0 && H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &st, NULL, &cnt, NULL) >= 0) {
-    memset(rows, 0, n * r->schema.row_size);
-    if (H5Dread(r->dset, r->mtype, mspace, fspace, H5P_DEFAULT, rows) >= 0) rc = 0;
-  }
+  int rc = dr_h5i_rows_read(&r->rows, &r->schema, (hsize_t)start, (hsize_t)n, rows);
   if (rc < 0) dr_h5i_h5fail(err, errlen, "%s: cannot read rows [%zu, %zu) of %s", r->path, start, start + n, DR_TRIALS);
-  dr_h5i_close_id(&mspace, H5Sclose);
-  dr_h5i_close_id(&fspace, H5Sclose);
   dr_h5i_quiet_end(&q);
-  if (rc == 0) dr_schema_zero_padding(&r->schema, rows, n);
   return dr_h5i_rc(rc);
 }
 

@@ -162,12 +162,27 @@ static hid_t enum_type(const char *const *names, int n) {
 /* memory compound type of s. ftype < 0 (writing): code columns as enums (enum_names_of);
  * else (reading) a member is an enum exactly when it is one in the stored type ftype, so
  * files written before the enums read as before */
-hid_t dr_h5i_schema_mtype_for(const dr_schema *s, hid_t ftype) {
+hid_t dr_h5i_schema_mtype_for(const dr_schema *s, hid_t ftype) { return dr_h5i_schema_mtype_part(s, ftype, DR_H5I_PART_ALL); }
+
+int dr_h5i_col_in_part(const dr_schema *s, int col, int part) {
+  if (part == DR_H5I_PART_SCALARS) return s->cols[col].count == 1;
+  if (part == DR_H5I_PART_ARRAYS) return col == 0 || s->cols[col].count > 1;
+  return 1;
+}
+
+int dr_h5i_schema_has_arrays(const dr_schema *s) {
+  for (int i = 0; i < s->ncols; i++)
+    if (s->cols[i].count > 1) return 1;
+  return 0;
+}
+
+hid_t dr_h5i_schema_mtype_part(const dr_schema *s, hid_t ftype, int part) {
   DR_ASSERT(s->row_size > 0);
   hid_t t = H5Tcreate(H5T_COMPOUND, s->row_size);
   if (t < 0) return H5I_INVALID_HID;
   for (int i = 0; i < s->ncols; i++) {
     const dr_col *c = &s->cols[i];
+    if (!dr_h5i_col_in_part(s, i, part) || (ftype >= 0 && H5Tget_member_index(ftype, c->name) < 0)) continue;
     hid_t base = c->type == DR_COL_F64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT, own = H5I_INVALID_HID;
     if (c->type == DR_COL_I32 && c->count == 1) {
       if (ftype < 0) {
@@ -601,5 +616,205 @@ int dr_h5i_check_trials(hid_t file, hid_t dset, const char *path, hsize_t nrows,
     rc = dr_h5i_bad(err, errlen, "%s: /trials has %llu rows, more than the %d trials of the finished campaign "
                     "(n_trials): a forged or damaged file", path, (unsigned long long)nrows, nt);
   dr_h5i_close_id(&ft, H5Tclose);
+  return rc;
+}
+
+/* ------------------------------------------------------------------ the trial row */
+
+int dr_h5i_read_attr_ints(hid_t obj, const char *name, size_t n, int *out) {
+  htri_t ex = H5Aexists(obj, name);
+  if (ex < 0) return -1;
+  if (ex == 0) return 1;
+  hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  if (a < 0) return -1;
+  hid_t sp = H5Aget_space(a), ft = H5Aget_type(a);
+  int rc = 1;
+  if (sp < 0 || ft < 0) rc = -1;
+  else if (H5Tget_class(ft) == H5T_INTEGER && H5Sget_simple_extent_npoints(sp) == (hssize_t)n)
+    rc = n == 0 || H5Aread(a, H5T_NATIVE_INT, out) >= 0 ? 0 : -1;
+  dr_h5i_close_id(&ft, H5Tclose);
+  dr_h5i_close_id(&sp, H5Sclose);
+  dr_h5i_close_id(&a, H5Aclose);
+  return rc;
+}
+
+void dr_h5i_rows_init(dr_h5i_rows *r) {
+  r->trials = r->arrays = r->mt = r->amt = H5I_INVALID_HID;
+  r->nrows = 0;
+}
+
+void dr_h5i_rows_close(dr_h5i_rows *r) {
+  dr_h5i_close_id(&r->amt, H5Tclose);
+  dr_h5i_close_id(&r->mt, H5Tclose);
+  dr_h5i_close_id(&r->arrays, H5Dclose);
+  dr_h5i_close_id(&r->trials, H5Dclose);
+  r->nrows = 0;
+}
+
+int dr_h5i_join_order(int na, int nb, const int *pos, int *src, int *idx, int *bad) {
+  int total = na + nb - 1;
+  for (int p = 0; p < total; p++) src[p] = -1;
+  for (int k = 1; k < nb; k++) {
+    int p = pos ? pos[k] : na + k - 1;
+    if (p < 1 || p >= total || src[p] >= 0) {
+      *bad = k;
+      return -1;
+    }
+    src[p] = 1;
+    idx[p] = k;
+  }
+  int ai = 0;
+  for (int p = 0; p < total; p++)
+    if (src[p] < 0) {
+      src[p] = 0;
+      idx[p] = ai++;
+    }
+  return 0;
+}
+
+/* the row of format 1 from /trials' schema a and /trials_arrays' schema b (dr_h5i_join_order).
+ * 0, or DR_H5I_BAD */
+static int join_schema(const dr_schema *a, const dr_schema *b, const int *pos, dr_schema *s, const char *path,
+                       char *err, size_t errlen) {
+  int total = a->ncols + b->ncols - 1, bad = 0;
+  if (total > DR_SCHEMA_MAX_COLS)
+    return dr_h5i_bad(err, errlen, "%s: /trials and " DR_TRIALS_ARRAYS " have %d members together (at most %d)",
+                      path, total, DR_SCHEMA_MAX_COLS);
+  int src[DR_SCHEMA_MAX_COLS], idx[DR_SCHEMA_MAX_COLS];
+  if (dr_h5i_join_order(a->ncols, b->ncols, pos, src, idx, &bad) < 0)
+    return dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " attribute positions gives member '%s' column %d, "
+                      "outside 1..%d or taken twice (a damaged file)", path, b->cols[bad].name, pos ? pos[bad] : -1,
+                      total - 1);
+  dr_schema_init(s);
+  for (int p = 0; p < total; p++) {
+    const dr_col *c = src[p] ? &b->cols[idx[p]] : &a->cols[idx[p]];
+    if (dr_schema_add(s, c->name, c->type, c->count, c->unit, c->doc) < 0)
+      return dr_h5i_bad(err, errlen, "%s: member '%s' is in both /trials and " DR_TRIALS_ARRAYS " (a damaged file)",
+                        path, c->name);
+  }
+  dr_schema_finish(s);
+  return 0;
+}
+
+/* the index members of /trials and /trials_arrays agree row by row (read a block at a time) */
+static int check_same_index(const dr_h5i_rows *r, const char *path, char *err, size_t errlen) {
+  enum { BLOCK = 65536 };
+  int *x = malloc(2 * BLOCK * sizeof *x), rc = 0;
+  hid_t it = H5Tcreate(H5T_COMPOUND, sizeof(int)), fs[2] = {H5Dget_space(r->trials), H5Dget_space(r->arrays)};
+  hid_t ms = H5I_INVALID_HID;
+  if (!x || it < 0 || fs[0] < 0 || fs[1] < 0 || H5Tinsert(it, "index", 0, H5T_NATIVE_INT) < 0)
+    rc = dr_h5i_fail(err, errlen, "%s: out of memory checking the index of " DR_TRIALS_ARRAYS, path);
+  for (hsize_t start = 0; rc == 0 && start < r->nrows; start += BLOCK) {
+    hsize_t n = r->nrows - start < BLOCK ? r->nrows - start : BLOCK;
+    dr_h5i_close_id(&ms, H5Sclose);
+    if ((ms = H5Screate_simple(1, &n, NULL)) < 0) rc = -1;
+    hid_t d[2] = {r->trials, r->arrays};
+    for (int k = 0; k < 2 && rc == 0; k++)
+      if (H5Sselect_hyperslab(fs[k], H5S_SELECT_SET, &start, NULL, &n, NULL) < 0 ||
+          H5Dread(d[k], it, ms, fs[k], H5P_DEFAULT, x + k * BLOCK) < 0)
+        rc = dr_h5i_h5fail(err, errlen, "%s: cannot read the index of %s", path, k ? DR_TRIALS_ARRAYS : DR_TRIALS);
+    for (hsize_t i = 0; rc == 0 && i < n; i++)
+      if (x[i] != x[BLOCK + i])
+        rc = dr_h5i_bad(err, errlen, "%s: row %llu has index %d in /trials but %d in " DR_TRIALS_ARRAYS
+                        " (the two tables are one row each: a damaged file)", path,
+                        (unsigned long long)(start + i), x[i], x[BLOCK + i]);
+  }
+  dr_h5i_close_id(&ms, H5Sclose);
+  dr_h5i_close_id(&fs[1], H5Sclose);
+  dr_h5i_close_id(&fs[0], H5Sclose);
+  dr_h5i_close_id(&it, H5Tclose);
+  free(x);
+  return rc;
+}
+
+int dr_h5i_rows_open(hid_t file, const char *path, dr_schema *s, dr_h5i_rows *r, char *err, size_t errlen) {
+  dr_h5i_rows_init(r);
+  dr_schema *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+  hid_t ft = H5I_INVALID_HID;
+  int rc = -1;
+  if (!a || !b) {
+    rc = dr_h5i_fail(err, errlen, "%s: out of memory", path);
+    goto done;
+  }
+  if ((r->trials = H5Dopen2(file, DR_TRIALS, H5P_DEFAULT)) < 0) {
+    rc = dr_h5i_h5fail(err, errlen, "%s: cannot open /trials", path);
+    goto done;
+  }
+  if (dr_h5i_table_nrows(r->trials, &r->nrows) < 0) {
+    rc = dr_h5i_bad(err, errlen, "%s: /trials is not a 1-D table", path);
+    goto done;
+  }
+  if ((rc = dr_h5i_check_trials(file, r->trials, path, r->nrows, err, errlen)) < 0) goto done;
+  rc = DR_H5I_BAD;
+  if (dr_h5i_schema_from_dataset(r->trials, a, path, DR_TRIALS, err, errlen) < 0) goto done;
+  int is = dr_h5i_is_dataset(file, DR_TRIALS_ARRAYS);
+  if (is < 0) {
+    rc = dr_h5i_h5fail(err, errlen, "%s: cannot look up " DR_TRIALS_ARRAYS, path);
+    goto done;
+  }
+  if (is == 0) {
+    *s = *a;
+  } else {
+    hsize_t an = 0;
+    if ((r->arrays = H5Dopen2(file, DR_TRIALS_ARRAYS, H5P_DEFAULT)) < 0) {
+      rc = dr_h5i_h5fail(err, errlen, "%s: cannot open " DR_TRIALS_ARRAYS, path);
+      goto done;
+    }
+    if (dr_h5i_schema_from_dataset(r->arrays, b, path, DR_TRIALS_ARRAYS, err, errlen) < 0) goto done;
+    if (!dr_schema_has_index(b)) {
+      dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " member 0 is '%s', a campaign file's is 'index' (int32)", path,
+                 b->cols[0].name);
+      goto done;
+    }
+    if (dr_h5i_table_nrows(r->arrays, &an) < 0 || an != r->nrows) {
+      dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " has %llu rows but /trials %llu (one row each: a damaged file)",
+                 path, (unsigned long long)an, (unsigned long long)r->nrows);
+      goto done;
+    }
+    int pos[DR_SCHEMA_MAX_COLS];
+    int pr = dr_h5i_read_attr_ints(r->arrays, "positions", (size_t)b->ncols, pos);
+    if (pr < 0) {
+      rc = dr_h5i_h5fail(err, errlen, "%s: cannot read attribute positions of " DR_TRIALS_ARRAYS, path);
+      goto done;
+    }
+    if (join_schema(a, b, pr == 0 ? pos : NULL, s, path, err, errlen) < 0) goto done;
+    if ((rc = check_same_index(r, path, err, errlen)) < 0) goto done;
+  }
+  rc = -1;
+  if ((ft = H5Dget_type(r->trials)) < 0 || (r->mt = dr_h5i_schema_mtype_part(s, ft, DR_H5I_PART_ALL)) < 0) {
+    dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of /trials", path);
+    goto done;
+  }
+  dr_h5i_close_id(&ft, H5Tclose);
+  if (r->arrays >= 0 &&
+      ((ft = H5Dget_type(r->arrays)) < 0 || (r->amt = dr_h5i_schema_mtype_part(s, ft, DR_H5I_PART_ALL)) < 0)) {
+    dr_h5i_h5fail(err, errlen, "%s: cannot build the memory type of " DR_TRIALS_ARRAYS, path);
+    goto done;
+  }
+  rc = 0;
+done:
+  dr_h5i_close_id(&ft, H5Tclose);
+  free(a);
+  free(b);
+  return rc;
+}
+
+int dr_h5i_rows_read(const dr_h5i_rows *r, const dr_schema *s, hsize_t start, hsize_t n, void *rows) {
+  if (n == 0) return 0;
+  memset(rows, 0, (size_t)n * s->row_size);
+  hid_t ms = H5Screate_simple(1, &n, NULL), fs = H5I_INVALID_HID;
+  int rc = ms < 0 ? -1 : 0;
+  /* the second read fills the array members of the rows the first one filled: HDF5 keeps
+     the members of a compound buffer that the memory type does not name */
+  hid_t d[2] = {r->trials, r->arrays}, mt[2] = {r->mt, r->amt};
+  for (int k = 0; k < 2 && rc == 0; k++) {
+    if (d[k] < 0) continue;
+    if ((fs = H5Dget_space(d[k])) < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &n, NULL) < 0 ||
+        H5Dread(d[k], mt[k], ms, fs, H5P_DEFAULT, rows) < 0)
+      rc = -1;
+    dr_h5i_close_id(&fs, H5Sclose);
+  }
+  dr_h5i_close_id(&ms, H5Sclose);
+  if (rc == 0) dr_schema_zero_padding(s, rows, (size_t)n);
   return rc;
 }

@@ -11,6 +11,7 @@
 #include "h5log.h"
 
 #define DR_TRIALS "/trials"
+#define DR_TRIALS_ARRAYS "/trials_arrays" /* format 2: index and the array members of /trials */
 #define DR_TS_GROUP "/timeseries"
 
 /* Inside montecarlo/ the HDF5 helpers return 0 ok, -1 failure (DR_FAIL), -2 out of memory
@@ -101,6 +102,48 @@ int dr_h5i_schema_from_dataset(hid_t dset, dr_schema *s, const char *path, const
 /* the memory compound type of s; ftype < 0 (writing): code columns as enums; else
  * (reading) a member is an enum exactly when it is one in the stored type ftype */
 hid_t dr_h5i_schema_mtype_for(const dr_schema *s, hid_t ftype);
+
+/* The trial row of a campaign file. Format 1 stores it as one table, /trials, with array
+ * members; format 2 (h5log.h) splits it so that /trials holds only scalar members (one
+ * numpy/pandas column each) and /trials_arrays the index and the array members, row for
+ * row, its attribute `positions` giving each of its members' column in the row. Readers
+ * join the two back into the row of format 1 (same columns, same order). */
+enum { DR_H5I_PART_ALL = 0, DR_H5I_PART_SCALARS = 1, DR_H5I_PART_ARRAYS = 2 };
+/* 1 when column col of s belongs to part: ALL every column, SCALARS count 1, ARRAYS the
+ * index (column 0) and count > 1 */
+int dr_h5i_col_in_part(const dr_schema *s, int col, int part);
+/* 1 when s has an array column (count > 1) */
+int dr_h5i_schema_has_arrays(const dr_schema *s);
+/* the memory compound type (size row_size, members at the schema's offsets) of the columns
+ * of s in part; ftype >= 0: only those that are members of the stored type ftype, enums
+ * where ftype has enums (reading); ftype < 0: code columns as enums (writing) */
+hid_t dr_h5i_schema_mtype_part(const dr_schema *s, hid_t ftype, int part);
+
+/* the open trial tables of a campaign file */
+typedef struct dr_h5i_rows {
+  hid_t trials, arrays; /* /trials; /trials_arrays, H5I_INVALID_HID when absent (format 1) */
+  hid_t mt, amt;        /* memory types of their members in a packed row of the schema */
+  hsize_t nrows;        /* rows of each */
+} dr_h5i_rows;
+void dr_h5i_rows_init(dr_h5i_rows *r);
+/* opens /trials (checked: dr_h5i_check_trials) and /trials_arrays when there, and rebuilds the
+ * joined, finished schema s (units and docs included). The file's layout is checked: the
+ * same row count and the same index row by row in both, member 0 of /trials_arrays is
+ * `index`, valid positions, no name twice. 0, DR_H5I_BAD naming the file and the fault, -1
+ * HDF5 error (err filled). On error r holds what was opened (dr_h5i_rows_close it). */
+int dr_h5i_rows_open(hid_t file, const char *path, dr_schema *s, dr_h5i_rows *r, char *err, size_t errlen);
+/* rows [start, start + n) packed per s (n * row_size bytes; padding zeroed); 0 or -1 */
+int dr_h5i_rows_read(const dr_h5i_rows *r, const dr_schema *s, hsize_t start, hsize_t n, void *rows);
+void dr_h5i_rows_close(dr_h5i_rows *r);
+/* the joined member order: na members of /trials, nb of /trials_arrays (its member 0, index,
+ * not repeated) with pos (nb entries, or NULL: after /trials' members) from its attribute
+ * positions. Fills src[p] (0 /trials, 1 /trials_arrays) and idx[p] (member there) for
+ * p < na + nb - 1. 0, or -1 with *bad the /trials_arrays member whose position is invalid
+ * (outside 1..na + nb - 2 or taken twice). */
+int dr_h5i_join_order(int na, int nb, const int *pos, int *src, int *idx, int *bad);
+/* the int32 array attribute name of obj with exactly n elements into out: 0, 1 absent or
+ * another length or not integers, -1 HDF5 error */
+int dr_h5i_read_attr_ints(hid_t obj, const char *name, size_t n, int *out);
 /* rows of a 1-D dataset; 0 ok, -1 not 1-D or HDF5 error */
 int dr_h5i_table_nrows(hid_t dset, hsize_t *n);
 /* the whole table packed per s (*rows malloc'd, NULL when empty); 0 ok, -1 HDF5, -2 memory.

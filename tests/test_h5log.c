@@ -127,7 +127,7 @@ static void test_roundtrip(void) {
   ENSURE(strcmp(mr.created, "2024-05-01T12:34:56Z") == 0);
   ENSURE(strcmp(mr.shard, "2/4") == 0);
   ENSURE(mr.seed == UINT64_C(0xFEEDFACECAFEBEEF));
-  ENSURE(mr.n_trials == 600 && mr.format_version == 1);
+  ENSURE(mr.n_trials == 600 && mr.format_version == DR_H5_FORMAT_VERSION && DR_H5_FORMAT_VERSION == 2);
   dr_h5_meta_read_free(&mr);
 
   /* default created = now, ISO-8601 UTC */

@@ -48,10 +48,12 @@ static void set_complete(hid_t f, long long v) {
 }
 
 /* /trials rewritten from rows (packed per s): member f64_col (or none) as float64, rows
- * stored, extent rows declared (>= n: fill rows after) */
+ * stored, extent rows declared (>= n: fill rows after); every column in /trials (the
+ * format 1 layout), so GOOD's /trials_arrays goes */
 static void write_trials(hid_t f, const dr_schema *s, const void *rows, size_t n, const char *f64_col,
                          hsize_t extent) {
   H5Ldelete(f, "/trials", H5P_DEFAULT);
+  if (H5Lexists(f, "/trials_arrays", H5P_DEFAULT) > 0) H5Ldelete(f, "/trials_arrays", H5P_DEFAULT);
   size_t sz = 0, off[DR_SCHEMA_MAX_COLS];
   for (int i = 0; i < s->ncols; i++) {
     int as_f64 = s->cols[i].type == DR_COL_F64 || (f64_col && !strcmp(s->cols[i].name, f64_col));
