@@ -681,10 +681,12 @@ static int join_schema(const dr_schema *a, const dr_schema *b, const int *pos, d
     return dr_h5i_bad(err, errlen, "%s: /trials and " DR_TRIALS_ARRAYS " have %d members together (at most %d)",
                       path, total, DR_SCHEMA_MAX_COLS);
   int src[DR_SCHEMA_MAX_COLS], idx[DR_SCHEMA_MAX_COLS];
-  if (dr_h5i_join_order(a->ncols, b->ncols, pos, src, idx, &bad) < 0)
-    return dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " attribute positions gives member '%s' column %d, "
-                      "outside 1..%d or taken twice (a damaged file)", path, b->cols[bad].name, pos ? pos[bad] : -1,
-                      total - 1);
+  if (dr_h5i_join_order(a->ncols, b->ncols, pos, src, idx, &bad) < 0) {
+    int p = pos ? pos[bad] : -1;
+    return dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " attribute positions gives member '%s' column %d, %s "
+                      "(the row has columns 1..%d besides index: a damaged file)", path, b->cols[bad].name, p,
+                      p < 1 || p >= total ? "outside the row" : "given to another member too", total - 1);
+  }
   dr_schema_init(s);
   for (int p = 0; p < total; p++) {
     const dr_col *c = src[p] ? &b->cols[idx[p]] : &a->cols[idx[p]];
@@ -762,8 +764,9 @@ int dr_h5i_rows_open(hid_t file, const char *path, dr_schema *s, dr_h5i_rows *r,
     }
     if (dr_h5i_schema_from_dataset(r->arrays, b, path, DR_TRIALS_ARRAYS, err, errlen) < 0) goto done;
     if (!dr_schema_has_index(b)) {
-      dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " member 0 is '%s', a campaign file's is 'index' (int32)", path,
-                 b->cols[0].name);
+      dr_h5i_bad(err, errlen, "%s: " DR_TRIALS_ARRAYS " member 0 is '%s' (%s[%d]), a campaign file's is 'index' "
+                 "(a 32-bit integer)", path, b->cols[0].name, b->cols[0].type == DR_COL_F64 ? "float64" : "int32",
+                 b->cols[0].count);
       goto done;
     }
     if (dr_h5i_table_nrows(r->arrays, &an) < 0 || an != r->nrows) {

@@ -1,7 +1,9 @@
 /* test_h5log.c: campaign HDF5 file: round trip, overwrite refusal, sort/dedupe on finish,
  * resume after a real SIGKILL, timeseries, summary, bad-file errors, in-order appends and
- * the block reader of /trials (with /summary columns put a block at a time), h5dump, and the
- * column reader (h5read.h): values, blocks, enums, units, attributes, its error messages. Files are
+ * the block reader of /trials (with /summary columns put a block at a time), h5dump, the
+ * column reader (h5read.h): values, blocks, enums, units, attributes, its error messages, and
+ * the two layouts (format 2: arrays in /trials_arrays; format 1: in /trials) read as the same
+ * rows by every reader, resumed in place, a damaged pair of tables refused. Files are
  * written in the current directory (ctest: the build's tests/ folder). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -656,6 +658,296 @@ static void test_in_order_and_blocks(void) {
   remove(path);
 }
 
+/* ---- the two layouts: format 2 (scalars in /trials, arrays in /trials_arrays) and format 1
+ * (arrays in /trials) read as the same rows; a damaged pair of tables is refused ---- */
+
+enum { L_INDEX, L_STATUS, L_M, L_X, L_FLAGS }; /* arrays in the middle, as in a campaign's row */
+
+static void make_schema_mid(dr_schema *s) {
+  dr_schema_init(s);
+  ENSURE(dr_schema_add(s, "index", DR_COL_I32, 1, "", "trial index") == L_INDEX);
+  ENSURE(dr_schema_add(s, "status", DR_COL_I32, 1, "", "0 ok") == L_STATUS);
+  ENSURE(dr_schema_add(s, "m", DR_COL_F64, 9, "kg m^2", "inertia") == L_M);
+  ENSURE(dr_schema_add(s, "x", DR_COL_F64, 1, "m", "drop height") == L_X);
+  ENSURE(dr_schema_add(s, "flags", DR_COL_I32, 3, "", "three flags") == L_FLAGS);
+  dr_schema_finish(s);
+}
+
+static void *make_rows_mid(const dr_schema *s, const int *idx, size_t n) {
+  void *rows = calloc(n, s->row_size);
+  if (!rows) abort();
+  for (size_t i = 0; i < n; i++) {
+    *dr_row_i32(s, rows, i, L_INDEX) = idx[i];
+    *dr_row_i32(s, rows, i, L_STATUS) = idx[i] % 3;
+    *dr_row_f64(s, rows, i, L_X) = 0.25 * idx[i];
+    for (int k = 0; k < 9; k++) dr_row_f64(s, rows, i, L_M)[k] = idx[i] * 10 + k;
+    for (int k = 0; k < 3; k++) dr_row_i32(s, rows, i, L_FLAGS)[k] = idx[i] - k;
+  }
+  return rows;
+}
+
+/* a finished format 2 file of rows (appended in the given order) */
+static void write_mid(const char *path, const dr_schema *s, const void *rows, size_t n) {
+  char err[512];
+  dr_h5_meta meta = make_meta(20);
+  dr_h5 *h = NULL;
+  ENSURE(dr_h5_create(path, 1, &meta, s, &h, err, sizeof err) == 0);
+  if (!h) return;
+  ENSURE(dr_h5_append(h, rows, n, err, sizeof err) == 0);
+  ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+}
+
+/* the file's /trials rewritten as format 1: every column of s in order (native types, arrays
+ * inside, plain int32 codes), no /trials_arrays, format_version 1 */
+static void to_format1(const char *path, const dr_schema *s, const void *rows, size_t n) {
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+  ENSURE(f >= 0);
+  if (f < 0) return;
+  H5Ldelete(f, "/trials", H5P_DEFAULT);
+  H5Ldelete(f, "/trials_arrays", H5P_DEFAULT);
+  hid_t t = H5Tcreate(H5T_COMPOUND, s->row_size);
+  for (int i = 0; i < s->ncols; i++) {
+    hid_t mt = s->cols[i].type == DR_COL_F64 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+    hsize_t d = (hsize_t)s->cols[i].count;
+    if (d > 1) mt = H5Tarray_create2(mt, 1, &d);
+    H5Tinsert(t, s->cols[i].name, s->cols[i].offset, mt);
+    if (d > 1) H5Tclose(mt);
+  }
+  hsize_t dims = n, maxd = H5S_UNLIMITED, chunk = 16;
+  hid_t sp = H5Screate_simple(1, &dims, &maxd), pl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(pl, 1, &chunk);
+  hid_t d = H5Dcreate2(f, "/trials", t, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
+  ENSURE(d >= 0 && H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows) >= 0);
+  H5Dclose(d);
+  H5Pclose(pl);
+  H5Sclose(sp);
+  H5Tclose(t);
+  int one = 1;
+  H5Adelete(f, "format_version");
+  sp = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(f, "format_version", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+  ENSURE(a >= 0 && H5Awrite(a, H5T_NATIVE_INT, &one) >= 0);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Fclose(f);
+}
+
+/* every reader gives rows (n, packed per s, sorted) from path: whole, in blocks, by column
+ * (units: and the units and docs of s) */
+static void check_readers(const char *path, const dr_schema *s, const void *rows, size_t n, int units_too) {
+  char err[512] = "";
+  dr_schema got;
+  void *back = NULL;
+  size_t m = 0;
+  ENSURE(dr_h5_read_trials(path, &got, &back, &m, err, sizeof err) == 0);
+  ENSURE(m == n && dr_schema_equal(&got, s) && got.row_size == s->row_size);
+  ENSURE(back && memcmp(back, rows, n * s->row_size) == 0);
+  ENSURE(!units_too || (!strcmp(got.cols[L_M].unit, "kg m^2") && !strcmp(got.cols[L_X].doc, "drop height")));
+  free(back);
+  dr_h5_trials_reader *rd = NULL;
+  ENSURE(dr_h5_trials_open(path, &got, &rd, &m, err, sizeof err) == 0 && m == n && dr_schema_equal(&got, s));
+  char *blk = calloc(n, s->row_size);
+  if (rd && blk) {
+    ENSURE(dr_h5_trials_read(rd, 0, 2, blk, err, sizeof err) == 0);
+    ENSURE(dr_h5_trials_read(rd, 2, n - 2, blk + 2 * s->row_size, err, sizeof err) == 0);
+    ENSURE(memcmp(blk, rows, n * s->row_size) == 0);
+  }
+  free(blk);
+  dr_h5_trials_close(rd);
+  dr_h5r *r = NULL;
+  dr_h5r_table *t = NULL;
+  ENSURE(dr_h5r_open_campaign(path, &r, err, sizeof err) == 0);
+  ENSURE(r && dr_h5r_table_open(r, "/trials", &t, err, sizeof err) == 0);
+  if (t) {
+    ENSURE(dr_h5r_table_nmembers(t) == s->ncols && dr_h5r_table_nrows(t) == n);
+    for (int i = 0; i < s->ncols; i++) /* the row's order */
+      ENSURE(!strcmp(dr_h5r_table_member(t, i)->name, s->cols[i].name) &&
+             dr_h5r_table_member(t, i)->count == s->cols[i].count);
+    int sel[3] = {L_FLAGS, L_X, L_M}; /* both tables in one read, out of order */
+    double *v = malloc(n * 13 * sizeof *v);
+    ENSURE(v && dr_h5r_table_read(t, sel, 3, 0, n, v, err, sizeof err) == 0);
+    for (size_t i = 0; v && i < n; i++) {
+      int ix = *dr_row_i32(s, (void *)rows, i, L_INDEX);
+      ENSURE(v[i * 13] == ix && v[i * 13 + 2] == ix - 2 && v[i * 13 + 3] == 0.25 * ix && v[i * 13 + 4] == ix * 10 &&
+             v[i * 13 + 12] == ix * 10 + 8);
+    }
+    free(v);
+    char **units = NULL;
+    ENSURE(!units_too || (dr_h5r_table_member_strings(t, "units", &units) == 1 && units &&
+                          !strcmp(units[L_M], "kg m^2") && !strcmp(units[L_X], "m") && !strcmp(units[L_FLAGS], "")));
+    dr_h5r_strings_free(units, dr_h5r_table_nmembers(t));
+  }
+  dr_h5r_table_close(t);
+  dr_h5r_close(r);
+}
+
+/* names of the members of dataset dpath of path, comma-separated */
+static void member_names(const char *path, const char *dpath, char *buf, size_t len) {
+  buf[0] = '\0';
+  hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t d = f >= 0 && H5Lexists(f, dpath, H5P_DEFAULT) > 0 ? H5Dopen2(f, dpath, H5P_DEFAULT) : -1;
+  hid_t t = d >= 0 ? H5Dget_type(d) : -1;
+  for (int i = 0; t >= 0 && i < H5Tget_nmembers(t); i++) {
+    char *n = H5Tget_member_name(t, (unsigned)i);
+    hid_t mt = H5Tget_member_type(t, (unsigned)i);
+    size_t u = strlen(buf);
+    snprintf(buf + u, len - u, "%s%s%s", i ? "," : "", n, H5Tget_class(mt) == H5T_ARRAY ? "[]" : "");
+    H5Tclose(mt);
+    H5free_memory(n);
+  }
+  if (t >= 0) H5Tclose(t);
+  if (d >= 0) H5Dclose(d);
+  if (f >= 0) H5Fclose(f);
+}
+
+/* an attribute of /trials_arrays or a row of it forged: what = 0 one row fewer, 1 index of row
+ * 2 changed, 2 positions giving two members one column, 3 positions removed, 4 a /trials
+ * member also in /trials_arrays */
+static void damage(const char *path, int what) {
+  hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT), d = H5Dopen2(f, "/trials_arrays", H5P_DEFAULT);
+  ENSURE(f >= 0 && d >= 0);
+  if (what == 0) {
+    hsize_t five = 5;
+    ENSURE(H5Dset_extent(d, &five) >= 0);
+  } else if (what == 1) {
+    int v = 99;
+    hsize_t at = 2, one = 1;
+    hid_t it = H5Tcreate(H5T_COMPOUND, sizeof v), fs = H5Dget_space(d), ms = H5Screate_simple(1, &one, NULL);
+    H5Tinsert(it, "index", 0, H5T_NATIVE_INT);
+    H5Sselect_hyperslab(fs, H5S_SELECT_SET, &at, NULL, &one, NULL);
+    ENSURE(H5Dwrite(d, it, ms, fs, H5P_DEFAULT, &v) >= 0);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Tclose(it);
+  } else if (what == 2) {
+    int pos[3] = {0, 4, 4};
+    hid_t a = H5Aopen(d, "positions", H5P_DEFAULT);
+    ENSURE(a >= 0 && H5Awrite(a, H5T_NATIVE_INT, pos) >= 0);
+    H5Aclose(a);
+  } else if (what == 3) {
+    ENSURE(H5Adelete(d, "positions") >= 0);
+  } else { /* /trials_arrays rewritten with x added: index, m, flags, x */
+    hid_t t = H5Tcreate(H5T_COMPOUND, 4 + 72 + 12 + 8), mt;
+    hsize_t d9 = 9, d3 = 3, n = 0;
+    H5Tinsert(t, "index", 0, H5T_STD_I32LE);
+    H5Tinsert(t, "m", 4, mt = H5Tarray_create2(H5T_IEEE_F64LE, 1, &d9));
+    H5Tclose(mt);
+    H5Tinsert(t, "flags", 76, mt = H5Tarray_create2(H5T_STD_I32LE, 1, &d3));
+    H5Tclose(mt);
+    H5Tinsert(t, "x", 88, H5T_IEEE_F64LE);
+    hid_t tr = H5Dopen2(f, "/trials", H5P_DEFAULT), sp = H5Dget_space(tr);
+    H5Sget_simple_extent_dims(sp, &n, NULL);
+    char *buf = calloc(n, 96);
+    ENSURE(H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0); /* x: not in the file, stays 0 */
+    H5Dclose(d);
+    H5Ldelete(f, "/trials_arrays", H5P_DEFAULT);
+    hid_t fixed = H5Screate_simple(1, &n, NULL);
+    d = H5Dcreate2(f, "/trials_arrays", t, fixed, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Sclose(fixed);
+    ENSURE(d >= 0 && H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
+    free(buf);
+    H5Sclose(sp);
+    H5Dclose(tr);
+    H5Tclose(t);
+  }
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+static void test_layouts(void) {
+  const char *path = "test_h5log_layout.h5";
+  char err[512] = "", names[512];
+  dr_schema s;
+  make_schema_mid(&s);
+  static const int order[6] = {4, 0, 5, 2, 1, 3}, sorted[6] = {0, 1, 2, 3, 4, 5};
+  void *rows = make_rows_mid(&s, order, 6), *want = make_rows_mid(&s, sorted, 6);
+  write_mid(path, &s, rows, 6); /* out of order: finish sorts both tables */
+  member_names(path, "/trials", names, sizeof names);
+  ENSURE(!strcmp(names, "index,status,x"));
+  member_names(path, "/trials_arrays", names, sizeof names);
+  ENSURE(!strcmp(names, "index,m[],flags[]"));
+  {
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT), d = H5Dopen2(f, "/trials_arrays", H5P_DEFAULT);
+    hid_t a = H5Aopen(d, "positions", H5P_DEFAULT);
+    int pos[3] = {-1, -1, -1};
+    ENSURE(a >= 0 && H5Aread(a, H5T_NATIVE_INT, pos) >= 0 && pos[0] == 0 && pos[1] == L_M && pos[2] == L_FLAGS);
+    hid_t c = H5Dopen2(f, "/columns", H5P_DEFAULT), sp = H5Dget_space(c);
+    ENSURE(H5Sget_simple_extent_npoints(sp) == 3); /* one row per /trials member */
+    H5Sclose(sp);
+    H5Dclose(c);
+    H5Aclose(a);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  check_readers(path, &s, want, 6, 1);
+
+  /* format 1: the same rows from every reader; resumed in place it keeps its layout */
+  to_format1(path, &s, want, 4);
+  member_names(path, "/trials", names, sizeof names);
+  ENSURE(!strcmp(names, "index,status,m[],x,flags[]"));
+  dr_h5_meta_read mr;
+  ENSURE(dr_h5_read_meta(path, &mr, err, sizeof err) == 0 && mr.format_version == 1);
+  dr_h5_meta_read_free(&mr);
+  check_readers(path, &s, want, 4, 0);
+  dr_h5 *h = NULL;
+  unsigned char *done = NULL;
+  ENSURE(dr_h5_open_resume(path, &s, &h, &done, err, sizeof err) == 0 && h && done);
+  if (h) {
+    ENSURE(done[0] && done[3] && !done[4] && !done[5]);
+    ENSURE(dr_h5_append(h, (char *)want + 5 * s.row_size, 1, err, sizeof err) == 0);
+    ENSURE(dr_h5_append(h, (char *)want + 4 * s.row_size, 1, err, sizeof err) == 0);
+    ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  }
+  free(done);
+  member_names(path, "/trials", names, sizeof names);
+  ENSURE(!strcmp(names, "index,status,m[],x,flags[]"));
+  member_names(path, "/trials_arrays", names, sizeof names);
+  ENSURE(!strcmp(names, ""));
+  check_readers(path, &s, want, 6, 0);
+
+  /* format 2 resumed in place: rows go to both tables */
+  write_mid(path, &s, want, 3);
+  ENSURE(dr_h5_open_resume(path, &s, &h, NULL, err, sizeof err) == 0 && h);
+  if (h) {
+    ENSURE(dr_h5_append(h, (char *)want + 3 * s.row_size, 3, err, sizeof err) == 0);
+    ENSURE(dr_h5_finish(h, err, sizeof err) == 0);
+  }
+  check_readers(path, &s, want, 6, 1);
+
+  /* without positions the arrays come after /trials' members */
+  damage(path, 3);
+  dr_schema got;
+  void *back = NULL;
+  size_t n = 0;
+  ENSURE(dr_h5_read_trials(path, &got, &back, &n, err, sizeof err) == 0 && n == 6 && got.ncols == 5);
+  ENSURE(!strcmp(got.cols[2].name, "x") && !strcmp(got.cols[3].name, "m") && !strcmp(got.cols[4].name, "flags"));
+  ENSURE(back && dr_row_f64(&got, back, 5, 3)[8] == 58 && *dr_row_f64(&got, back, 5, 2) == 1.25);
+  free(back);
+
+  /* a damaged pair is refused by every reader, naming the file and the fault */
+  static const char *const says[] = {"has 5 rows but /trials 6", "row 2 has index 2 in /trials but 99",
+                                     "attribute positions", "", "'x' is in both"};
+  for (int w = 0; w < 5; w++) {
+    if (w == 3) continue;
+    write_mid(path, &s, want, 6);
+    damage(path, w);
+    ENSURE(dr_h5_read_trials(path, &got, &back, &n, err, sizeof err) == DR_BAD_INPUT);
+    ENSURE(contains(err, path) && contains(err, says[w]));
+    fprintf(stderr, "   expected error: %s\n", err);
+    dr_h5_trials_reader *rd = NULL;
+    ENSURE(dr_h5_trials_open(path, &got, &rd, &n, err, sizeof err) == DR_BAD_INPUT && !rd && contains(err, says[w]));
+    dr_h5r *r = NULL;
+    dr_h5r_table *t = NULL;
+    ENSURE(dr_h5r_open_campaign(path, &r, err, sizeof err) == 0 && r);
+    ENSURE(r && dr_h5r_table_open(r, "/trials", &t, err, sizeof err) == DR_BAD_INPUT && !t && contains(err, says[w]));
+    dr_h5r_close(r);
+    ENSURE(dr_h5_open_resume(path, &s, &h, NULL, err, sizeof err) == DR_BAD_INPUT && !h && contains(err, says[w]));
+  }
+  free(rows);
+  free(want);
+  remove(path);
+}
+
 static void test_h5dump(void) {
   if (access("/usr/bin/h5dump", X_OK) != 0) {
     fprintf(stderr, "   /usr/bin/h5dump not installed, skipped\n");
@@ -668,7 +960,8 @@ static void test_h5dump(void) {
   size_t len = 0;
   ENSURE(read_file("test_h5log_dump.txt", buf, sizeof buf - 1, &len) == 0);
   buf[len] = '\0';
-  ENSURE(contains(buf, "DATASET \"trials\"") && contains(buf, "H5T_ARRAY { [9] H5T_IEEE_F64LE }"));
+  ENSURE(contains(buf, "DATASET \"trials\"") && contains(buf, "DATASET \"trials_arrays\"") &&
+         contains(buf, "H5T_ARRAY { [9] H5T_IEEE_F64LE }"));
 }
 
 int main(void) {
@@ -682,6 +975,7 @@ int main(void) {
   RUN_TEST(test_bad_files);
   RUN_TEST(test_h5read);
   RUN_TEST(test_in_order_and_blocks);
+  RUN_TEST(test_layouts);
   RUN_TEST(test_h5dump);
   return TEST_SUMMARY();
 }
