@@ -512,9 +512,9 @@ void dr_h5_meta_read_free(dr_h5_meta_read *m) {
 }
 
 /* the one way a table other than /trials (dr_h5i_rows_open) is opened for packed rows: the
- * campaign file checked, dataset dset,
- * its schema rebuilt from the stored type, the memory type, the row count. On error the ids
- * opened so far are left in *f, *d, *mt for the caller to close. */
+ * campaign file checked, dataset dset, its schema rebuilt from the stored type, the memory
+ * type, the row count. On error the ids opened so far are left in *f, *d, *mt for the
+ * caller to close. */
 static int open_rows(const char *path, const char *dset, dr_schema *s, hid_t *f, hid_t *d, hid_t *mt, hsize_t *n,
                      char *err, size_t errlen) {
   *f = *d = *mt = H5I_INVALID_HID;

@@ -6,6 +6,11 @@
  *    reader dr_h5_trials_*, time series and root attributes; each call opens and closes
  *    the file itself;
  *  - by column as doubles (the report, its CSV and `droprig export`): dr_h5r_* below.
+ * In both, "/trials" means the trial row of h5log.h in either layout: format 2's /trials
+ * (scalar members) joined with /trials_arrays (the array members, put back at their
+ * columns), or format 1's /trials alone. The schema, the members, their order and the rows
+ * are the same from either; a damaged pair (different row counts or index, bad positions,
+ * a member in both) is DR_BAD_INPUT naming the file.
  *
  * A file is opened once (dr_h5r_open), a 1-D compound table in it (/trials,
  * /summary/<name>) is opened by path (dr_h5r_table_open), its members are listed with their
@@ -116,7 +121,7 @@ typedef struct dr_h5r_member {
                      enums), 0 when not readable as numbers */
 } dr_h5r_member;
 
-/* opens the 1-D compound dataset dset. Errors: "PATH: no DSET dataset", "PATH: DSET is not a
+/* opens the 1-D compound dataset dset ("/trials": joined with /trials_arrays, see above). Errors: "PATH: no DSET dataset", "PATH: DSET is not a
  * compound (table) dataset", "PATH: DSET is not a 1-D table". */
 dr_rc dr_h5r_table_open(dr_h5r *r, const char *dset, dr_h5r_table **out, char *err, size_t errlen);
 void dr_h5r_table_close(dr_h5r_table *t); /* NULL-safe */
