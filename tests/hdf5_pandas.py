@@ -7,7 +7,7 @@ with every enum column by name and the units from /columns; h5dump shows the enu
 Files of format 1 (arrays inside /trials, as droprig wrote them before; and the oldest ones
 without enums or split columns) still read: export gives the same CSV, replay reproduces a
 trial bit for bit, report, sensitivity, compare, merge and a journal-less --resume work on
-them and give what the format 2 file gives."""
+them and give what the format 2 file gives. A damaged pair of tables is bad input (exit 2)."""
 import json, os, re, subprocess, sys, shutil
 import h5py
 import numpy as np
@@ -186,6 +186,22 @@ r = run("campaign", "-c", CFG, "-o", "out/part.h5", "--resume", "--quiet")
 check(r.returncode == 0, "--resume of a format 1 checkpoint: " + r.stderr[-300:])
 if r.returncode == 0:
     same_tables("out/part.h5", "resume")
+
+# a damaged pair of tables (an index that differs between /trials and /trials_arrays) is bad
+# input for every command: exit 2 naming the file, nothing written
+shutil.copy("out/smoke.h5", "out/damaged.h5")
+with h5py.File("out/damaged.h5", "r+") as g:
+    ar = g["trials_arrays"][:]
+    ar["index"][4] = 17
+    g["trials_arrays"][...] = ar
+for args in (("export", "out/damaged.h5", "-o", "out/damaged.csv"), ("replay", "out/damaged.h5", "--trial", "3"),
+             ("report", "out/damaged.h5", "-o", "rep_damaged", "--no-render", "--quiet"),
+             ("sensitivity", "out/damaged.h5"), ("merge", "out/damaged.h5", "-o", "out/dmerged.h5")):
+    r = run(*args)
+    check(r.returncode == 2 and "out/damaged.h5" in r.stderr and "index" in r.stderr,
+          "%s of a damaged pair: exit 2 naming the file (%d: %s)" % (args[0], r.returncode, r.stderr.strip()[-200:]))
+check(not os.path.exists("out/damaged.csv") and not os.path.exists("rep_damaged") and not os.path.exists("out/dmerged.h5"),
+      "a damaged pair: nothing written")
 
 # the oldest files (before the enums and the split columns: plain int32 codes, arrays only,
 # no /columns) still read: report and replay work on them
