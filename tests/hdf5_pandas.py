@@ -144,7 +144,11 @@ with h5py.File("out/old.h5", "r") as g:
 for name in ("smoke", "old"):
     r = run("export", "out/%s.h5" % name, "-o", "out/%s.csv" % name)
     check(r.returncode == 0, "export of %s.h5: %s" % (name, r.stderr[-300:]))
-check(os.path.exists("out/old.csv") and open("out/old.csv").read() == open("out/smoke.csv").read(),
+def body(path):  # the CSV after export's first comment line, which names the input file
+    return open(path).read().split("\n", 1)[1]
+
+
+check(os.path.exists("out/old.csv") and body("out/old.csv") == body("out/smoke.csv"),
       "export: format 1 and format 2 give the same CSV")
 # replay: bit for bit from both
 for name in ("smoke", "old"):
