@@ -444,6 +444,11 @@ dr_rc dr_disp_add(dr_disp_set *s, const char *key, const char *text, const char 
     snprintf(err, errlen, "%s: the distribution must be on one line", src);
     return DR_BAD_INPUT;
   }
+  const dr_spec_key *tk = dr_spec_find(key);
+  if (tk && tk->kind == DR_KIND_S) { /* a path or a list of patterns: nothing to draw */
+    snprintf(err, errlen, "%s: key '%s': a text key cannot be dispersed (value '%s')", src, key, text);
+    return DR_BAD_INPUT;
+  }
   if (resolve_key(&d, key) != 0) {
     snprintf(err, errlen,
              "%s: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys, "

@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -401,6 +402,27 @@ void dr_config_free(dr_config_doc *doc) {
   memset(doc, 0, sizeof *doc);
 }
 
+/* a text key: a path (rig.vehicle, rig.urdf) relative to the directory of `from` (the file that
+ * names it; NULL: the working directory) is stored absolute, so a campaign's stored config
+ * names the same file from anywhere */
+static dr_rc set_key(dr_spec *spec, const dr_spec_key *k, const char *value, const char *from, const char *src,
+                     char *err, size_t errlen) {
+  if (k->kind != DR_KIND_S || !k->path || !value[0]) return dr_spec_set(spec, k, value, src, err, errlen);
+  char dir[512], rel[1024], cwd[PATH_MAX], full[DR_SPEC_TEXT_MAX + 8];
+  dir_of(from ? from : "", dir, sizeof dir);
+  int n = snprintf(rel, sizeof rel, "%s%s", value[0] == '/' ? "" : dir, value);
+  if (n >= 0 && (size_t)n < sizeof rel && rel[0] != '/')
+    n = getcwd(cwd, sizeof cwd) ? snprintf(full, sizeof full, "%s/%s", cwd, rel) : -1;
+  else if (n >= 0 && (size_t)n < sizeof rel)
+    n = snprintf(full, sizeof full, "%s", rel);
+  if (n < 0 || (size_t)n >= DR_SPEC_TEXT_MAX) {
+    snprintf(err, errlen, "%s: key '%s': value '%s': the path is longer than %d bytes (or the working directory is unknown)",
+             src, k->key, value, DR_SPEC_TEXT_MAX - 1);
+    return DR_BAD_INPUT;
+  }
+  return dr_spec_set(spec, k, full, src, err, errlen);
+}
+
 static int in_extra(const char *key, const char *const *extra) {
   if (!extra) return 0;
   size_t n = strcspn(key, ".");
@@ -422,7 +444,7 @@ dr_rc dr_config_apply(const dr_config_doc *doc, dr_spec *spec, const char *const
                src, e->key, e->value);
       return DR_BAD_INPUT;
     }
-    dr_rc rc = dr_spec_set(spec, k, e->value, src, err, errlen);
+    dr_rc rc = set_key(spec, k, e->value, e->file, src, err, errlen);
     if (rc) return rc;
   }
   return 0;
@@ -445,7 +467,7 @@ dr_rc dr_config_apply_set(dr_spec *spec, const char *assignment, char *err, size
              key, eq + 1);
     return DR_BAD_INPUT;
   }
-  return dr_spec_set(spec, k, eq + 1, "--set", err, errlen);
+  return set_key(spec, k, eq + 1, NULL, "--set", err, errlen);
 }
 
 /* the entry that last set key (or one of its components key.x/y/z), or NULL */

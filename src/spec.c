@@ -22,12 +22,13 @@ dr_spec dr_default_spec(void) {
   return s;
 }
 
-#define KEY_F(n, k, d, lo, hi, u, doc) {k, DR_KIND_F, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
-#define KEY_I(n, k, d, lo, hi, u, doc) {k, DR_KIND_I, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
-#define KEY_B(n, k, d, doc) {k, DR_KIND_B, offsetof(dr_spec, n), 0, 1, NULL, "-", doc},
-#define KEY_E(n, k, d, ch, doc) {k, DR_KIND_E, offsetof(dr_spec, n), 0, 0, ch, "-", doc},
-#define KEY_V(n, k, d0, d1, d2, lo, hi, u, doc) {k, DR_KIND_V, offsetof(dr_spec, n), lo, hi, NULL, u, doc},
-static const dr_spec_key dr_keys[] = {DR_SPEC_FIELDS(KEY_F, KEY_I, KEY_B, KEY_E, KEY_V)};
+#define KEY_F(n, k, d, lo, hi, u, doc) {k, DR_KIND_F, offsetof(dr_spec, n), lo, hi, NULL, u, doc, 0},
+#define KEY_I(n, k, d, lo, hi, u, doc) {k, DR_KIND_I, offsetof(dr_spec, n), lo, hi, NULL, u, doc, 0},
+#define KEY_B(n, k, d, doc) {k, DR_KIND_B, offsetof(dr_spec, n), 0, 1, NULL, "-", doc, 0},
+#define KEY_E(n, k, d, ch, doc) {k, DR_KIND_E, offsetof(dr_spec, n), 0, 0, ch, "-", doc, 0},
+#define KEY_V(n, k, d0, d1, d2, lo, hi, u, doc) {k, DR_KIND_V, offsetof(dr_spec, n), lo, hi, NULL, u, doc, 0},
+#define KEY_S(n, k, path, doc) {k, DR_KIND_S, offsetof(dr_spec, n), 0, 0, NULL, "-", doc, path},
+static const dr_spec_key dr_keys[] = {DR_SPEC_FIELDS(KEY_F, KEY_I, KEY_B, KEY_E, KEY_V) DR_SPEC_TEXTS(KEY_S)};
 #define DR_NKEYS ((int)(sizeof dr_keys / sizeof dr_keys[0]))
 
 const dr_spec_key *dr_spec_keys(int *n) {
@@ -75,6 +76,9 @@ void dr_spec_to_si(const dr_spec *s, dr_spec_si *si) {
 #define SI_V(n, k, d0, d1, d2, lo, hi, u, doc) \
   for (int i = 0; i < 3; i++) si->n[i] = si_value(s, u, s->n[i]);
   DR_SPEC_FIELDS(SI_F, SI_I, SI_B, SI_E, SI_V)
+#define SI_S(n, k, path, doc) memcpy(si->n, s->n, sizeof si->n);
+  DR_SPEC_TEXTS(SI_S)
+#undef SI_S
 #undef SI_F
 #undef SI_I
 #undef SI_B
@@ -171,6 +175,23 @@ dr_rc dr_spec_set_component(dr_spec *s, const dr_spec_key *k, int comp, const ch
         return DR_BAD_INPUT;
       }
       return DR_OK;
+    case DR_KIND_S: {
+      /* stored between double quotes by dr_spec_dump: no quote, backslash or control byte */
+      size_t n = strlen(text);
+      for (size_t i = 0; i < n; i++)
+        if (text[i] == '"' || text[i] == '\\' || (unsigned char)text[i] < 0x20) {
+          snprintf(err, errlen, "%s: key '%s': value '%s' holds a quote, backslash or control character", source,
+                   k->key, text);
+          return DR_BAD_INPUT;
+        }
+      if (n >= DR_SPEC_TEXT_MAX) {
+        snprintf(err, errlen, "%s: key '%s': value '%.40s...' is longer than %d bytes", source, k->key, text,
+                 DR_SPEC_TEXT_MAX - 1);
+        return DR_BAD_INPUT;
+      }
+      memcpy((char *)s + k->offset, text, n + 1);
+      return DR_OK;
+    }
     case DR_KIND_E: {
       int idx = choice_index(k->choices, text);
       if (idx < 0) {
@@ -220,6 +241,7 @@ double dr_spec_get(const dr_spec *s, const dr_spec_key *k, int comp) {
   switch (k->kind) {
     case DR_KIND_F: return *(const double *)base;
     case DR_KIND_V: return ((const double *)base)[comp];
+    case DR_KIND_S: return 0.0; /* text: not a number (dispersions refuse it) */
     default: return *(const int *)base;
   }
 }
@@ -228,6 +250,7 @@ void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v) {
   switch (k->kind) {
     case DR_KIND_F: *fptr(s, k) = v; break;
     case DR_KIND_V: fptr(s, k)[comp] = v; break;
+    case DR_KIND_S: break;
     default: *iptr(s, k) = (int)lround(v); break;
   }
 }
@@ -317,6 +340,10 @@ int dr_spec_equal(const dr_spec *a, const dr_spec *b, const char **first_diff_ke
   for (int i = 0; i < DR_NKEYS; i++) {
     const dr_spec_key *k = &dr_keys[i];
     int ncomp = k->kind == DR_KIND_V ? 3 : 1;
+    if (k->kind == DR_KIND_S && strcmp((const char *)a + k->offset, (const char *)b + k->offset)) {
+      if (first_diff_key) *first_diff_key = k->key;
+      return 0;
+    }
     for (int c = 0; c < ncomp; c++)
       if (dr_spec_get(a, k, c) != dr_spec_get(b, k, c)) {
         if (first_diff_key) *first_diff_key = k->key;
@@ -347,6 +374,7 @@ void dr_spec_dump(const dr_spec *s, FILE *f) {
       case DR_KIND_E:
         fprintf(f, "%s: %s", k->key, dr_spec_choice_name(k, (int)dr_spec_get(s, k, 0), buf, sizeof buf));
         break;
+      case DR_KIND_S: fprintf(f, "%s: \"%s\"", k->key, (const char *)s + k->offset); break;
       case DR_KIND_V:
         fprintf(f, "%s: [%s, %s, %s]", k->key, fmt_shortest(v[0], sizeof v[0], dr_spec_get(s, k, 0)),
                 fmt_shortest(v[1], sizeof v[1], dr_spec_get(s, k, 1)), fmt_shortest(v[2], sizeof v[2], dr_spec_get(s, k, 2)));

@@ -276,6 +276,16 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
   F(telemetry_rate, "telemetry.rate", 10.0, 0.1, 10000.0, "Hz",                                    \
     "sample rate of the attitude/stage time series (paper: ~10 Hz)")
 
+/* text keys, listed once: S(name, key, doc). Paths are resolved against the directory of the
+ * file that names them (src/config.c; --set: the working directory) and stored absolute, so a
+ * campaign's stored config names the same file from anywhere. "" = not set. */
+#define DR_SPEC_TEXT_MAX 512
+#define DR_SPEC_TEXTS(S)                                                                           \
+  S(rig_vehicle, "rig.vehicle", 1, "vehicle file: the frame as a YAML part list (docs/vehicles.md); \"\" = the parametric rig.* quad") \
+  S(rig_urdf, "rig.urdf", 1, "the frame from a URDF file (liburdfdom; docs/vehicles.md); \"\" = none") \
+  S(rig_urdf_classes, "rig.urdf_classes", 0, "URDF link name patterns to part classes, [pattern=class, ...] (e.g. [tray*=hub, skid*=gear]), tried before the built-in name rules")
+#define DR_SPEC_DECL_S(n, k, path, doc) char n[DR_SPEC_TEXT_MAX];
+
 #define DR_SPEC_DECL_F(n, k, d, lo, hi, u, doc) double n;
 #define DR_SPEC_DECL_I(n, k, d, lo, hi, u, doc) int n;
 #define DR_SPEC_DECL_B(n, k, d, doc) int n;
@@ -285,6 +295,7 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
 /* A complete, validated-on-load scenario: every field has the unit of its key. */
 typedef struct dr_spec {
   DR_SPEC_FIELDS(DR_SPEC_DECL_F, DR_SPEC_DECL_I, DR_SPEC_DECL_B, DR_SPEC_DECL_E, DR_SPEC_DECL_V)
+  DR_SPEC_TEXTS(DR_SPEC_DECL_S)
 } dr_spec;
 
 /* Every unit string of the unit column, once, with its SI conversion:
@@ -342,6 +353,7 @@ typedef struct dr_spec_unit {
  * (-Wincompatible-pointer-types). */
 typedef struct dr_spec_si {
   DR_SPEC_FIELDS(DR_SPEC_DECL_F, DR_SPEC_DECL_I, DR_SPEC_DECL_B, DR_SPEC_DECL_E, DR_SPEC_DECL_V)
+  DR_SPEC_TEXTS(DR_SPEC_DECL_S)
 } dr_spec_si;
 
 /* the row of a unit string; NULL when it is not in DR_SPEC_UNITS */
@@ -349,7 +361,7 @@ const dr_spec_unit *dr_spec_unit_find(const char *unit);
 /* the SI copy of s (dr_model_build calls it once; s need not be validated) */
 void dr_spec_to_si(const dr_spec *s, dr_spec_si *si);
 
-typedef enum { DR_KIND_F, DR_KIND_I, DR_KIND_B, DR_KIND_E, DR_KIND_V } dr_kind;
+typedef enum { DR_KIND_F, DR_KIND_I, DR_KIND_B, DR_KIND_E, DR_KIND_V, DR_KIND_S } dr_kind; /* S: text (DR_SPEC_TEXTS) */
 
 /* one row of the generated key table */
 typedef struct dr_spec_key {
@@ -360,6 +372,7 @@ typedef struct dr_spec_key {
   const char *choices; /* E: "a|b|c" */
   const char *unit;
   const char *doc;
+  int path;            /* S: the text is a file path (resolved by src/config.c) */
 } dr_spec_key;
 
 dr_spec dr_default_spec(void);
@@ -372,7 +385,7 @@ dr_rc dr_spec_set(dr_spec *s, const dr_spec_key *k, const char *text, const char
 /* set one component of a vector field */
 dr_rc dr_spec_set_component(dr_spec *s, const dr_spec_key *k, int comp, const char *text,
                             const char *source, char *err, size_t errlen);
-/* read a field as double (V: component comp) for dispersions and reports */
+/* read a field as double (V: component comp) for dispersions and reports (S: 0; put ignores S) */
 double dr_spec_get(const dr_spec *s, const dr_spec_key *k, int comp);
 void dr_spec_put(dr_spec *s, const dr_spec_key *k, int comp, double v);
 /* the IMU (src/imu.h) delivers each sample imu.latency after measuring it, from a ring of
