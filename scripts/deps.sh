@@ -5,6 +5,7 @@ PKGS=(
   gcc g++ make cmake ninja-build pkg-config
   libbullet-dev          # physics (single precision)
   libyaml-dev            # YAML configs
+  liburdfdom-dev         # rig.urdf: vehicles from URDF files (src/urdf_shim.cpp)
   libhdf5-dev hdf5-tools # campaign files (C library; h5dump for checks)
   libcairo2-dev libpng-dev fonts-dejavu-core libfreetype-dev  # report plots, overlay text
   libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0  # headless rendering (Mesa llvmpipe)

@@ -6,6 +6,7 @@
 
 #include "aero.h"
 #include "mathx.h"
+#include "vehicle.h"
 
 #define DR_CLASS_INFO_(pass, ID, nm, drag, r, g, b, label) {#nm, drag, {r, g, b}, label},
 const dr_part_class_info dr_part_classes[DR_NCLASS] = {DR_PART_CLASSES(DR_CLASS_INFO_, 0)};
@@ -32,7 +33,8 @@ static dr_part *add_part(dr_model *m, const char *name, int cls, int arm, int bo
 }
 
 void dr_part_inertia_local(const dr_part *p, double I[9]) {
-  for (int i = 0; i < 9; i++) I[i] = 0;
+  for (int i = 0; i < 9; i++) I[i] = p->inertia_given ? p->inertia[i] : 0;
+  if (p->inertia_given) return;
   double m = p->mass;
   if (p->shape == DR_SHAPE_BOX) {
     double a = 2 * p->half[0], b = 2 * p->half[1], c = 2 * p->half[2];
@@ -127,10 +129,8 @@ void dr_model_inertia_at(const dr_model *m, double off_x, double off_y, double c
   }
 }
 
-dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
-  memset(m, 0, sizeof *m);
-  m->spec = *spec;
-  dr_spec_to_si(spec, &m->si); /* the one place degrees become radians */
+/* the parametric quad of the rig.* keys: frame parts, then carriage_x, carriage_y, battery */
+static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
   const dr_spec *s = spec;
   double hub_hz = 0.5 * s->rig_hub_size[2];
   /* X layout: arm i at 45 + 90 i deg (0 front-left, 1 rear-left, 2 rear-right, 3 front-right) */
@@ -202,6 +202,18 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
   m->battery_part = m->n_parts;
   add_part(m, "battery", DR_CLASS_STAGE, -1, DR_BODY_CARRIAGE_Y, DR_SHAPE_BOX, 0.5 * s->battery_size[0],
            0.5 * s->battery_size[1], hb, 0, 0, z + sg * hb, 0, s->battery_mass);
+  return DR_OK;
+}
+
+dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
+  memset(m, 0, sizeof *m);
+  m->spec = *spec;
+  dr_spec_to_si(spec, &m->si); /* the one place degrees become radians */
+  const dr_spec *s = spec;
+  /* the frame's parts from a vehicle file (rig.vehicle, rig.urdf: src/vehicle.h) or the rig.* keys */
+  int from_file = dr_vehicle_wanted(spec);
+  dr_rc rc = from_file ? dr_vehicle_parts(spec, m, err, errlen) : builtin_parts(spec, m, err, errlen);
+  if (rc != DR_OK) return rc;
 
   static const char *const bnames[DR_NBODY] = {"frame", "carriage_x", "carriage_y"};
   for (int b = 0; b < DR_NBODY; b++) {
@@ -213,8 +225,13 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
     /* the layout is mirror-symmetric, so body axes are principal axes */
     double off = fabs(I[1]) + fabs(I[2]) + fabs(I[5]);
     if (off > 1e-9 * (I[0] + I[4] + I[8])) {
-      snprintf(err, errlen, "internal: body '%s' inertia is not diagonal (%g)", bm->name, off);
-      return DR_FAIL;
+      if (from_file) /* a vehicle's principal axes must be the body axes (docs/vehicles.md) */
+        snprintf(err, errlen, "%s: body '%s': products of inertia Ixy %.3g, Ixz %.3g, Iyz %.3g kg m^2 about its CoM: "
+                 "its principal axes are not the body axes (not supported: make the vehicle mirror-symmetric)",
+                 dr_vehicle_source(spec), bm->name, I[1], I[2], I[5]);
+      else
+        snprintf(err, errlen, "internal: body '%s' inertia is not diagonal (%g)", bm->name, off);
+      return from_file ? DR_BAD_INPUT : DR_FAIL;
     }
     v3_set(bm->inertia, I[0], I[4], I[8]);
     v3_scale(bm->inertia, bm->inertia, s->rig_inertia_scale);

@@ -53,6 +53,8 @@ typedef struct dr_part {
   double pos[3];   /* m, part centre relative to O_B, stage centred */
   double rot[9];   /* part axes in body axes */
   double mass;     /* kg */
+  int inertia_given;  /* 1: inertia below instead of the shape's (a vehicle file or URDF gave it) */
+  double inertia[9];  /* kg m^2, about the part centre, part axes (when inertia_given) */
 } dr_part;
 
 typedef struct dr_body_model {

@@ -12,7 +12,7 @@ function(dr_add_test name src)
 endfunction()
 
 # DR_SKIP_TEST_FRAGMENTS (developers only, e.g. "render;mc") leaves fragments out of a build
-foreach(fragment core impact render mc analysis device study reduced fast gear mpi)
+foreach(fragment core impact render mc analysis device study reduced fast gear mpi vehicle)
   if(NOT fragment IN_LIST DR_SKIP_TEST_FRAGMENTS)
     include(${fragment}.cmake OPTIONAL)
   endif()

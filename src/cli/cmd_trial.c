@@ -181,30 +181,6 @@ int dr_cmd_trial(int argc, char **argv) {
   return status;
 }
 
-int dr_cmd_rig(int argc, char **argv) {
-  dr_cli_scenario sc = {0};
-  for (int i = 1; i < argc; i++) {
-    int rc = dr_cli_scenario_arg(&sc, argc, argv, &i);
-    if (rc < 0) return DR_EXIT_USAGE;
-    if (rc) continue;
-    if (dr_cli_is_help(argv[i])) {
-      printf("usage: droprig rig [-c FILE.yaml] [--set key=value ...]\n\n"
-             "Prints the rig's parts (class, body, mass, position), the bodies' masses, CoMs and\n"
-             "principal inertias, and the system's total mass, CoM and inertia tensor. Inertias are\n"
-             "computed from the part geometry (parallel-axis theorem).\n");
-      return DR_EXIT_OK;
-    }
-    fprintf(stderr, "droprig rig: unknown option '%s'\n", argv[i]);
-    return DR_EXIT_USAGE;
-  }
-  dr_model *model;
-  int rc = dr_cli_load_model(&sc, "rig", &model);
-  if (rc) return rc;
-  dr_model_print(model, stdout);
-  free(model);
-  return DR_EXIT_OK;
-}
-
 /* the spec keys, one line each (readme_cli counts the lines that start with a key) */
 static void print_spec_keys(void) {
   int n;
