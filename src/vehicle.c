@@ -411,7 +411,8 @@ dr_rc dr_vehicle_load(const char *path, dr_vehicle *v, char *err, size_t errlen)
 
 /* the class of a link: rig.urdf_classes' patterns first ("[pat=class, ...]", fnmatch), then
  * base_link / hub* -> hub, arm* -> arm, motor* -> motor, prop* -> prop, leg* / gear* / skid*
- * -> gear, anything else -> hub. -1 with err on a bad pattern list. */
+ * -> gear, stage* -> stage (the device's mount, or the stage's prismatic joint), anything else
+ * -> hub. -1 with err on a bad pattern list. */
 static int link_class(const char *name, const char *classes, const char *path, char *err, size_t errlen) {
   if (classes && classes[0]) {
     char buf[DR_SPEC_TEXT_MAX];
@@ -444,6 +445,7 @@ static int link_class(const char *name, const char *classes, const char *path, c
   static const struct { const char *pat; int cls; } rules[] = {
       {"base_link", DR_CLASS_HUB}, {"hub*", DR_CLASS_HUB},     {"arm*", DR_CLASS_ARM},   {"motor*", DR_CLASS_MOTOR},
       {"prop*", DR_CLASS_PROP},    {"leg*", DR_CLASS_GEAR},    {"gear*", DR_CLASS_GEAR}, {"skid*", DR_CLASS_GEAR},
+      {"stage*", DR_CLASS_STAGE},
   };
   for (size_t i = 0; i < sizeof rules / sizeof rules[0]; i++)
     if (fnmatch(rules[i].pat, name, 0) == 0) return rules[i].cls;

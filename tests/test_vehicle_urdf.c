@@ -1,0 +1,255 @@
+/* test_vehicle_urdf.c: the frame from a URDF file (rig.urdf, src/urdf.h through liburdfdom).
+ *
+ * config/rig/x500.urdf's mass, CoM and inertia against hand sums of its links; the classes
+ * from link names and rig.urdf_classes; arm and leg indices by azimuth. The hostile corpus
+ * (tests/hostile/urdf/) and 300 seeded mutations of x500.urdf exit 2 naming the file and what
+ * is wrong (or run, when a mutation stays valid), never crash, and write nothing. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "config.h"
+#include "dr_test.h"
+#include "mathx.h"
+#include "rig.h"
+#include "vehicle.h"
+
+static const char *src_dir(void) {
+  const char *d = getenv("DROPRIG_SOURCE_DIR");
+  return d ? d : "..";
+}
+
+static char out[65536];
+
+static int run(const char *args) {
+  const char *bin = getenv("DROPRIG_BIN");
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s %s > urdf_out.txt 2>&1", bin ? bin : "droprig", args);
+  int st = system(cmd);
+  FILE *f = fopen("urdf_out.txt", "r");
+  size_t n = f ? fread(out, 1, sizeof out - 1, f) : 0;
+  out[n] = '\0';
+  if (f) fclose(f);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+}
+
+static dr_model *build(const char *const *sets, int n) {
+  dr_spec sp;
+  char err[1024];
+  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
+    fprintf(stderr, "config: %s\n", err);
+    exit(3);
+  }
+  dr_model *m = malloc(sizeof *m);
+  if (dr_model_build(&sp, m, err, sizeof err) != 0) {
+    fprintf(stderr, "model: %s\n", err);
+    exit(3);
+  }
+  return m;
+}
+
+/* the numbers written in x500.urdf's comments, summed by hand */
+static void x500_against_hand_sums(void) {
+  char set[1200];
+  snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
+  const char *sets[] = {set};
+  dr_model *m = build(sets, 1);
+  const dr_spec *s = &m->spec;
+  /* base box 0.45 kg; arm tubes 0.035 kg at r 0.16; motors 0.075 kg at r 0.25, z 0.023;
+     skids 0.04 kg at y +-0.10, z -0.18; the device's guide under the base (z -0.025) */
+  double mb = 0.45, ma = 0.035, mm = 0.075, ms = 0.04, mg = s->rig_stage_mass;
+  double gz = -0.025 - 0.5 * s->rig_stage_size[2];
+  double M = mb + 4 * ma + 4 * mm + 2 * ms + mg;
+  double zc = (4 * mm * 0.023 + 2 * ms * -0.18 + mg * gz) / M;
+  double ra = 0.008, La = 0.18, ia = ma * ra * ra / 2, it = ma * (3 * ra * ra + La * La) / 12;
+  double rm = 0.014, hm = 0.03, im = mm * (3 * rm * rm + hm * hm) / 12, izm = mm * rm * rm / 2;
+  double rs = 0.006, Ls = 0.26, isa = ms * rs * rs / 2, ist = ms * (3 * rs * rs + Ls * Ls) / 12;
+  double ga = s->rig_stage_size[0], gb = s->rig_stage_size[1], gc = s->rig_stage_size[2];
+  double xa = 0.16 / sqrt(2.0), xm = 0.25 / sqrt(2.0);
+  double Ixx = mb * ((0.14 * 0.14 + 0.05 * 0.05) / 12 + zc * zc) + 4 * (0.5 * (ia + it) + ma * (xa * xa + zc * zc)) +
+               4 * (im + mm * (xm * xm + (0.023 - zc) * (0.023 - zc))) + 2 * (isa + ms * (0.01 + (0.18 + zc) * (0.18 + zc))) +
+               mg * ((gb * gb + gc * gc) / 12 + (gz - zc) * (gz - zc));
+  double Iyy = mb * ((0.14 * 0.14 + 0.05 * 0.05) / 12 + zc * zc) + 4 * (0.5 * (ia + it) + ma * (xa * xa + zc * zc)) +
+               4 * (im + mm * (xm * xm + (0.023 - zc) * (0.023 - zc))) + 2 * (ist + ms * (0.18 + zc) * (0.18 + zc)) +
+               mg * ((ga * ga + gc * gc) / 12 + (gz - zc) * (gz - zc));
+  double Izz = mb * (2 * 0.14 * 0.14) / 12 + 4 * (it + ma * 0.16 * 0.16) + 4 * (izm + mm * 0.25 * 0.25) +
+               2 * (ist + ms * 0.01) + mg * (ga * ga + gb * gb) / 12;
+  const dr_body_model *f = &m->body[DR_BODY_FRAME];
+  fprintf(stderr, "   frame %.6f kg (hand %.6f), CoM z %.6f m (hand %.6f)\n", f->mass, M, f->com[2], zc);
+  fprintf(stderr, "   inertia [%.6e %.6e %.6e] kg m^2 (hand [%.6e %.6e %.6e])\n", f->inertia[0], f->inertia[1], f->inertia[2],
+          Ixx, Iyy, Izz);
+  ENSURE_NEAR(f->mass, M, 1e-12);
+  ENSURE_NEAR(f->com[0], 0, 1e-12);
+  ENSURE_NEAR(f->com[1], 0, 1e-12);
+  ENSURE_NEAR(f->com[2], zc, 1e-9);
+  ENSURE_NEAR(f->inertia[0], Ixx, 1e-6 * Ixx);
+  ENSURE_NEAR(f->inertia[1], Iyy, 1e-6 * Iyy);
+  ENSURE_NEAR(f->inertia[2], Izz, 1e-6 * Izz);
+  ENSURE_NEAR(m->total_mass, M + 2 * s->rig_carriage_mass + s->battery_mass, 1e-12);
+  /* indices: motor 0 front-left, counted counter-clockwise; each arm and prop its motor's; the
+     skids legs 0 (left, 90 deg) and 1 (right, 270 deg) */
+  int checked = 0;
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    if (p->cls == DR_CLASS_MOTOR || p->cls == DR_CLASS_ARM || p->cls == DR_CLASS_PROP) {
+      double a = atan2(p->pos[1], p->pos[0]) / DR_DEG;
+      if (a < 0) a += 360;
+      ENSURE_NEAR(a, 45 + 90 * p->arm, 1e-9);
+      checked++;
+    }
+  }
+  ENSURE(checked == 12);
+  ENSURE(m->gear_part[0] >= 0 && !strcmp(m->parts[m->gear_part[0]].name, "skid_left"));
+  ENSURE(m->gear_part[1] >= 0 && !strcmp(m->parts[m->gear_part[1]].name, "skid_right"));
+  ENSURE(m->gear_part[2] == -1 && m->gear_part[3] == -1);
+  /* the arm root: the tube's inner end at r 0.07, along the diagonal */
+  ENSURE_NEAR(m->arm_root[1][0], -0.07 / sqrt(2.0), 1e-12);
+  ENSURE_NEAR(m->arm_dir[1][1], 1 / sqrt(2.0), 1e-12);
+  free(m);
+}
+
+/* rig.urdf_classes goes first: the skids as hub parts leave the vehicle no legs */
+static void class_patterns(void) {
+  char set[1200];
+  snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
+  const char *sets[] = {set, "rig.urdf_classes=[skid_l*=hub, stage_mount=hub]"};
+  dr_model *m = build(sets, 2);
+  ENSURE(m->gear_part[0] >= 0 && !strcmp(m->parts[m->gear_part[0]].name, "skid_right"));
+  ENSURE(m->gear_part[1] == -1);
+  int hubs = 0;
+  for (int k = 0; k < m->n_parts; k++) hubs += m->parts[k].cls == DR_CLASS_HUB;
+  ENSURE(hubs == 2);
+  /* stage_mount as a hub: the device falls back to the base box's bottom face, the same place */
+  ENSURE_NEAR(m->parts[m->n_frame_parts - 1].pos[2], -0.025 - 0.5 * m->spec.rig_stage_size[2], 1e-12);
+  free(m);
+  char cmd[2048];
+  snprintf(cmd, sizeof cmd, "rig --set %s --set 'rig.urdf_classes=[skid*=wing]'", set);
+  ENSURE(run(cmd) == 2 && strstr(out, "'wing' is not a part class"));
+  snprintf(cmd, sizeof cmd, "rig --set %s --set 'rig.urdf_classes=[skid*]'", set);
+  ENSURE(run(cmd) == 2 && strstr(out, "is not pattern=class"));
+  snprintf(cmd, sizeof cmd, "rig --set %s --set rig.vehicle=%s/config/rig/quad7-parts.yaml", set, src_dir());
+  ENSURE(run(cmd) == 2 && strstr(out, "give one of them"));
+}
+
+static void hostile_corpus(void) {
+  static const struct { const char *file, *needle; } cases[] = {
+      {"mesh_missing", "meshes/base_plate.stl' not found"},
+      {"mesh_present", "convex meshes are not supported"},
+      {"zero_mass", "link 'motor_2': mass 0 kg"},
+      {"negative_mass", "link 'arm_1': inertial mass '-0.035' kg is negative"},
+      {"spinning_prop", "link 'prop_3': joint 'motor_3_to_prop_3' is continuous"},
+      {"disconnected", "Two root links found: [base_link] and [camera]"},
+      {"no_collision", "no part can touch the ground"},
+      {"not_xml", "not a valid URDF"},
+      {"five_motors", "5 motor links"},
+      {"offset_inertial", "link 'base_link': the inertial origin"},
+      {"lopsided", "products of inertia"},
+      {"loop", "not a valid tree"},
+      {"missing_parent", "parent link [chassis]"},
+  };
+  char cmd[2048];
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    remove("urdf_bad.json");
+    snprintf(cmd, sizeof cmd, "trial --set rig.urdf=%s/tests/hostile/urdf/%s.urdf -o urdf_bad.json", src_dir(), cases[i].file);
+    int st = run(cmd);
+    struct stat sb;
+    int written = stat("urdf_bad.json", &sb) == 0;
+    fprintf(stderr, "   [%d] %.300s%s", st, out, strlen(out) > 300 ? "...\n" : "");
+    char name[128];
+    snprintf(name, sizeof name, "%s.urdf", cases[i].file);
+    ENSURE(st == 2 && !written);
+    ENSURE(strstr(out, name) != NULL && strstr(out, cases[i].needle) != NULL);
+  }
+  /* the stage's carriage on a prismatic joint is the device: it runs */
+  snprintf(cmd, sizeof cmd, "rig --set rig.urdf=%s/tests/hostile/urdf/stage_prismatic.urdf", src_dir());
+  ENSURE(run(cmd) == 0 && strstr(out, "total mass 1.4700 kg"));
+}
+
+/* seeded mutations of x500.urdf: bytes, lines and numbers; exit 0 or 2, never a signal */
+static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+static uint32_t rnd(uint32_t n) {
+  rng_state = rng_state * 6364136223846793005ull + 1442695040888963407ull;
+  return (uint32_t)(rng_state >> 33) % n;
+}
+
+static void fuzzed_corpus(void) {
+  char path[1200];
+  snprintf(path, sizeof path, "%s/config/rig/x500.urdf", src_dir());
+  FILE *f = fopen(path, "r");
+  static char base[65536];
+  size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
+  if (f) fclose(f);
+  base[n] = '\0';
+  ENSURE(n > 1000);
+  static const char *const numbers[] = {"0", "-1", "1e308", "nan", "-0.5", "1e-300", "inf", "", "0x10", "3 4"};
+  static char buf[140000];
+  int counts[3] = {0, 0, 0}; /* exit 0, exit 2, other */
+  for (int t = 0; t < 300; t++) {
+    memcpy(buf, base, n + 1);
+    size_t len = n;
+    int ops = 1 + (int)rnd(3);
+    for (int o = 0; o < ops && len > 2; o++) {
+      uint32_t op = rnd(6), at = rnd((uint32_t)len);
+      if (op == 0) { /* a byte */
+        buf[at] = (char)(32 + rnd(95));
+      } else if (op == 1 || op == 2 || op == 5) { /* delete, duplicate or move a line */
+        char *s = buf + at;
+        while (s > buf && s[-1] != '\n') s--;
+        char *e = strchr(s, '\n');
+        size_t ll = e ? (size_t)(e - s) + 1 : strlen(s);
+        char line[4096];
+        if (ll >= sizeof line) continue;
+        memcpy(line, s, ll);
+        memmove(s, s + ll, len - (size_t)(s - buf) - ll + 1);
+        len -= ll;
+        if (op == 1) continue;
+        size_t to = op == 2 ? (size_t)(s - buf) : rnd((uint32_t)len);
+        for (int k = 0; k < (op == 2 ? 2 : 1); k++) {
+          memmove(buf + to + ll, buf + to, len - to + 1);
+          memcpy(buf + to, line, ll);
+          len += ll;
+        }
+      } else if (op == 3) { /* a number becomes another text */
+        char *q = strpbrk(buf + at, "0123456789");
+        if (!q) continue;
+        size_t nl = strspn(q, "0123456789.e-");
+        const char *r = numbers[rnd(sizeof numbers / sizeof numbers[0])];
+        size_t rl = strlen(r);
+        if (len + rl >= sizeof buf - 8) continue;
+        memmove(q + rl, q + nl, len - (size_t)(q - buf) - nl + 1);
+        memcpy(q, r, rl);
+        len = len - nl + rl;
+      } else { /* cut short */
+        buf[at] = '\0';
+        len = at;
+      }
+    }
+    FILE *g = fopen("urdf_fuzz.urdf", "w");
+    fwrite(buf, 1, len, g);
+    fclose(g);
+    int st = run("rig --set rig.urdf=urdf_fuzz.urdf");
+    int k = st == 0 ? 0 : st == 2 ? 1 : 2;
+    counts[k]++;
+    if (k == 2 || (k == 1 && !strstr(out, "urdf_fuzz.urdf"))) {
+      fprintf(stderr, "   mutant %d: exit %d: %.300s\n", t, st, out);
+      char keep[64];
+      snprintf(keep, sizeof keep, "urdf_fuzz_fail_%d.urdf", t);
+      rename("urdf_fuzz.urdf", keep);
+      ENSURE(0);
+    }
+  }
+  fprintf(stderr, "   300 mutants: %d still valid (exit 0), %d refused (exit 2), %d other\n", counts[0], counts[1], counts[2]);
+  ENSURE(counts[2] == 0 && counts[1] > 100);
+}
+
+int main(void) {
+  RUN_TEST(x500_against_hand_sums);
+  RUN_TEST(class_patterns);
+  RUN_TEST(hostile_corpus);
+  RUN_TEST(fuzzed_corpus);
+  return TEST_SUMMARY();
+}
