@@ -252,7 +252,21 @@ static void bad_vehicle_files(void) {
   ENSURE(run("rig --set rig.vehicle=veh_bad.yaml --set gear.model=compliant", 1) == 2 && strstr(out, "needs 4 legs"));
 }
 
+/* the shipped 5-inch racer: its part masses add up, the device rides on top, a drop runs */
+static void racer5_ships(void) {
+  char text[1200];
+  snprintf(text, sizeof text, "include: %s/config/rig/racer5-keys.yaml\n", src_dir());
+  write_file("veh_r5.yaml", text);
+  ENSURE(run("rig -c veh_r5.yaml", 1) == 0);
+  /* hub 0.120 + arms 4 x 0.012 + motors 4 x 0.037 + guide 0.012; carriages 2 x 0.035, pack 0.18 */
+  ENSURE(strstr(out, "frame      mass 0.3280 kg") != NULL && strstr(out, "total mass 0.5780 kg") != NULL);
+  ENSURE(strstr(out, "racer5.yaml") != NULL);
+  ENSURE(run("trial -c veh_r5.yaml --set release.height=5 --set release.roll=30 --json", 0) == 0);
+  ENSURE(strstr(out, "\"status\":\"ok\"") != NULL);
+}
+
 int main(void) {
+  RUN_TEST(racer5_ships);
   RUN_TEST(quad7_file_is_the_builtin);
   RUN_TEST(parts_sum_by_parallel_axis);
   RUN_TEST(trial_json_is_identical);
