@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "config.h"
 #include "dr_test.h"
@@ -265,7 +266,35 @@ static void racer5_ships(void) {
   ENSURE(strstr(out, "\"status\":\"ok\"") != NULL);
 }
 
+/* a campaign stores the vehicle's absolute path: a replay from another directory finds it and
+ * reproduces the trial bit for bit; a text key cannot be dispersed */
+static void campaign_and_replay(void) {
+  char text[1500], cwd[1024], cmd[4096];
+  snprintf(text, sizeof text,
+           "include: %s/config/rig/racer5-keys.yaml\nrelease: {height: 4}\ncampaign: {trials: 4, seed: 3}\n"
+           "dispersions:\n  release.roll: uniform(-60, 60)\n  battery.mass: uniform(0.15, 0.2)\n", src_dir());
+  write_file("veh_camp.yaml", text);
+  remove("veh_camp.h5");
+  ENSURE(run("campaign -c veh_camp.yaml -o veh_camp.h5", 1) == 0);
+  ENSURE(getcwd(cwd, sizeof cwd) != NULL);
+  const char *bin = getenv("DROPRIG_BIN");
+  snprintf(cmd, sizeof cmd, "cd / && %s replay %s/veh_camp.h5 --trial 3 > %s/veh_out.txt 2>&1", bin ? bin : "droprig", cwd, cwd);
+  int st = system(cmd);
+  FILE *f = fopen("veh_out.txt", "r");
+  size_t n = f ? fread(out, 1, sizeof out - 1, f) : 0;
+  out[n] = '\0';
+  if (f) fclose(f);
+  fprintf(stderr, "   %s", out);
+  ENSURE(WIFEXITED(st) && WEXITSTATUS(st) == 0 && strstr(out, "reproduced bit for bit"));
+  write_file("veh_camp_bad.yaml", "campaign: {trials: 2, seed: 1}\ndispersions:\n  rig.vehicle: uniform(0, 1)\n");
+  remove("veh_camp_bad.h5");
+  struct stat sb;
+  ENSURE(run("campaign -c veh_camp_bad.yaml -o veh_camp_bad.h5", 1) == 2 && strstr(out, "a text key cannot be dispersed") &&
+         stat("veh_camp_bad.h5", &sb) != 0);
+}
+
 int main(void) {
+  RUN_TEST(campaign_and_replay);
   RUN_TEST(racer5_ships);
   RUN_TEST(quad7_file_is_the_builtin);
   RUN_TEST(parts_sum_by_parallel_axis);
