@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fnmatch.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -750,6 +751,46 @@ static dr_part *put_part(dr_model *m, const char *name, int body, double hx, dou
   return p;
 }
 
+/* the last vehicle read, for the next model build: a campaign builds a model per trial (and
+ * its threads at once), and reading the file again costs 1.6 M (YAML) to 4.1 M (URDF)
+ * instructions. Valid while the file's device, inode, size and mtime are unchanged. */
+static struct {
+  int valid;
+  char path[DR_SPEC_TEXT_MAX + 8], classes[DR_SPEC_TEXT_MAX];
+  struct stat st;
+  dr_vehicle v;
+} vcache;
+static pthread_mutex_t vcache_mu = PTHREAD_MUTEX_INITIALIZER;
+
+static int same_file(const struct stat *a, const struct stat *b) {
+  return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+         a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec;
+}
+
+static dr_rc load_cached(const dr_spec *s, dr_vehicle *v, char *err, size_t errlen) {
+  const char *path = s->rig_vehicle[0] ? s->rig_vehicle : s->rig_urdf;
+  const char *classes = s->rig_vehicle[0] ? "" : s->rig_urdf_classes;
+  char key[DR_SPEC_TEXT_MAX + 8];
+  snprintf(key, sizeof key, "%s:%s", s->rig_vehicle[0] ? "yaml" : "urdf", path);
+  struct stat st;
+  int have = stat(path, &st) == 0;
+  pthread_mutex_lock(&vcache_mu);
+  int hit = have && vcache.valid && !strcmp(vcache.path, key) && !strcmp(vcache.classes, classes) && same_file(&vcache.st, &st);
+  if (hit) *v = vcache.v;
+  pthread_mutex_unlock(&vcache_mu);
+  if (hit) return DR_OK;
+  dr_rc rc = s->rig_vehicle[0] ? dr_vehicle_load(path, v, err, errlen) : dr_vehicle_load_urdf(path, classes, v, err, errlen);
+  if (rc || !have) return rc;
+  pthread_mutex_lock(&vcache_mu);
+  vcache.valid = 1;
+  snprintf(vcache.path, sizeof vcache.path, "%s", key);
+  snprintf(vcache.classes, sizeof vcache.classes, "%s", classes);
+  vcache.st = st;
+  vcache.v = *v;
+  pthread_mutex_unlock(&vcache_mu);
+  return DR_OK;
+}
+
 dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) {
   if (s->rig_vehicle[0] && s->rig_urdf[0]) {
     snprintf(err, errlen, "keys 'rig.vehicle' ('%s') and 'rig.urdf' ('%s'): give one of them", s->rig_vehicle, s->rig_urdf);
@@ -760,8 +801,7 @@ dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) 
     snprintf(err, errlen, "out of memory");
     return DR_FAIL;
   }
-  dr_rc rc = s->rig_vehicle[0] ? dr_vehicle_load(s->rig_vehicle, v, err, errlen)
-                               : dr_vehicle_load_urdf(s->rig_urdf, s->rig_urdf_classes, v, err, errlen);
+  dr_rc rc = load_cached(s, v, err, errlen);
   if (!rc) rc = dr_vehicle_check(v, s, err, errlen);
   if (rc) {
     free(v);

@@ -155,6 +155,21 @@ static void parts_sum_by_parallel_axis(void) {
   ENSURE_NEAR(m->arm_dir[2][0], -cos(45 * DR_DEG), 1e-12);
   ENSURE(m->gear_part[0] == -1);
   free(m);
+  /* the model build keeps the last file read (src/vehicle.c): an edited file is read again */
+  FILE *fp = fopen("veh_two.yaml", "r");
+  static char text[8192];
+  size_t n = fp ? fread(text, 1, sizeof text - 1, fp) : 0;
+  text[n] = '\0';
+  if (fp) fclose(fp);
+  char *hub = strstr(text, "mass: 0.5}");
+  ENSURE(hub != NULL);
+  if (!hub) return;
+  memmove(hub + 9, hub + 8, strlen(hub + 8) + 1);
+  memcpy(hub, "mass: 0.55}", 11);
+  write_file("veh_two.yaml", text);
+  m = build(sets, 1);
+  ENSURE_NEAR(m->body[DR_BODY_FRAME].mass, M + 0.05, 1e-12);
+  free(m);
 }
 
 /* the same trial, byte for byte, from the built-in rig and from the part list */
