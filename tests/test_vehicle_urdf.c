@@ -5,7 +5,6 @@
  * (tests/hostile/urdf/) and 300 seeded mutations of x500.urdf exit 2 naming the file and what
  * is wrong (or run, when a mutation stays valid), never crash, and write nothing. */
 #define _POSIX_C_SOURCE 200809L
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +16,7 @@
 #include "mathx.h"
 #include "rig.h"
 #include "vehicle.h"
+#include "vehicle_fuzz.h"
 
 static const char *src_dir(void) {
   const char *d = getenv("DROPRIG_SOURCE_DIR");
@@ -169,65 +169,21 @@ static void hostile_corpus(void) {
   ENSURE(run(cmd) == 0 && strstr(out, "total mass 1.4700 kg"));
 }
 
-/* seeded mutations of x500.urdf: bytes, lines and numbers; exit 0 or 2, never a signal */
-static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static uint32_t rnd(uint32_t n) {
-  rng_state = rng_state * 6364136223846793005ull + 1442695040888963407ull;
-  return (uint32_t)(rng_state >> 33) % n;
-}
-
+/* seeded mutations of x500.urdf (vehicle_fuzz.h): exit 0 or 2, never a signal */
 static void fuzzed_corpus(void) {
   char path[1200];
   snprintf(path, sizeof path, "%s/config/rig/x500.urdf", src_dir());
   FILE *f = fopen(path, "r");
-  static char base[65536];
+  static char base[65536], buf[140000];
   size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
   if (f) fclose(f);
   base[n] = '\0';
   ENSURE(n > 1000);
-  static const char *const numbers[] = {"0", "-1", "1e308", "nan", "-0.5", "1e-300", "inf", "", "0x10", "3 4"};
-  static char buf[140000];
+  vf_rng r = {0x9E3779B97F4A7C15ull};
   int counts[3] = {0, 0, 0}; /* exit 0, exit 2, other */
   for (int t = 0; t < 300; t++) {
     memcpy(buf, base, n + 1);
-    size_t len = n;
-    int ops = 1 + (int)rnd(3);
-    for (int o = 0; o < ops && len > 2; o++) {
-      uint32_t op = rnd(6), at = rnd((uint32_t)len);
-      if (op == 0) { /* a byte */
-        buf[at] = (char)(32 + rnd(95));
-      } else if (op == 1 || op == 2 || op == 5) { /* delete, duplicate or move a line */
-        char *s = buf + at;
-        while (s > buf && s[-1] != '\n') s--;
-        char *e = strchr(s, '\n');
-        size_t ll = e ? (size_t)(e - s) + 1 : strlen(s);
-        char line[4096];
-        if (ll >= sizeof line) continue;
-        memcpy(line, s, ll);
-        memmove(s, s + ll, len - (size_t)(s - buf) - ll + 1);
-        len -= ll;
-        if (op == 1) continue;
-        size_t to = op == 2 ? (size_t)(s - buf) : rnd((uint32_t)len);
-        for (int k = 0; k < (op == 2 ? 2 : 1); k++) {
-          memmove(buf + to + ll, buf + to, len - to + 1);
-          memcpy(buf + to, line, ll);
-          len += ll;
-        }
-      } else if (op == 3) { /* a number becomes another text */
-        char *q = strpbrk(buf + at, "0123456789");
-        if (!q) continue;
-        size_t nl = strspn(q, "0123456789.e-");
-        const char *r = numbers[rnd(sizeof numbers / sizeof numbers[0])];
-        size_t rl = strlen(r);
-        if (len + rl >= sizeof buf - 8) continue;
-        memmove(q + rl, q + nl, len - (size_t)(q - buf) - nl + 1);
-        memcpy(q, r, rl);
-        len = len - nl + rl;
-      } else { /* cut short */
-        buf[at] = '\0';
-        len = at;
-      }
-    }
+    size_t len = vf_mutate(&r, buf, n, sizeof buf);
     FILE *g = fopen("urdf_fuzz.urdf", "w");
     fwrite(buf, 1, len, g);
     fclose(g);
