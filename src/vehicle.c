@@ -177,6 +177,7 @@ static dr_rc yaml_part(const yctx *y, const yaml_node_t *pn, int index, dr_vehic
         return yfail(y, nodes[i], pname, keys[i], "the device's guide takes its size and mass from rig.stage_size and rig.stage_mass");
     if (v->guide_at >= 0) return yfail(y, nodes[K_DEVICE], pname, "device", "a second place for the guide");
     v->guide_at = v->n_parts;
+    if (nodes[K_NAME]) snprintf(v->guide_name, sizeof v->guide_name, "%s", pname);
     return DR_OK;
   }
   if (v->n_parts >= DR_MAX_PARTS - DR_VEHICLE_DEVICE_PARTS)
@@ -414,7 +415,7 @@ dr_rc dr_vehicle_load(const char *path, dr_vehicle *v, char *err, size_t errlen)
  * base_link / hub* -> hub, arm* -> arm, motor* -> motor, prop* -> prop, leg* / gear* / skid*
  * -> gear, stage* -> stage (the device's mount, or the stage's prismatic joint), anything else
  * -> hub. -1 with err on a bad pattern list. */
-static int link_class(const char *name, const char *classes, const char *path, char *err, size_t errlen) {
+static int link_class(const char *name, const char *classes, char *err, size_t errlen) {
   if (classes && classes[0]) {
     char buf[DR_SPEC_TEXT_MAX];
     snprintf(buf, sizeof buf, "%s", classes);
@@ -442,7 +443,6 @@ static int link_class(const char *name, const char *classes, const char *path, c
       if (fnmatch(tok, name, 0) == 0) return c;
     }
   }
-  (void)path;
   static const struct { const char *pat; int cls; } rules[] = {
       {"base_link", DR_CLASS_HUB}, {"hub*", DR_CLASS_HUB},     {"arm*", DR_CLASS_ARM},   {"motor*", DR_CLASS_MOTOR},
       {"prop*", DR_CLASS_PROP},    {"leg*", DR_CLASS_GEAR},    {"gear*", DR_CLASS_GEAR}, {"skid*", DR_CLASS_GEAR},
@@ -482,7 +482,7 @@ dr_rc dr_vehicle_load_urdf(const char *path, const char *classes, dr_vehicle *v,
       skip[i] = 1;
       continue;
     }
-    int cls = link_class(l->name, classes, path, inner, sizeof inner);
+    int cls = link_class(l->name, classes, inner, sizeof inner);
     if (cls < 0) {
       snprintf(err, errlen, "%s: %s", path, inner);
       rc = DR_BAD_INPUT;
@@ -632,9 +632,12 @@ dr_rc dr_vehicle_load_urdf(const char *path, const char *classes, dr_vehicle *v,
         order[b - 1] = t;
       }
     if (n > DR_NARM) {
-      snprintf(what, sizeof what, "%d %s links: this build has DR_NARM = %d %s", n, pass == 0 ? "motor" : "gear",
-               DR_NARM, pass == 0 ? "arm sets" : "legs at most");
-      rc = urdf_fail(err, errlen, path, v->origin[order[DR_NARM]] + 5, what);
+      char names[300] = "";
+      for (int i = 0; i < n; i++)
+        snprintf(names + strlen(names), sizeof names - strlen(names), "%s'%s'", i ? ", " : "", v->origin[order[i]] + 5);
+      snprintf(err, errlen, "%s: %d %s links (%s): this build has DR_NARM = %d %s", path, n, pass == 0 ? "motor" : "gear",
+               names, DR_NARM, pass == 0 ? "arm sets" : "legs at most");
+      rc = DR_BAD_INPUT;
       break;
     }
     for (int i = 0; i < n; i++) v->parts[order[i]].arm = i;
@@ -673,7 +676,7 @@ dr_rc dr_vehicle_load_urdf(const char *path, const char *classes, dr_vehicle *v,
      guide's mount; else the face of the first hub box (rig.c's stacking) */
   for (int i = 0; i < u->n_links && !rc; i++) {
     const dr_urdf_link *l = &u->link[i];
-    if (skip[i] || l->n_geom || link_class(l->name, classes, path, inner, sizeof inner) != DR_CLASS_STAGE) continue;
+    if (skip[i] || l->n_geom || link_class(l->name, classes, inner, sizeof inner) != DR_CLASS_STAGE) continue;
     for (int w = 0; w < 2; w++) {
       v3_copy(v->mount[w], l->pos);
       v->has_mount[w] = 1;
@@ -823,7 +826,7 @@ dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) 
   m->n_parts = 0;
   for (int k = 0; k <= v->n_parts; k++) {
     if (k == v->guide_at)
-      put_part(m, "stage", DR_BODY_FRAME, 0.5 * s->rig_stage_size[0], 0.5 * s->rig_stage_size[1], h, mount[0], mount[1],
+      put_part(m, v->guide_name[0] ? v->guide_name : "stage", DR_BODY_FRAME, 0.5 * s->rig_stage_size[0], 0.5 * s->rig_stage_size[1], h, mount[0], mount[1],
                mount[2] + sg * h, s->rig_stage_mass);
     if (k == v->n_parts) break;
     const dr_part *p = &v->parts[k];

@@ -26,6 +26,7 @@ typedef struct dr_vehicle {
   int has_root[DR_MAX_PARTS];
   double root[DR_MAX_PARTS][3];          /* m, arm parts: where the root bending moment is taken (default: inner end) */
   int guide_at;                          /* the device guide goes before part guide_at (n_parts: after the last) */
+  char guide_name[16];                   /* its part name ("stage" unless the list names it) */
   int has_mount[2];                      /* given for stage.mount under [0], over [1] */
   double mount[2][3];                    /* m, centre of the guide's face that meets the frame */
 } dr_vehicle;
