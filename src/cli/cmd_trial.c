@@ -188,6 +188,7 @@ static void print_spec_keys(void) {
   for (int i = 0; i < n; i++) {
     if (k[i].kind == DR_KIND_E) printf("%-28s one of %-22s %s\n", k[i].key, k[i].choices, k[i].doc);
     else if (k[i].kind == DR_KIND_B) printf("%-28s true|false %18s %s\n", k[i].key, "", k[i].doc);
+    else if (k[i].kind == DR_KIND_S) printf("%-28s %-29s %s\n", k[i].key, k[i].path ? "a path" : "text", k[i].doc);
     else printf("%-28s [%g, %g] %s%s  %s\n", k[i].key, k[i].lo, k[i].hi, k[i].unit,
                 k[i].kind == DR_KIND_V ? " (3-vector)" : "", k[i].doc);
   }
