@@ -135,6 +135,47 @@ static void class_patterns(void) {
   ENSURE(run(cmd) == 2 && strstr(out, "give one of them"));
 }
 
+/* value of "key":[a, b, ...] (the n-th number) or "key":x after the text `after` in out */
+static double json_num(const char *after, const char *key, int n) {
+  const char *p = strstr(out, after);
+  char pat[128];
+  snprintf(pat, sizeof pat, "\"%s\":", key);
+  p = p ? strstr(p, pat) : NULL;
+  if (!p) return NAN;
+  p += strlen(pat);
+  if (*p == '[') p++;
+  for (int i = 0; i < n && p; i++) p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL;
+  return p ? strtod(p, NULL) : NAN;
+}
+
+/* an upright x500 drop lands on its two skids, which share it equally; inverted, on its props
+ * and arms, all four arm sets loaded */
+static void x500_drops(void) {
+  char cmd[2048];
+  snprintf(cmd, sizeof cmd, "trial --json --set rig.urdf=%s/config/rig/x500.urdf --set release.height=5", src_dir());
+  ENSURE(run(cmd) == 0);
+  double share = json_num("\"loads\"", "gear_share", 0);
+  double j0 = json_num("\"gear_leg\"", "impulse", 0), j1 = json_num("\"gear_leg\"", "impulse", 1);
+  double j2 = json_num("\"gear_leg\"", "impulse", 2), j3 = json_num("\"gear_leg\"", "impulse", 3);
+  fprintf(stderr, "   upright 5 m: gear share %.4f, skid impulses %.4f %.4f (%.3f %%), legs 2-3 %g %g N s\n", share, j0, j1,
+          100 * (j1 - j0) / j0, j2, j3);
+  ENSURE(share > 0.9);
+  ENSURE(fabs(j1 - j0) < 0.01 * j0 && j2 == 0 && j3 == 0);
+  ENSURE(strstr(out, "\"first_contact_part\":\"gear\"") != NULL);
+  snprintf(cmd, sizeof cmd, "trial --json --set rig.urdf=%s/config/rig/x500.urdf --set release.height=5 --set release.roll=180",
+           src_dir());
+  ENSURE(run(cmd) == 0);
+  double pk[4], lo = INFINITY, hi = 0;
+  for (int a = 0; a < 4; a++) {
+    pk[a] = json_num("\"per_arm\"", "peak_force", a);
+    lo = fmin(lo, pk[a]);
+    hi = fmax(hi, pk[a]);
+  }
+  fprintf(stderr, "   inverted 5 m: arm set peaks %.0f %.0f %.0f %.0f N, gear share %.3f\n", pk[0], pk[1], pk[2], pk[3],
+          json_num("\"loads\"", "gear_share", 0));
+  ENSURE(lo > 0.8 * hi && json_num("\"loads\"", "gear_share", 0) == 0);
+}
+
 static void hostile_corpus(void) {
   static const struct { const char *file, *needle; } cases[] = {
       {"mesh_missing", "meshes/base_plate.stl' not found"},
@@ -205,6 +246,7 @@ static void fuzzed_corpus(void) {
 int main(void) {
   RUN_TEST(x500_against_hand_sums);
   RUN_TEST(class_patterns);
+  RUN_TEST(x500_drops);
   RUN_TEST(hostile_corpus);
   RUN_TEST(fuzzed_corpus);
   return TEST_SUMMARY();
