@@ -26,6 +26,8 @@ for l in text.splitlines():
         keys.append((k, "E", rest.split()[2].split("|")))
     elif rest.startswith("true|false"):
         keys.append((k, "B", None))
+    elif rest.startswith("a path") or rest.startswith("text"):
+        continue  # rig.vehicle, rig.urdf, rig.urdf_classes: files and patterns, covered by test_vehicle*
     else:
         r = re.match(r"\[(\S+), (\S+)\] ", rest)
         kind = "V" if "(3-vector)" in rest.split("  ")[0] else "I" if "(integer)" in rest.split("  ")[0] else "F"

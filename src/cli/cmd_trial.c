@@ -251,18 +251,6 @@ int dr_cmd_trial(int argc, char **argv) {
   return rc;
 }
 
-static const dr_cli_opt rig_opts[] = {
-    DR_CLI_OPT_CONFIG("scenario file (default: built-in defaults = config/rig/quad7.yaml)"),
-    DR_CLI_OPT_SET,
-    {0, 0, NULL, NULL, NULL, 0}};
-
-const dr_cli_cmd dr_cli_rig_cmd = {
-    "rig", "print the rig's parts, masses, CoM and inertia", NULL,
-    "Prints the rig's parts (class, body, mass, position), the bodies' masses, CoMs and\n"
-    "principal inertias, and the system's total mass, CoM and inertia tensor. Inertias are\n"
-    "computed from the part geometry (parallel-axis theorem).\n",
-    rig_opts, NULL, "droprig rig -c config/rig/quad7.yaml --set battery.mass=0.3"};
-
 /* options of rig (-c, --set only) and config: positionals are refused */
 static int scenario_only(const dr_cli_cmd *cmd, dr_cli_scenario *sc, int argc, char **argv, int *keys,
                          int *dispersions) {
@@ -280,20 +268,6 @@ static int scenario_only(const dr_cli_cmd *cmd, dr_cli_scenario *sc, int argc, c
       case O_DISPERSIONS: *dispersions = 1; break;
     }
   }
-  return DR_EXIT_OK;
-}
-
-int dr_cmd_rig(int argc, char **argv) {
-  dr_cli_scenario sc = {0};
-  int unused = 0;
-  int prc = scenario_only(&dr_cli_rig_cmd, &sc, argc, argv, &unused, &unused);
-  if (prc) return prc == DR_CLI_HELP ? DR_EXIT_OK : prc;
-  if ((prc = dr_cli_refuse_campaign_file("rig", sc.config))) return prc;
-  dr_model *model;
-  int rc = dr_cli_load_model(&sc, "rig", 0, &model);
-  if (rc) return rc;
-  dr_model_print(model, stdout);
-  free(model);
   return DR_EXIT_OK;
 }
 
@@ -341,6 +315,10 @@ static void print_spec_keys(void) {
           snprintf(dv, sizeof dv, "[%s, %s, %s]", dr_fmt_double(a[0], sizeof a[0], dr_spec_get(&def, &k[i], 0)),
                    dr_fmt_double(a[1], sizeof a[1], dr_spec_get(&def, &k[i], 1)),
                    dr_fmt_double(a[2], sizeof a[2], dr_spec_get(&def, &k[i], 2)));
+          break;
+        case DR_KIND_S:
+          snprintf(range, sizeof range, "%s", k[i].path ? "a path" : "text");
+          snprintf(dv, sizeof dv, "-");
           break;
         default:
           snprintf(range, sizeof range, "[%s, %s] %s%s", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
