@@ -139,51 +139,6 @@ static int state_finite(const dr_state *s) {
   return 1;
 }
 
-/* J, energy stored in the ground contact springs (each part's law, shared by depth as in the
- * shim) and in the end stops */
-static double spring_energy(const dr_model *m, const dr_state *s) {
-  const dr_spec *sp = &m->spec;
-  double E = 0;
-  for (int i = 0; i < s->n_contacts; i++) {
-    const dr_phys_contact *a = &s->contacts[i];
-    if (a->distance >= 0) continue;
-    double sum = 0;
-    for (int j = 0; j < s->n_contacts; j++) {
-      const dr_phys_contact *b = &s->contacts[j];
-      if (b->body == a->body && b->child == a->child) sum += fmax(-b->distance, DR_PHYS_SHARE_EPS);
-    }
-    double x = -a->distance;
-    int k = dr_part_of_child(m, a->body, a->child);
-    const dr_part *p = k >= 0 ? &m->parts[k] : NULL;
-    if (p && p->cls == DR_CLASS_GEAR && s->gear_law[p->arm].stiffness > 0) {
-      /* a stroking leg: its spring in series with the ground's (phys.h) */
-      double ke, xe, d, e;
-      dr_phys_part_law_eval(&s->gear_law[p->arm], sp->ground_stiffness, x, &ke, &xe, &d, &e);
-      E += (x / sum) * e;
-    } else {
-      E += 0.5 * sp->ground_stiffness * (x / sum) * x * x;
-    }
-  }
-  for (int ax = 0; ax < 2; ax++) {
-    double d = fabs(s->stage_pos[ax]) - sp->stage_travel;
-    if (d > 0) E += 0.5 * sp->stage_stop_stiffness * d * d;
-  }
-  return E;
-}
-
-/* after a physics step: the energy audit (after first contact) */
-static void audit_energy(const dr_model *m, dr_state *s, double E_before) {
-  if (!s->contact_seen) return;
-  double E = dr_state_energy(m, s);
-  if (s->energy_contact == 0 && s->energy_max_after == 0) {
-    s->energy_contact = E_before;
-    s->energy_g_min = INFINITY;
-  }
-  if (E > s->energy_max_after) s->energy_max_after = E;
-  double G = E + spring_energy(m, s) - s->drive_work_after;
-  if (G < s->energy_g_min) s->energy_g_min = G;
-  if (G - s->energy_g_min > s->energy_gain_max) s->energy_gain_max = G - s->energy_g_min;
-}
 
 /* the ground plane joins the world when the vehicle is within this gap (m) plus 3 steps of travel */
 #define DR_GROUND_ACTIVE_GAP 2.0
@@ -274,9 +229,10 @@ int dr_step(const dr_model *m, dr_state *s) {
     double v_before[3];
     v3_copy(v_before, s->com_vel);
     double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
-    /* the energy before the step is kept only for the step of first contact, which a
-       coasting step cannot be (no contact without Bullet) */
-    double E_before = s->contact_seen || s->coasting ? 0.0 : dr_state_energy(m, s);
+    /* the audit's state: the one before the step, whose contacts (depths) the step detects
+       (sim_audit.c); before the first contact only a Bullet step can make it */
+    double E_before = s->contact_seen || !s->coasting ? dr_state_energy(m, s) : 0.0;
+    double work_before = s->drive_work_after;
     if (s->coasting) {
       const double g[3] = {0, 0, -sp->sim_gravity};
       dr_coast_step(&s->coast, h, g, (const double(*)[3])s->coast_F, (const double(*)[3])s->coast_T,
@@ -318,7 +274,7 @@ int dr_step(const dr_model *m, dr_state *s) {
     }
     s->in_contact = Jz > 0;
     s->ground_force = Jz / h;
-    audit_energy(m, s, E_before);
+    if (s->contact_seen) dr_sim_audit_energy(m, s, E_before, pos_before, work_before);
     if (s->on_substep) s->on_substep(s->substep_user, m, s, h);
     s->t += h;
     if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)

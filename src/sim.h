@@ -134,8 +134,9 @@ typedef struct dr_state {
   double max_tilt, max_roll, max_pitch; /* rad, before first contact */
   double max_penetration;          /* m */
   /* energy audit after first contact (nothing may create mechanical energy) */
+  int audit_on;                    /* the audit has its first state (the one the first contact's step started from) */
   double energy_contact;           /* J, mechanical energy just before first contact */
-  double energy_max_after;         /* J, largest mechanical energy after first contact */
+  double energy_max_after;         /* J, largest mechanical energy from the instant of first contact on */
   double drive_work_after;         /* J, positive work of the carriage drives after first contact */
   double energy_gain_max;          /* J, largest rise of (mechanical + spring energy - drive work) over any interval after first contact */
   double energy_g_min;             /* J, running minimum of that audit quantity */

@@ -17,5 +17,9 @@ int dr_sim_want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
 int dr_sim_free_flight(const dr_model *m, const dr_state *s, double gap, double travel3, int fine);
 /* 1 when the next step may take frame and carriages as one rigid body (sim.stage_lock) */
 int dr_sim_want_lock(const dr_model *m, const dr_state *s, int flying);
+/* after a physics step from first contact on: the energy audit of the state the step started
+ * from (E: its mechanical energy, J; stage_pos: its slider coordinates, m; work: the drives'
+ * positive work after contact up to it, J), with the contacts that step detected (sim_audit.c) */
+void dr_sim_audit_energy(const dr_model *m, dr_state *s, double E, const double stage_pos[2], double work);
 
 #endif

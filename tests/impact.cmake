@@ -1,6 +1,8 @@
 # impact numerics: end stops, windowed peak force, per-part contact law, landing, rest
 dr_add_test(test_endstop ${CMAKE_CURRENT_SOURCE_DIR}/test_endstop.c droprig_core)
 dr_add_test(test_impact ${CMAKE_CURRENT_SOURCE_DIR}/test_impact.c droprig_core)
+# the energy audit: quiet on an undamped bounce, catches 1 % injected
+dr_add_test(test_audit ${CMAKE_CURRENT_SOURCE_DIR}/test_audit.c droprig_core)
 # landing detection and tip-over on a paired campaign (Debian's python3 with h5py)
 find_program(DR_IMPACT_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME landing_tipover COMMAND ${DR_IMPACT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/landing_tipover.py
