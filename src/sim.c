@@ -175,6 +175,113 @@ static double coast_gap(const dr_state *s) {
   return z - s->ground_z;
 }
 
+/* one physics (sub-)step of length h (nominal: h_nominal); first: the first of its base step (drag is evaluated
+ * there and held), fine: the base step is sub-stepped. Returns 1 when the run ended (NaN) */
+static int substep(const dr_model *m, dr_state *s, double h, double h_nominal, int first, int fine,
+                   double aeroF[DR_NBODY][3], double aeroT[DR_NBODY][3]) {
+  const dr_spec *sp = &m->spec;
+  if (s->device) drive_device(m, s, h);
+  else drive_stage(m, s);
+  double pos_before[2] = {s->stage_pos[0], s->stage_pos[1]}, vel_before[3];
+  v3_copy(vel_before, s->vel[0]);
+  dr_aero_gust_step(m, s, h);
+  if (sp->aero_enabled) {
+    if (first || sp->sim_fine_always) dr_aero_forces(m, s, aeroF, aeroT);
+    for (int b = 0; b < DR_NBODY; b++) dr_state_apply_force(s, b, aeroF[b], aeroT[b]);
+  }
+  dr_flight_apply(m, s, h); /* rotors: thrust and yaw torque at the rotors (src/flight.h) */
+  if (s->joint_pivot >= 0 && sp->fixture_pivot_damping > 0) {
+    /* bearing friction about the hinge (body x) */
+    double ax[3] = {s->R[0], s->R[3], s->R[6]}, tq[3], zero[3] = {0, 0, 0};
+    v3_scale(tq, ax, -sp->fixture_pivot_damping * v3_dot(s->omega[0], ax));
+    dr_state_apply_force(s, DR_BODY_FRAME, zero, tq);
+  }
+
+  double v_before[3];
+  v3_copy(v_before, s->com_vel);
+  double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
+  /* the audit's state: the one before the step, whose contacts (depths) the step detects
+     (sim_audit.c); before the first contact only a Bullet step can make it */
+  double E_before = s->contact_seen || !s->coasting ? dr_state_energy(m, s) : 0.0;
+  double work_before = s->drive_work_after;
+  if (s->coasting) {
+    const double g[3] = {0, 0, -sp->sim_gravity};
+    dr_coast_step(&s->coast, h, g, (const double(*)[3])s->coast_F, (const double(*)[3])s->coast_T,
+                  s->drive_target, s->drive_fmax);
+    memset(s->coast_F, 0, sizeof s->coast_F);
+    memset(s->coast_T, 0, sizeof s->coast_T);
+    s->ncoast++;
+  } else {
+    /* a step cut short at a touchdown corrects the joints' errors no faster than a full one */
+    if (h < h_nominal) dr_phys_set_joint_erp_scale(s->phys, h / h_nominal);
+    dr_phys_step(s->phys, h); /* a locked step the motors could not hold is redone unlocked */
+    if (h < h_nominal) dr_phys_set_joint_erp_scale(s->phys, 1.0);
+  }
+  s->nsub++;
+  if (s->joint_pivot >= 0) {
+    /* the hinge holds against gravity: the gravity torque about the pivot is minus its torque */
+    double ob[3], rel[3], ax[3] = {s->R[0], s->R[3], s->R[6]};
+    m3_apply(rel, s->R, m->body[0].com);
+    v3_sub(ob, s->pos[0], rel);
+    v3_sub(ob, ob, s->origin);
+    s->pivot_torque = -dr_phys_hinge_torque(s->phys, s->joint_pivot, ob, ax);
+  }
+  if (fine) s->nfine++;
+  dr_sim_read_kinematics(m, s);
+  for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
+  stage_power(m, s, pos_before);
+  for (int a = 0; a < 2; a++) s->stage_rate[a] = (s->stage_pos[a] - pos_before[a]) / h;
+  if (s->device) check_stops(m, s);
+  s->n_contacts = s->coasting ? 0 : dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
+  if (s->n_contacts > DR_MAX_CONTACTS) { /* the shim returns the full count: the rest are dropped */
+    s->n_contacts = DR_MAX_CONTACTS;
+    s->warn_contact_overflow++;
+  }
+  double Jz = dr_loads_accumulate(m, s, h);
+  if (Jz > 0 && !s->contact_seen) {
+    s->contact_seen = 1;
+    s->t_first = s->t + 0.5 * h; /* the crossing lies within this step */
+    v3_copy(s->v_impact, v_before);
+    s->tilt_impact = tilt_before;
+    s->roll_impact = roll_before;
+    s->pitch_impact = pitch_before;
+  }
+  s->in_contact = Jz > 0;
+  s->ground_force = Jz / h;
+  if (s->contact_seen) dr_sim_audit_energy(m, s, E_before, pos_before, work_before);
+  if (s->on_substep) s->on_substep(s->substep_user, m, s, h);
+  s->t += h;
+  if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)
+    s->compression_time = s->t - s->t_first;
+  if (!s->contact_seen) {
+    if (s->tilt > m->si.metrics_settle_band) s->last_out_of_band = s->t;
+    if (s->tilt > s->max_tilt) s->max_tilt = s->tilt;
+    if (fabs(s->roll) > s->max_roll) s->max_roll = fabs(s->roll);
+    if (fabs(s->pitch) > s->max_pitch) s->max_pitch = fabs(s->pitch);
+  }
+  if (s->contact_seen && !s->rested) {
+    /* at rest: slow and not turning, continuously for sim.rest_time (read only then) */
+    if (v3_norm(s->vel[0]) < sp->sim_rest_speed && v3_norm(s->omega[0]) < m->si.sim_rest_rate) {
+      if (s->rest_since < 0) {
+        s->rest_since = s->t - h;
+        s->rest_Jz = s->rest_T = 0;
+      }
+      s->rest_Jz += Jz;
+      s->rest_T += h;
+      if (s->t - s->rest_since >= sp->sim_rest_time - 1e-9) s->rested = 1;
+    } else {
+      s->rest_since = -1;
+    }
+  }
+  if (!state_finite(s)) {
+    s->warn_nan++;
+    s->status = DR_STATUS_NAN;
+    s->done = 1;
+    return 1;
+  }
+  return 0;
+}
+
 int dr_step(const dr_model *m, dr_state *s) {
   if (s->done) return 1;
   const dr_spec *sp = &m->spec;
@@ -208,103 +315,25 @@ int dr_step(const dr_model *m, dr_state *s) {
   /* drag changes little over one base step: on fine sub-steps it is evaluated once per
      sim.dt and held (sim.fine_always: every sub-step, the reference) */
   double aeroF[DR_NBODY][3], aeroT[DR_NBODY][3];
-  for (int k = 0; k < n; k++) {
-    if (s->device) drive_device(m, s, h);
-    else drive_stage(m, s);
-    double pos_before[2] = {s->stage_pos[0], s->stage_pos[1]}, vel_before[3];
-    v3_copy(vel_before, s->vel[0]);
-    dr_aero_gust_step(m, s, h);
-    if (sp->aero_enabled) {
-      if (k == 0 || sp->sim_fine_always) dr_aero_forces(m, s, aeroF, aeroT);
-      for (int b = 0; b < DR_NBODY; b++) dr_state_apply_force(s, b, aeroF[b], aeroT[b]);
-    }
-    dr_flight_apply(m, s, h); /* rotors: thrust and yaw torque at the rotors (src/flight.h) */
-    if (s->joint_pivot >= 0 && sp->fixture_pivot_damping > 0) {
-      /* bearing friction about the hinge (body x) */
-      double ax[3] = {s->R[0], s->R[3], s->R[6]}, tq[3], zero[3] = {0, 0, 0};
-      v3_scale(tq, ax, -sp->fixture_pivot_damping * v3_dot(s->omega[0], ax));
-      dr_state_apply_force(s, DR_BODY_FRAME, zero, tq);
-    }
-
-    double v_before[3];
-    v3_copy(v_before, s->com_vel);
-    double tilt_before = s->tilt, roll_before = s->roll, pitch_before = s->pitch;
-    /* the audit's state: the one before the step, whose contacts (depths) the step detects
-       (sim_audit.c); before the first contact only a Bullet step can make it */
-    double E_before = s->contact_seen || !s->coasting ? dr_state_energy(m, s) : 0.0;
-    double work_before = s->drive_work_after;
-    if (s->coasting) {
-      const double g[3] = {0, 0, -sp->sim_gravity};
-      dr_coast_step(&s->coast, h, g, (const double(*)[3])s->coast_F, (const double(*)[3])s->coast_T,
-                    s->drive_target, s->drive_fmax);
-      memset(s->coast_F, 0, sizeof s->coast_F);
-      memset(s->coast_T, 0, sizeof s->coast_T);
-      s->ncoast++;
-    } else {
-      dr_phys_step(s->phys, h); /* a locked step the motors could not hold is redone unlocked */
-    }
-    s->nsub++;
-    if (s->joint_pivot >= 0) {
-      /* the hinge holds against gravity: the gravity torque about the pivot is minus its torque */
-      double ob[3], rel[3], ax[3] = {s->R[0], s->R[3], s->R[6]};
-      m3_apply(rel, s->R, m->body[0].com);
-      v3_sub(ob, s->pos[0], rel);
-      v3_sub(ob, ob, s->origin);
-      s->pivot_torque = -dr_phys_hinge_torque(s->phys, s->joint_pivot, ob, ax);
-    }
-    if (n > 1) s->nfine++;
-    dr_sim_read_kinematics(m, s);
-    for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
-    stage_power(m, s, pos_before);
-    for (int a = 0; a < 2; a++) s->stage_rate[a] = (s->stage_pos[a] - pos_before[a]) / h;
-    if (s->device) check_stops(m, s);
-    s->n_contacts = s->coasting ? 0 : dr_phys_contacts(s->phys, s->contacts, DR_MAX_CONTACTS);
-    if (s->n_contacts > DR_MAX_CONTACTS) { /* the shim returns the full count: the rest are dropped */
-      s->n_contacts = DR_MAX_CONTACTS;
-      s->warn_contact_overflow++;
-    }
-    double Jz = dr_loads_accumulate(m, s, h);
-    if (Jz > 0 && !s->contact_seen) {
-      s->contact_seen = 1;
-      s->t_first = s->t + 0.5 * h; /* the crossing lies within this step */
-      v3_copy(s->v_impact, v_before);
-      s->tilt_impact = tilt_before;
-      s->roll_impact = roll_before;
-      s->pitch_impact = pitch_before;
-    }
-    s->in_contact = Jz > 0;
-    s->ground_force = Jz / h;
-    if (s->contact_seen) dr_sim_audit_energy(m, s, E_before, pos_before, work_before);
-    if (s->on_substep) s->on_substep(s->substep_user, m, s, h);
-    s->t += h;
-    if (s->contact_seen && isnan(s->compression_time) && s->com_vel[2] >= 0)
-      s->compression_time = s->t - s->t_first;
-    if (!s->contact_seen) {
-      if (s->tilt > m->si.metrics_settle_band) s->last_out_of_band = s->t;
-      if (s->tilt > s->max_tilt) s->max_tilt = s->tilt;
-      if (fabs(s->roll) > s->max_roll) s->max_roll = fabs(s->roll);
-      if (fabs(s->pitch) > s->max_pitch) s->max_pitch = fabs(s->pitch);
-    }
-    if (s->contact_seen && !s->rested) {
-      /* at rest: slow and not turning, continuously for sim.rest_time (read only then) */
-      if (v3_norm(s->vel[0]) < sp->sim_rest_speed && v3_norm(s->omega[0]) < m->si.sim_rest_rate) {
-        if (s->rest_since < 0) {
-          s->rest_since = s->t - h;
-          s->rest_Jz = s->rest_T = 0;
-        }
-        s->rest_Jz += Jz;
-        s->rest_T += h;
-        if (s->t - s->rest_since >= sp->sim_rest_time - 1e-9) s->rested = 1;
-      } else {
-        s->rest_since = -1;
+  /* sub-steps of h, or placed at the parts' touchdowns (located touchdowns, sim_policy.c);
+     without one the n sub-steps are h each, exactly */
+  int cuts = 0, first = 1;
+  double R = m->dt; /* s, left of the base step once a touchdown was placed */
+  for (int k = 0; cuts ? R > 0 : k < n; k++) {
+    double hk = h;
+    if (cuts < DR_TOUCH_MAX) {
+      double tc = dr_sim_touchdown_time(m, s, fmin(cuts ? R : (n - k) * h, 2 * h));
+      if (tc < INFINITY || cuts) {
+        if (!cuts) R = (n - k) * h;
+        hk = dr_sim_next_substep(h, R, tc);
+        cuts++;
       }
+    } else if (cuts) {
+      hk = dr_sim_next_substep(h, R, INFINITY);
     }
-    if (!state_finite(s)) {
-      s->warn_nan++;
-      s->status = DR_STATUS_NAN;
-      s->done = 1;
-      return 1;
-    }
+    if (substep(m, s, hk, h, first, n > 1, aeroF, aeroT)) return 1;
+    first = 0;
+    if (cuts) R = R - hk > 1e-12 * h ? R - hk : 0;
   }
   s->nstep++;
   if (sp->sim_recenter) {

@@ -31,8 +31,10 @@
 enum { DR_STATUS_OK = 0, DR_STATUS_NAN = 1, DR_STATUS_NO_CONTACT = 2, DR_STATUS_ERROR = 3 };
 
 #define DR_MAX_CONTACTS 64
-/* sub-steps one loads.force_window may span (checked when the model is built) */
-#define DR_WIN_CAP DR_WIN_CAP_STEPS
+/* sub-steps one loads.force_window may span (checked when the model is built), and room for
+ * the sub-steps cut at located touchdowns (sim_policy.c: a part's fast crossing of the surface,
+ * a few per part and bounce) */
+#define DR_WIN_CAP (DR_WIN_CAP_STEPS + 32)
 
 /* channels of the sliding window (src/loads.h): the part classes, their total, each gear leg,
  * each arm with its motor and prop (N s), and the velocity changes of the system CoM and of

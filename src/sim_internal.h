@@ -21,5 +21,13 @@ int dr_sim_want_lock(const dr_model *m, const dr_state *s, int flying);
  * from (E: its mechanical energy, J; stage_pos: its slider coordinates, m; work: the drives'
  * positive work after contact up to it, J), with the contacts that step detected (sim_audit.c) */
 void dr_sim_audit_energy(const dr_model *m, dr_state *s, double E, const double stage_pos[2], double work);
+/* cuts per base step at most for located touchdowns (sim_policy.c) */
+#define DR_TOUCH_MAX 8
+/* s, the earliest time within `window` at which a part not in the ground crosses its surface
+ * fast (INFINITY: none) (located touchdowns, sim_policy.c) */
+double dr_sim_touchdown_time(const dr_model *m, const dr_state *s, double window);
+/* s, the next sub-step's length for nominal sub-step h, R left of the base step and the next
+ * touchdown tc (dr_sim_touchdown_time) */
+double dr_sim_next_substep(double h, double R, double tc);
 
 #endif

@@ -186,3 +186,71 @@ int dr_sim_want_lock(const dr_model *m, const dr_state *s, int flying) {
   }
   return 1;
 }
+
+/* Located touchdowns. Bullet solves a ground point only once it is in the ground at the start
+ * of a step (the ground's contact processing threshold is 0), so a part that crosses the
+ * surface inside a sub-step is caught at the next boundary with its damper's full c v acting
+ * for the whole next sub-step, whatever fraction of the last one it spent in the ground: the
+ * contact starts up to one sub-step late or early, which for feet 12 us apart and a 100 us
+ * sub-step decided the roll rate after the bounce (-4.8 vs -29 deg/s for 0.8 mm of release
+ * height, docs/physics.md). Instead each part's touchdown is placed in time: from its lowest
+ * point z above the ground and that material point's normal speed vz (< 0), it crosses at
+ * t = (z + DR_TOUCH_DEPTH) / -vz, and a sub-step boundary is put there (gravity's 0.5 g t^2 and
+ * the turn's curvature move the point by under 1e-7 m in a 100 us sub-step). Only touchdowns
+ * faster than v_fine (fine_speed), the ones the sub-stepping resolves, are located.
+ *
+ * Short steps are avoided where they can be: a joint's position error e is corrected by Bullet
+ * at a speed ERP e / h, so a sub-microsecond step turns round-off in the slider rows into a
+ * transient of metres per second (seen: 3.4 J in a 0.9 us step). A touchdown is looked for two
+ * sub-steps ahead: one between h and 2 h away is reached in two equal steps, one within h in
+ * one; a short step remains where two touchdowns lie closer than that (feet at 0.1 deg of tilt,
+ * 12 us apart) or one lies within h / 2 of the base step's end. Bullet skips a step shorter
+ * than its float epsilon (1.2e-7 s, btFuzzyZero in stepSimulation): no step is shorter than
+ * DR_TOUCH_MIN_S. */
+#define DR_TOUCH_DEPTH 2e-6 /* m */
+#define DR_TOUCH_MIN_S 2.5e-7 /* s */
+
+double dr_sim_next_substep(double h, double R, double tc) {
+  double hk;
+  if (tc <= R) {
+    if (tc <= h) hk = tc;          /* within this sub-step: the boundary there */
+    else hk = 0.5 * tc;            /* within the next: two equal steps to it */
+  } else {
+    hk = R <= 1.5 * h ? R : R < 2 * h ? 0.5 * R : h; /* no piece under h / 2 at the base step's end */
+  }
+  if (hk < DR_TOUCH_MIN_S) hk = fmin(DR_TOUCH_MIN_S, R);
+  return hk;
+}
+
+double dr_sim_touchdown_time(const dr_model *m, const dr_state *s, double window) {
+  const dr_spec *sp = &m->spec;
+  if (!sp->ground_enabled || s->coasting) return INFINITY;
+  double vf = fine_speed(m), margin = 0.001, tc = INFINITY;
+  double w1[DR_NBODY], v1[DR_NBODY], vtop = 0;
+  for (int b = 0; b < DR_NBODY; b++) {
+    w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
+    v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
+    vtop = fmax(vtop, fabs(s->vel[b][2]) + w1[b] * m->part_reach[b]);
+  }
+  if (vtop * (1 + 1e-9) <= vf) return INFINITY; /* no point is fast enough (as in dr_sim_want_substeps) */
+  for (int k = 0; k < m->n_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    int b = p->body;
+    double c[3], r[3], low[3], v[3];
+    m3_apply(r, s->R, m->part_rel[k]);
+    v3_add(c, s->pos[b], r);
+    double bound = p->shape == DR_SHAPE_BOX ? p->half[0] + p->half[1] + p->half[2] : p->half[0] + p->half[2];
+    double vbound = v1[b] + w1[b] * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + bound);
+    if (c[2] - s->ground_z - bound > window * vbound + margin) continue;
+    part_lowest_point(p, s->R, c, low);
+    double z = low[2] - s->ground_z;
+    if (z <= 0) continue; /* in the ground already */
+    v3_sub(r, low, s->pos[b]);
+    v3_cross(v, s->omega[b], r);
+    double vz = v[2] + s->vel[b][2];
+    if (-vz <= vf || z + vz * window >= -DR_TOUCH_DEPTH) continue; /* slow, or stays out */
+    double t = (z + DR_TOUCH_DEPTH) / -vz;
+    if (t < tc) tc = t;
+  }
+  return tc;
+}

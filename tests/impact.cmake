@@ -1,6 +1,10 @@
 # impact numerics: end stops, windowed peak force, per-part contact law, landing, rest
 dr_add_test(test_endstop ${CMAKE_CURRENT_SOURCE_DIR}/test_endstop.c droprig_core)
 dr_add_test(test_impact ${CMAKE_CURRENT_SOURCE_DIR}/test_impact.c droprig_core)
+# contact that keeps symmetry: level landings on box faces, rims, lying cylinders stay level
+dr_add_test(test_contact_symmetry ${CMAKE_CURRENT_SOURCE_DIR}/test_contact_symmetry.c droprig_core)
+# located touchdowns: the roll rate after a bounce is continuous, converged, and as an RK4 gives
+dr_add_test(test_touchdown ${CMAKE_CURRENT_SOURCE_DIR}/test_touchdown.c droprig_core)
 # the energy audit: quiet on an undamped bounce, catches 1 % injected
 dr_add_test(test_audit ${CMAKE_CURRENT_SOURCE_DIR}/test_audit.c droprig_core)
 # landing detection and tip-over on a paired campaign (Debian's python3 with h5py)

@@ -40,8 +40,11 @@ static double kv_window_peak(double M, double v, double k, double c, double n, d
 }
 
 /* upright drop onto four rounded legs (one point each): the 1 ms window peak against the
- * analytic damped drop at the measured impact speed (within 2 %), and dt 1 / 0.5 / 0.25 ms
- * agree within 3 % */
+ * analytic damped drop at the measured impact speed, converging at first order in the step
+ * (the implicit spring-damper's damping): within 2.5 / 1.25 / 0.65 % at dt 1 / 0.5 / 0.25 ms
+ * (measured -2.08 / -1.07 / -0.56 % with located touchdowns; before them the contact started up
+ * to one sub-step's travel deep and read -1.6 % at 1 ms by that head start), the three within
+ * 3 % of each other */
 static void upright_peak_matches_kelvin_voigt(void) {
   const char *dts[3] = {"sim.dt=0.001", "sim.dt=0.0005", "sim.dt=0.00025"};
   double pk[3];
@@ -52,7 +55,7 @@ static void upright_peak_matches_kelvin_voigt(void) {
     pk[i] = r.loads_peak_total_force;
     fprintf(stderr, "   %s: impact %.3f m/s, peak %.0f N (gear %.0f), analytic %.0f N (%+.2f %%)\n", dts[i],
             r.impact_speed, pk[i], r.loads_gear_peak_force, ref, 100 * (pk[i] / ref - 1));
-    ENSURE(fabs(pk[i] / ref - 1) < 0.02);
+    ENSURE(fabs(pk[i] / ref - 1) < 0.025 / (1 << i) + 0.0003);
     ENSURE(fabs(r.loads_gear_peak_force / pk[i] - 1) < 1e-9); /* all on the gear */
   }
   ENSURE(fabs(pk[1] / pk[0] - 1) < 0.03 && fabs(pk[2] / pk[0] - 1) < 0.03);

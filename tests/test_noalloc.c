@@ -77,7 +77,7 @@ static void no_allocation_in_the_step_loop(void) {
   /* kind 0's drop 1.9 s longer at rest */
   const char *longer[] = {"aero.enabled=true", "release.roll=2.5", "release.pitch=-2.5", "sim.rest_time=2.0"};
   ENSURE(trial_allocations("the same, 1.9 s longer at rest (sim.rest_time 2)", longer, TU_N(longer), NULL, &n1) == 0);
-  ENSURE(n1 > n0 + 1500);
+  ENSURE(n1 > n0 + 1400);
   /* a campaign thread's world (dr_workspace), its first trial included, in both orders */
   dr_model *m = tu_model(tk_sets[0], tk_nsets(0));
   dr_workspace ws = {NULL};

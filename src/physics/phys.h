@@ -123,6 +123,11 @@ double dr_phys_slider_force(dr_phys *p, int joint);
 /* external force (N, through the CoM) and torque (N m) for the next step only */
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]);
 void dr_phys_step(dr_phys *p, double h);
+/* the joints' position correction for the following steps: Bullet's ERP (0.2) times scale (<= 1).
+ * Bullet corrects a joint's position error e at the speed ERP e / h, so a step much shorter than
+ * the ones around it (a located touchdown, src/sim_policy.c) turns the slider rows' error into a
+ * transient of metres per second; scale = h / h_nominal keeps the correction speed of h_nominal */
+void dr_phys_set_joint_erp_scale(dr_phys *p, double scale);
 /* sequential-impulse iterations of the following steps (free flight needs fewer than an impact) */
 void dr_phys_set_solver_iterations(dr_phys *p, int iterations);
 /* solver iterations for the slider rows only (not the end stops, not a hinge), at most the

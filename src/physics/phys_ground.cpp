@@ -116,7 +116,7 @@ class GroundPairAlgorithm : public btCollisionAlgorithm {
         out->setBody1Wrap(&cw);
         out->setShapeIdentifiersB(-1, i);
       }
-      algo_[i]->processCollision(&cw, gnd, info, out);
+      if (!own_points(i, cs->getChildShape(i), world, gnd, out)) algo_[i]->processCollision(&cw, gnd, info, out);
       if (veh_is_0) out->setBody0Wrap(kept);
       else out->setBody1Wrap(kept);
     }
@@ -134,6 +134,17 @@ class GroundPairAlgorithm : public btCollisionAlgorithm {
   }
 
  private:
+  // a part's points of our own (boxes, cylinders, capsules: phys_rim.cpp) in child i's manifold
+  bool own_points(int i, const btCollisionShape *shape, const btTransform &world, const btCollisionObjectWrapper *gnd,
+                  btManifoldResult *out) {
+    int type = shape->getShapeType();
+    if (type != BOX_SHAPE_PROXYTYPE && type != CYLINDER_SHAPE_PROXYTYPE && type != CAPSULE_SHAPE_PROXYTYPE) return false;
+    manifolds_.resize(0);
+    algo_[i]->getAllContactManifolds(manifolds_);
+    btPersistentManifold *m = manifolds_.size() ? manifolds_[0] : nullptr;
+    manifolds_.resize(0);
+    return add_rim_points(shape, world, gnd, m, out);
+  }
   void release(int i) {
     if (!algo_[i]) return;
     algo_[i]->~btCollisionAlgorithm();

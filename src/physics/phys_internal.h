@@ -247,6 +247,10 @@ struct GroundPairCreateFunc : btCollisionAlgorithmCreateFunc {
 int ground_pair_algorithm_size();  // bytes, for the dispatcher's algorithm pool
 // registers p's ground algorithms with its dispatcher (at creation)
 void register_ground_algorithm(dr_phys *p);
+// the ground points of a round part (cylinder, capsule; phys_rim.cpp) at pose `world` into its
+// manifold through out; false (nothing done) for other shapes
+bool add_rim_points(const btCollisionShape *shape, const btTransform &world, const btCollisionObjectWrapper *ground,
+                    btPersistentManifold *manifold, btManifoldResult *out);
 
 struct dr_phys {
   GroundPairCreateFunc ground_cp, ground_pc;  // before the dispatcher: they outlive it

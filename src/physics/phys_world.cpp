@@ -121,6 +121,10 @@ static void step_once(dr_phys *p, double h) {
 
 extern "C" {
 
+void dr_phys_set_joint_erp_scale(dr_phys *p, double scale) {
+  p->world.getSolverInfo().m_erp = btScalar(0.2 * std::min(scale, 1.0));  // 0.2: btContactSolverInfo's default
+}
+
 // the world as def says, on an empty dr_phys (new, or cleared by dr_phys_reset)
 static void setup_world(dr_phys *p, const dr_phys_world_def *def) {
   p->world.getSolverInfo() = btContactSolverInfo();
