@@ -155,9 +155,14 @@ static void coast_sync(dr_state *s) {
 /* gives the step to the reduced integrator (on) or back to Bullet (off) */
 static void set_coasting(const dr_model *m, dr_state *s, int on) {
   if (on == s->coasting) return;
-  if (on) dr_coast_enter(&s->coast, m, (const double(*)[3])s->pos, (const double(*)[4])s->quat,
-                         (const double(*)[3])s->vel, (const double(*)[3])s->omega);
-  else coast_sync(s);
+  if (on) {
+    dr_coast_enter(&s->coast, m, (const double(*)[3])s->pos, (const double(*)[4])s->quat,
+                   (const double(*)[3])s->vel, (const double(*)[3])s->omega);
+    s->coast_since = s->t;
+  } else {
+    coast_sync(s);
+    if (m->spec.gear_model == DR_GEAR_COMPLIANT) dr_phys_part_relax(s->phys, s->t - s->coast_since); /* legs extend in flight */
+  }
   s->coasting = on;
 }
 

@@ -159,6 +159,7 @@ typedef struct dr_state {
   int coasting;                    /* the last step coasted */
   double box_c[DR_NBODY][3], box_h[DR_NBODY][3]; /* m, each body's bounding box in its frame (centre, half extents) */
   long ncoast;                     /* steps coasted */
+  double coast_since;              /* s, time the current coasting began */
   dr_coast coast;
   double coast_F[DR_NBODY][3];     /* N, external forces gathered for the coasting step (gravity excluded) */
   double coast_T[DR_NBODY][3];     /* N m, external torques about the bodies' CoMs */

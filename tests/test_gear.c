@@ -224,6 +224,77 @@ static void energy_audit_with_compliant_legs(void) {
   fprintf(stderr, "   6 compliant drops: largest energy rise after contact %.3f %% of the energy at contact\n", 100 * worst);
 }
 
+/* the exact series model of one of four legs (level drop): mass M/4 on the leg's spring-damper
+ * (kl, cl) in series with the ground's (kg, cg) through a massless node, RK4 at 1 us from
+ * touchdown at speed v; out: the largest leg compression (m) and the 1 ms window peak of the
+ * four legs' force (N) */
+static void series_reference(double M, double v, double kg, double cg, double kl, double cl, double s, double *stroke,
+                             double *peak) {
+  double m = M / 4, g = 9.81, dt = 1e-6, x = 0, xd = v, d = 0, best = 0, sum = 0;
+  enum { W = 1000, N = 40000 };
+  static double F[N];
+  *stroke = 0;
+  int n = 0;
+  for (; n < N; n++) {
+    double y[3] = {x, xd, d}, k[4][3], f0 = 0;
+    for (int st = 0; st < 4; st++) {
+      double a = st == 0 ? 0 : st == 3 ? 1 : 0.5, yy[3];
+      for (int j = 0; j < 3; j++) yy[j] = y[j] + (st ? a * dt * k[st - 1][j] : 0);
+      double dd = (kg * yy[0] + cg * yy[1] - (kl + kg) * yy[2]) / (cl + cg), f;
+      if (yy[2] >= s && dd > 0) {
+        dd = 0;
+        f = kg * (yy[0] - s) + cg * yy[1];
+      } else {
+        f = kl * yy[2] + cl * dd;
+      }
+      if (f < 0) f = 0;
+      if (st == 0) f0 = f;
+      k[st][0] = yy[1];
+      k[st][1] = g - f / m;
+      k[st][2] = dd;
+    }
+    F[n] = 4 * f0;
+    x += dt / 6 * (k[0][0] + 2 * k[1][0] + 2 * k[2][0] + k[3][0]);
+    xd += dt / 6 * (k[0][1] + 2 * k[1][1] + 2 * k[2][1] + k[3][1]);
+    d += dt / 6 * (k[0][2] + 2 * k[1][2] + 2 * k[2][2] + k[3][2]);
+    d = fmin(fmax(d, 0), s);
+    if (d > *stroke) *stroke = d;
+    if (n > 4000 && f0 <= 0) break;
+  }
+  for (int i = 0; i < n; i++) {
+    sum += F[i] - (i >= W ? F[i - W] : 0);
+    if (sum > best) best = sum;
+  }
+  *peak = best / W;
+}
+
+/* the leg is a massless node between its spring-damper and the ground's, solved exactly (both
+ * dampers at their defaults, cl / kl = 0.002 s against cg / kg = 0.004 s, where the former
+ * scaled rule stroked 11.42 mm for 12.33): 1.5 m (no bottoming) and 5 m (bottoms) level drops
+ * against the exact series model, stroke and peak within 1 % at 40 sub-steps and converging at
+ * first order (within 3 % at the default 10) */
+static void compliant_leg_is_the_exact_series_model(void) {
+  const char *hs[2] = {"release.height=1.5", "release.height=5"};
+  const char *subs[3] = {"sim.contact_substeps=10", "sim.contact_substeps=20", "sim.contact_substeps=40"};
+  for (int i = 0; i < 2; i++) {
+    double err_prev = 0;
+    for (int k = 0; k < 3; k++) {
+      const char *sets[] = {hs[i], "gear.model=compliant", "gear.fail_force=0", "release.roll=0", "release.pitch=0",
+                            "sim.after_contact=0.1", subs[k]};
+      dr_result r = tu_run(sets, TU_N(sets), NULL);
+      double stroke, peak;
+      series_reference(r.total_mass, r.impact_speed, 5e4, 200, 2e4, 40, 0.015, &stroke, &peak);
+      double es = r.gear_max_stroke / stroke - 1, ep = r.loads_peak_total_force / peak - 1;
+      fprintf(stderr, "   %s %s: stroke %.3f mm (exact %.3f, %+.2f %%), peak %.1f N (exact %.1f, %+.2f %%)\n", hs[i], subs[k],
+              1e3 * r.gear_max_stroke, 1e3 * stroke, 100 * es, r.loads_peak_total_force, peak, 100 * ep);
+      ENSURE(fabs(es) < (k == 2 ? 0.01 : 0.03));
+      ENSURE(fabs(ep) < (k == 2 ? 0.01 : 0.03));
+      if (k > 0) ENSURE(fabs(ep) < 0.7 * fabs(err_prev) + 1e-3); /* first order: halves with the sub-step */
+      err_prev = ep;
+    }
+  }
+}
+
 int main(void) {
   RUN_TEST(part_law_is_the_two_stage_spring);
   RUN_TEST(upright_drop_on_compliant_legs);
@@ -231,5 +302,6 @@ int main(void) {
   RUN_TEST(leg_breaks_and_the_next_part_takes_the_load);
   RUN_TEST(prop_first_inverted_drop);
   RUN_TEST(energy_audit_with_compliant_legs);
+  RUN_TEST(compliant_leg_is_the_exact_series_model);
   return TEST_SUMMARY();
 }

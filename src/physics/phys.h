@@ -69,9 +69,9 @@ typedef struct dr_phys_contact {
  * ground stiffness kg and the part's kl, depth x (the rigid shape's penetration) splits into
  * the leg's compression d and the ground's x - d with kl d = kg (x - d) until d reaches the
  * stroke s, so F = ks x, ks = kg kl / (kg + kl), up to x* = s (1 + kl / kg); beyond, the leg
- * sits on its hard stop and F = kg (x - s). Damping while stroking: each damper sees its
- * spring's share of the motion, cs = cg (ks/kg)^2 + cl (ks/kl)^2 (exact when cl/kl = cg/kg;
- * the massless leg carries no state of its own), cg on the stop. A broken
+ * sits on its hard stop and F = kg (x - s) (dr_phys_part_law_eval: the static law). In the
+ * solve both dampers act through the leg's massless node, solved exactly each step with its
+ * compression as state (phys_leg.cpp, dr_phys_part_stroke). A broken
  * part carries nothing: its ground points are dropped before the solve. */
 typedef struct dr_phys_part_law {
   double stiffness;   /* N/m, the part's own spring along the contact normal (0: rigid part) */
@@ -84,6 +84,14 @@ typedef struct dr_phys_part_law {
  * stored in both springs (J); ground_k: the ground's stiffness of the part */
 void dr_phys_part_law_eval(const dr_phys_part_law *law, double ground_k, double x, double *k, double *xe,
                            double *d, double *energy);
+
+/* a stroking part's leg compression (m) after the last step and before it: its massless node
+ * between the part's and the ground's spring-dampers, solved exactly each step (phys_leg.cpp;
+ * the quasi-static split of dr_phys_part_law_eval no longer drives the solve) */
+void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before);
+/* t seconds of flight without physics steps (the coasted flight, src/coast.h): every stroking
+ * part's leg extends on its own damper, d exp(-k t / c) */
+void dr_phys_part_relax(dr_phys *p, double t);
 
 dr_phys *dr_phys_create(const dr_phys_world_def *def);
 void dr_phys_destroy(dr_phys *p);

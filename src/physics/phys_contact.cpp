@@ -72,6 +72,7 @@ void LawWorld::share_part_law() {
         if (pl && pl->broken) pm->removeContactPoint(i);
       }
     int n = pm->getNumContacts();
+    if (!law.nodes.empty()) leg_prepare(law, pm, veh0, veh, h);
     double xe_of[MANIFOLD_CACHE_SIZE];
     // points of one part lie in one manifold (one vehicle body against the ground); group by child
     for (int i = 0; i < n; i++) {
@@ -90,18 +91,8 @@ void LawWorld::share_part_law() {
         k = law.stiffness * w;
         c = (law.hunt_crossley ? law.hc_lambda * x : law.damping) * w;
       } else {
-        double ke, d, e;
-        dr_phys_part_law_eval(pl, law.stiffness, x, &ke, &xe, &d, &e);
-        double xg = x - d;  // the ground's own depth
-        double cg = law.hunt_crossley ? law.hc_lambda * xg : law.damping;
-        bool stop = d >= pl->stroke;
-        // while stroking each damper sees its spring's share of the motion (the quasi-static
-        // split of the massless leg): cs = cg (ks/kg)^2 + cl (ks/kl)^2, exact when cl/kl = cg/kg
-        double ks = law.stiffness * pl->stiffness / (law.stiffness + pl->stiffness);
-        double rg = ks / law.stiffness, rl = ks / pl->stiffness;
-        double cs = stop ? cg : cg * rg * rg + pl->damping * rl * rl;
-        k = ke * w;
-        c = cs * w;
+        const ContactLaw::LegNode *node = law.node_of(veh, child);
+        leg_point(*node, w, h, &k, &c, &xe);  // the massless node, exact (phys_leg.cpp)
       }
       xe_of[i] = xe;
       double denom = h * k + c;
@@ -160,6 +151,9 @@ void dr_phys_set_part_law(dr_phys *p, int body, int child, const dr_phys_part_la
   if (parts.size() <= size_t(body)) parts.resize(size_t(body) + 1);
   if (parts[size_t(body)].size() <= size_t(child)) parts[size_t(body)].resize(size_t(child) + 1, dr_phys_part_law{0, 0, 0, 0});
   parts[size_t(body)][size_t(child)] = *law;
+  auto &nodes = p->world.law.nodes;
+  if (nodes.size() < parts.size()) nodes.resize(parts.size());
+  if (nodes[size_t(body)].size() <= size_t(child)) nodes[size_t(body)].resize(size_t(child) + 1);
 }
 
 int dr_phys_contacts(dr_phys *p, dr_phys_contact *out, int max) {

@@ -96,6 +96,28 @@ struct ContactLaw {
   double stiffness = 0, damping = 0, hc_lambda = 0;  // per part
   const double *step_h = nullptr;
   std::vector<std::vector<dr_phys_part_law>> parts;  // per body (user index), per child; empty: rigid
+  // a stroking part's massless node (phys_leg.cpp), per body, per child as parts
+  struct LegNode {
+    double d = 0, d_before = 0;  // m, leg compression after the last step and before it
+    // this step's solve: the part's points and their depth shares, its depth and affine force
+    int n = 0;
+    btManifoldPoint *pt[MANIFOLD_CACHE_SIZE];
+    double w[MANIFOLD_CACHE_SIZE];
+    const btCollisionObject *veh = nullptr;
+    bool veh0 = false, stop = false;
+    double X0 = 0, A = 0, B = 0, cg = 0;
+  };
+  std::vector<std::vector<LegNode>> nodes;
+  LegNode *node_of(const btCollisionObject *veh, int child) {
+    int b = veh->getUserIndex();
+    if (veh == locked) {
+      if (child < 0 || size_t(child) >= locked_map->size()) return nullptr;
+      b = (*locked_map)[size_t(child)].first;
+      child = (*locked_map)[size_t(child)].second;
+    }
+    if (b < 0 || size_t(b) >= nodes.size() || child < 0 || size_t(child) >= nodes[size_t(b)].size()) return nullptr;
+    return &nodes[size_t(b)][size_t(child)];
+  }
   std::vector<std::pair<btManifoldPoint *, btScalar>> moved;  // distances changed for the solve
   // the locked body (dr_phys_lock_bodies): its child i is child map[i].second of body map[i].first
   const btCollisionObject *locked = nullptr;
@@ -115,6 +137,12 @@ struct ContactLaw {
   }
 };
 
+// the massless leg nodes (phys_leg.cpp): before the solve, the affine force F = A + B v of a
+// stroking part's points (v: approach speed at the end of the step); after it, the nodes' step
+void leg_prepare(ContactLaw &law, btPersistentManifold *pm, bool veh0, const btCollisionObject *veh, double h);
+void leg_point(const ContactLaw::LegNode &node, double w, double h, double *k, double *c, double *xe);
+void leg_nodes_update(ContactLaw &law, double h);
+
 class LawWorld : public btDiscreteDynamicsWorld {
  public:
   ContactLaw law;
@@ -130,6 +158,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
     btDiscreteDynamicsWorld::solveConstraints(info);
+    if (!law.nodes.empty()) leg_nodes_update(law, *law.step_h);
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
   }
