@@ -55,7 +55,8 @@ static void window_peak(dr_state *s, double J[DR_LOAD_NCH][3], double M[DR_NARM]
 }
 
 /* push the step and evaluate every window with an edge on a boundary of it */
-static void window_update(const dr_model *m, dr_state *s, const dr_load_step *st, double leg_now[DR_NARM]) {
+static void window_update(const dr_model *m, dr_state *s, const dr_load_step *st, double leg_now[DR_NARM],
+                          double prop_now[DR_NARM]) {
   dr_load_window *w = &s->win;
   double wl = m->spec.loads_force_window;
   w->step[w->head] = *st;
@@ -66,6 +67,7 @@ static void window_update(const dr_model *m, dr_state *s, const dr_load_step *st
   window_sum(w, 0, wl, J, M, 1.0);
   window_peak(s, J, M, wl);
   for (int i = 0; i < DR_NARM; i++) leg_now[i] = v3_norm(J[DR_CH_LEG0 + i]) / wl;
+  for (int i = 0; i < DR_NARM; i++) prop_now[i] = v3_norm(J[DR_CH_PROP0 + i]) / wl;
   /* windows starting at an older boundary and ending inside this step: the boundary at the
      start of entry i lies D_i before now, D_i = sum of h over entries 0..i */
   double D = 0;
@@ -87,8 +89,15 @@ static void window_update(const dr_model *m, dr_state *s, const dr_load_step *st
 void dr_loads_init(const dr_model *m, dr_state *s) {
   const dr_spec *sp = &m->spec;
   s->gear_fail_time = NAN;
+  s->prop_fail_time = NAN;
   v3_copy(s->vel_load[0], s->com_vel);
   battery_velocity(m, s, s->vel_load[1]);
+  for (int i = 0; i < DR_NARM; i++) {
+    /* the prop discs' laws (rigid until they break) are given now, so that a break in a step
+       allocates nothing in the physics */
+    memset(&s->prop_law[i], 0, sizeof s->prop_law[i]);
+    if (m->prop_child[i] >= 0) dr_phys_set_part_law(s->phys, DR_BODY_FRAME, m->prop_child[i], &s->prop_law[i]);
+  }
   for (int i = 0; i < DR_NARM; i++) {
     dr_phys_part_law *l = &s->gear_law[i];
     memset(l, 0, sizeof *l);
@@ -163,6 +172,7 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
     if (p->cls == DR_CLASS_GEAR && p->arm >= 0) v3_add(st.J[DR_CH_LEG0 + p->arm], st.J[DR_CH_LEG0 + p->arm], c->impulse);
     if ((p->cls == DR_CLASS_ARM || p->cls == DR_CLASS_MOTOR || p->cls == DR_CLASS_PROP) && p->arm >= 0)
       v3_add(st.J[DR_CH_ARMSET0 + p->arm], st.J[DR_CH_ARMSET0 + p->arm], c->impulse);
+    if (p->cls == DR_CLASS_PROP && p->arm >= 0) v3_add(st.J[DR_CH_PROP0 + p->arm], st.J[DR_CH_PROP0 + p->arm], c->impulse);
     Jz += c->impulse[2];
     if (c->normal_impulse > best) {
       best = c->normal_impulse;
@@ -186,8 +196,8 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
     for (int c = 0; c < DR_NCLASS; c++) v3_add(s->J_class[c], s->J_class[c], st.J[c]);
     for (int c = 0; c < DR_LOAD_NCH; c++) v3_add(s->J_chan[c], s->J_chan[c], st.J[c]);
     if (Jz != 0 || s->contact_seen) {
-      double leg_now[DR_NARM];
-      window_update(m, s, &st, leg_now);
+      double leg_now[DR_NARM], prop_now[DR_NARM];
+      window_update(m, s, &st, leg_now, prop_now);
       /* a leg breaks when its force over the window ending now passes gear.fail_force; from the
          next step on its contacts are dropped and the next part in line takes the load */
       for (int i = 0; i < DR_NARM; i++) {
@@ -198,6 +208,17 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
         dr_phys_set_part_law(s->phys, DR_BODY_FRAME, m->gear_child[i], l);
         s->gear_broken |= 1 << i;
         if (s->gear_failed++ == 0) s->gear_fail_time = s->t + h;
+      }
+      /* a prop disc breaks the same way at rig.prop_fail_force: a blade snaps and the disc carries
+         nothing more (the motor and arm under it take the strike) */
+      for (int i = 0; i < DR_NARM; i++) {
+        dr_phys_part_law *l = &s->prop_law[i];
+        if (m->prop_child[i] < 0 || l->broken || m->spec.rig_prop_fail_force <= 0 || prop_now[i] <= m->spec.rig_prop_fail_force)
+          continue;
+        l->broken = 1;
+        dr_phys_set_part_law(s->phys, DR_BODY_FRAME, m->prop_child[i], l);
+        s->prop_broken |= 1 << i;
+        if (s->prop_failed++ == 0) s->prop_fail_time = s->t + h;
       }
     }
   }

@@ -97,7 +97,10 @@ extern const char *const dr_contact_part_names[DR_NCLASS + 1]; /* classes, then 
   D(flight_rotor_energy, "flight.rotor_energy", "J",                                               \
     "rotor electrical energy from failure.time to first contact or the end: sum Q w dt / flight.motor_efficiency") \
   D(flight_stage_energy, "flight.stage_energy", "J", "stage drive energy (eq. 24, sum V I t) over the same time") \
-  D(flight_time_after_failure, "flight.time_after_failure", "s", "time over which the flight.* energies are counted")
+  D(flight_time_after_failure, "flight.time_after_failure", "s", "time over which the flight.* energies are counted") \
+  I(prop_failed, "prop_failed", "-", "prop discs that broke (rig.prop_fail_force)")                 \
+  I(prop_failed_props, "prop_failed_props", "-", "bit mask of the broken props (1 = prop 0, 2 = 1, 4 = 2, 8 = 3)") \
+  D(prop_fail_time, "prop_fail_time", "s", "release to the first prop break (NaN: none)")
 
 /* per part class (rig.h's list): loads.<name>.impulse and loads.<name>.peak_force */
 #define DR_RES_CLASS_LOADS_(D, ID, nm, drag, r, g, b, label)                                        \

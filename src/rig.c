@@ -176,6 +176,7 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
   double h = 0.5 * s->rig_stage_size[2];
   add_part(m, "stage", DR_CLASS_STAGE, -1, DR_BODY_FRAME, DR_SHAPE_BOX, 0.5 * s->rig_stage_size[0],
            0.5 * s->rig_stage_size[1], h, 0, 0, z + sg * h, 0, s->rig_stage_mass);
+  for (int i = 0; i < DR_NARM; i++) m->prop_child[i] = -1;
   if (s->rig_prop_radius > 0) {
     /* stopped props as discs just above their motors (the same centres as the aero disc model,
        prop_rel below); massless: rig.motor_mass carries the prop, so masses and inertias are
@@ -185,6 +186,7 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
       double zc = 0.5 * s->rig_arm_thickness + s->rig_motor_height + 0.005;
       char name[16];
       snprintf(name, sizeof name, "prop_%d", i);
+      m->prop_child[i] = m->n_parts; /* frame parts are the frame compound's children, in order */
       add_part(m, name, DR_CLASS_PROP, i, DR_BODY_FRAME, DR_SHAPE_CYLINDER, s->rig_prop_radius,
                s->rig_prop_radius, 0.5 * s->rig_prop_thickness, L * cos(a), L * sin(a), zc, 0, 0.0);
     }

@@ -95,6 +95,7 @@ typedef struct dr_model {
   int gear_part[DR_NARM];             /* part index of leg i (gear_i) */
   int gear_child[DR_NARM];            /* its child index in the frame compound */
   int battery_part;                   /* part index of the battery */
+  int prop_child[DR_NARM];            /* child index of prop disc i in the frame compound (-1: no discs) */
   int n_drag;                         /* parts with drag (src/aero.c) */
   dr_drag_part drag[DR_MAX_PARTS];
   /* derived simulation constants */

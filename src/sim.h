@@ -45,7 +45,8 @@ enum {
   DR_CH_ARMSET0 = DR_CH_LEG0 + DR_NARM,
   DR_CH_DV_COM = DR_CH_ARMSET0 + DR_NARM,
   DR_CH_DV_BATTERY,
-  DR_LOAD_NCH
+  DR_CH_PROP0,                     /* each prop disc (N s), for prop strikes that break (rig.prop_fail_force) */
+  DR_LOAD_NCH = DR_CH_PROP0 + DR_NARM
 };
 
 /* impulses of one physics (sub-)step, for the sliding force window */
@@ -129,6 +130,10 @@ typedef struct dr_state {
   double gear_fail_time;           /* s since release, first break (NaN: none) */
   int gear_bottomed;               /* bit i: leg i reached its hard stop */
   double gear_max_stroke;          /* m, largest leg compression */
+  dr_phys_part_law prop_law[DR_NARM]; /* each prop disc's law as given to the physics (rigid; broken) */
+  int prop_broken;                 /* bit i: prop i broke */
+  int prop_failed;                 /* props broken */
+  double prop_fail_time;           /* s since release, first break (NaN: none) */
   double peak_moment[DR_NARM];     /* N m */
   double rest_Jz, rest_T;          /* N s, s: vertical impulse and time of the current rest streak */
   double rest_since;               /* s, start of the current rest streak (-1: moving) */

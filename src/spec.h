@@ -236,6 +236,8 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
     "prop disc radius (a 7-inch prop: 0.089); the discs collide as part class prop (0: no discs)") \
   F(rig_prop_thickness, "rig.prop_thickness", 0.008, 1e-3, 0.1, "m",                               \
     "prop disc thickness (hub and blade height); the mass is lumped in rig.motor_mass")          \
+  F(rig_prop_fail_force, "rig.prop_fail_force", 35.0, 0.0, 1e7, "N",                               \
+    "a prop disc whose ground force over the last loads.force_window exceeds this breaks (carries no load from then on; 0: never)") \
   /* landing gear legs (docs/physics.md, "Structure that takes the impact") */                    \
   E(gear_model, "gear.model", DR_GEAR_RIGID, "rigid|compliant",                                    \
     "rigid: the legs are part of the rigid frame; compliant: each leg strokes on its own spring " \

@@ -81,6 +81,9 @@ void dr_trial_collect(const dr_model *m, const dr_state *s, dr_result *r) {
   r->gear_bottomed = 0;
   for (int a = 0; a < DR_NARM; a++) r->gear_bottomed += (s->gear_bottomed >> a) & 1;
   r->gear_max_stroke = s->gear_max_stroke;
+  r->prop_failed = s->prop_failed;
+  r->prop_failed_props = s->prop_broken;
+  r->prop_fail_time = s->prop_fail_time;
   r->peak_accel_g = sp->sim_gravity > 0 ? s->peak_force[DR_CH_DV_COM] / sp->sim_gravity : NAN;
   r->peak_accel_g_battery = sp->sim_gravity > 0 ? s->peak_force[DR_CH_DV_BATTERY] / sp->sim_gravity : NAN;
   r->compression_time = s->compression_time;

@@ -30,6 +30,9 @@ static void guard(const char *what, const char *const *sets, int n, double tilt_
   const char *all[16], *ref[18];
   int na = 0;
   all[na++] = "aero.enabled=true";
+  /* the scheduling of contacts, not the step at which a prop's strike passes rig.prop_fail_force
+     (a threshold a base step crosses with its whole increment; breaks: test_gear) */
+  all[na++] = "rig.prop_fail_force=0";
   for (int i = 0; i < n; i++) all[na++] = sets[i];
   memcpy(ref, all, sizeof(char *) * (size_t)na);
   ref[na] = "sim.fine_always=true";

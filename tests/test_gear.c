@@ -295,6 +295,28 @@ static void compliant_leg_is_the_exact_series_model(void) {
   }
 }
 
+/* a prop strike breaks the disc at rig.prop_fail_force (35 N: a 7-inch blade's root): inverted
+ * from 15 m all four break at touchdown and stop carrying, the motors and arms take the strike
+ * (their arm-set peaks drop from the rigid discs' 2949 N); with the key at 0 nothing breaks */
+static void prop_strike_breaks_the_props(void) {
+  const char *sets[] = {"release.height=15", "release.roll=180", "sim.after_contact=0.3"};
+  const char *never[] = {"release.height=15", "release.roll=180", "sim.after_contact=0.3", "rig.prop_fail_force=0"};
+  dr_result r = tu_run(sets, TU_N(sets), NULL), r0 = tu_run(never, TU_N(never), NULL);
+  fprintf(stderr, "   inverted 15 m: %d props broke (mask %d) %.4f s after contact; prop %.3f motor %.3f N s, arm set peak %.0f N"
+                  " (unbreakable: %d broke, prop %.3f N s, arm set peak %.0f N)\n",
+          r.prop_failed, r.prop_failed_props, r.prop_fail_time - r.fall_time, r.loads_prop_impulse, r.loads_motor_impulse,
+          r.loads_per_arm_peak_force[0], r0.prop_failed, r0.loads_prop_impulse, r0.loads_per_arm_peak_force[0]);
+  ENSURE(r.first_contact_part == DR_CLASS_PROP);
+  ENSURE(r.prop_failed == 4 && r.prop_failed_props == 15);
+  ENSURE(r.prop_fail_time - r.fall_time < 1e-3);
+  ENSURE(r.loads_prop_impulse < 0.1 * r.loads_motor_impulse);
+  ENSURE(r0.prop_failed == 0 && isnan(r0.prop_fail_time) && r0.loads_prop_impulse > r0.loads_motor_impulse);
+  /* upright on the gear nothing touches a prop */
+  const char *up[] = {"release.height=15"};
+  dr_result ru = tu_run(up, TU_N(up), NULL);
+  ENSURE(ru.prop_failed == 0 && isnan(ru.prop_fail_time));
+}
+
 int main(void) {
   RUN_TEST(part_law_is_the_two_stage_spring);
   RUN_TEST(upright_drop_on_compliant_legs);
@@ -303,5 +325,6 @@ int main(void) {
   RUN_TEST(prop_first_inverted_drop);
   RUN_TEST(energy_audit_with_compliant_legs);
   RUN_TEST(compliant_leg_is_the_exact_series_model);
+  RUN_TEST(prop_strike_breaks_the_props);
   return TEST_SUMMARY();
 }

@@ -22,6 +22,9 @@ rig:
   gear_spread: 0.080      # m, hub centre to leg axis, on the arm diagonals
   prop_radius: 0.089      # m, a 7-inch prop (D = 0.178 m, the rotor section below); the disc collides (class prop)
   prop_thickness: 0.008   # m, hub and blade height of a 7x4-class prop (estimate); its ~0.010 kg sits in motor_mass
+  prop_fail_force: 35.0   # N, ground force on a disc that breaks the prop (estimate): a 7-inch polycarbonate blade
+                          #   (flexural strength ~90 MPa) at its root, ~14 x 2.5 mm (Z = b t^2 / 6 = 15 mm^3), takes
+                          #   ~1.35 N m; a strike near the tip (~77 mm from the root) breaks it at ~18 N, two blades ~35 N
   stage_mass: 0.020       # kg, stage guide frame fixed to the airframe
   stage_size: [0.077, 0.077, 0.010] # m, paper: 77 x 77 mm footprint
   carriage_mass: 0.14     # kg each, paper: two stacked carriages ~0.14 kg each
