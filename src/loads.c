@@ -156,9 +156,9 @@ double dr_loads_accumulate(const dr_model *m, dr_state *s, double h) {
     if (p && p->cls == DR_CLASS_GEAR && s->gear_law[p->arm].stiffness > 0) {
       /* a stroking leg: the shape's depth (detected before the step) is the leg's compression
          then + the ground's own depth; the leg's node (phys.h dr_phys_part_stroke) */
-      double d, d_before;
-      dr_phys_part_stroke(s->phys, c->body, c->child, &d, &d_before);
-      depth -= d_before;
+      double d, d_before, dn_before;
+      dr_phys_part_stroke(s->phys, c->body, c->child, &d, &d_before, &dn_before);
+      depth -= dn_before;
       if (d > s->gear_max_stroke) s->gear_max_stroke = d;
       if (d >= s->gear_law[p->arm].stroke - 1e-12 && c->normal_impulse > 0) s->gear_bottomed |= 1 << p->arm;
     }

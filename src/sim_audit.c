@@ -34,9 +34,9 @@ static double spring_energy(const dr_model *m, const dr_state *s, const double s
     if (p && p->cls == DR_CLASS_GEAR && s->gear_law[p->arm].stiffness > 0) {
       /* a stroking leg: its spring and the ground's under it, at the leg's compression before
          the step (its massless node, phys.h dr_phys_part_stroke) */
-      double d, d_before;
-      dr_phys_part_stroke(s->phys, a->body, a->child, &d, &d_before);
-      double xg = fmax(x - d_before, 0.0);
+      double d, d_before, dn_before;
+      dr_phys_part_stroke(s->phys, a->body, a->child, &d, &d_before, &dn_before);
+      double xg = fmax(x - dn_before, 0.0);
       E += (x / sum) * (0.5 * s->gear_law[p->arm].stiffness * d_before * d_before + 0.5 * sp->ground_stiffness * xg * xg);
     } else {
       E += 0.5 * sp->ground_stiffness * (x / sum) * x * x;

@@ -317,6 +317,95 @@ static void prop_strike_breaks_the_props(void) {
   ENSURE(ru.prop_failed == 0 && isnan(ru.prop_fail_time));
 }
 
+/* one leg (capsule, r 5 mm, half length 50 mm) with the default leg law on a 0.27 kg body that
+ * cannot turn, tilted by `deg` about x, touching down at 5 m/s with friction 0.6 (the foot
+ * sticks): the largest compression along the leg's axis (m) and the largest normal force (N),
+ * stepped through phys.h at h */
+static void tilted_leg(double deg, double h, double *stroke, double *fpeak) {
+  dr_phys_world_def wd = {9.81, 1, 0.0, 0.6, 0.0, 5e4, 200, 0, 0, 20};
+  dr_phys *p = dr_phys_create(&wd);
+  dr_phys_ground_active(p, 1);
+  dr_phys_body_def d;
+  memset(&d, 0, sizeof d);
+  d.mass = 0.27;
+  d.inertia[0] = d.inertia[1] = d.inertia[2] = 1e6; /* no turning: the leg keeps its angle */
+  d.n_shapes = 1;
+  dr_phys_shape *s = &d.shapes[0];
+  s->shape = 2;
+  s->half[0] = s->half[1] = 0.005;
+  s->half[2] = 0.05;
+  double a = deg * DR_PI / 180;
+  double rot[9] = {1, 0, 0, 0, cos(a), -sin(a), 0, sin(a), cos(a)};
+  memcpy(s->rot, rot, sizeof rot);
+  d.quat[3] = 1;
+  d.pos[2] = 0.05 * cos(a) + 0.005 - 1e-6; /* the foot just in the ground */
+  d.vel[2] = -5.0;
+  dr_phys_add_body(p, &d);
+  dr_phys_part_law law = {2e4, 40, 0.015, 0};
+  dr_phys_set_part_law(p, 0, 0, &law);
+  *stroke = *fpeak = 0;
+  for (int i = 0; i < (int)(0.03 / h); i++) {
+    dr_phys_step(p, h);
+    dr_phys_contact c[8];
+    int n = dr_phys_contacts(p, c, 8);
+    double Fz = 0;
+    for (int k = 0; k < n && k < 8; k++) Fz += c[k].impulse[2] / h;
+    double dn, db, dnb;
+    dr_phys_part_stroke(p, 0, 0, &dn, &db, &dnb);
+    *stroke = fmax(*stroke, dn);
+    *fpeak = fmax(*fpeak, Fz);
+  }
+  dr_phys_destroy(p);
+}
+
+/* the exact leg's stroke along its axis: the series model with the leg's spring and damper
+ * projected on the normal (kl cos^2, cl cos^2, stroke s / cos), RK4 at 1 us; out as tilted_leg */
+static void tilted_leg_reference(double deg, double *stroke, double *fpeak) {
+  double c = cos(deg * DR_PI / 180), m = 0.27, g = 9.81, kg = 5e4, cg = 200, kl = 2e4 * c * c, cl = 40 * c * c, sn = 0.015 / c;
+  double x = 1e-6, xd = 5.0, dd = 0, dt = 1e-6;
+  *stroke = *fpeak = 0;
+  for (int i = 0; i < 30000; i++) {
+    double y[3] = {x, xd, dd}, k[4][3];
+    for (int st = 0; st < 4; st++) {
+      double w = st == 0 ? 0 : st == 3 ? 1 : 0.5, yy[3], f;
+      for (int j = 0; j < 3; j++) yy[j] = y[j] + (st ? w * dt * k[st - 1][j] : 0);
+      double ddot = (kg * yy[0] + cg * yy[1] - (kl + kg) * yy[2]) / (cl + cg);
+      if (yy[2] >= sn && ddot > 0) {
+        ddot = 0;
+        f = kg * (yy[0] - sn) + cg * yy[1];
+      } else {
+        f = kl * yy[2] + cl * ddot;
+      }
+      if (f < 0 || yy[0] - yy[2] < 0) f = 0, ddot = yy[2] > 0 ? -kl * yy[2] / cl : 0;
+      if (st == 0) *fpeak = fmax(*fpeak, f);
+      k[st][0] = yy[1];
+      k[st][1] = g - f / m;
+      k[st][2] = ddot;
+    }
+    x += dt / 6 * (k[0][0] + 2 * k[1][0] + 2 * k[2][0] + k[3][0]);
+    xd += dt / 6 * (k[0][1] + 2 * k[1][1] + 2 * k[2][1] + k[3][1]);
+    dd += dt / 6 * (k[0][2] + 2 * k[1][2] + 2 * k[2][2] + k[3][2]);
+    dd = fmin(fmax(dd, 0), sn);
+    *stroke = fmax(*stroke, c * dd);
+  }
+}
+
+/* a 20 deg landing strokes along the leg: at 0 and 20 deg the largest compression along the
+ * axis and the largest normal force agree with the projected series model within 2 % (at a
+ * 25 us step), and the tilted leg is the softer one along the normal */
+static void tilted_leg_strokes_along_its_axis(void) {
+  double s0, f0, s20, f20, r0, g0, r20, g20;
+  tilted_leg(0, 2.5e-5, &s0, &f0);
+  tilted_leg(20, 2.5e-5, &s20, &f20);
+  tilted_leg_reference(0, &r0, &g0);
+  tilted_leg_reference(20, &r20, &g20);
+  fprintf(stderr, "   leg upright: stroke %.3f mm (exact %.3f), force %.1f N (exact %.1f); at 20 deg: stroke %.3f mm "
+                  "(exact %.3f), force %.1f N (exact %.1f)\n", 1e3 * s0, 1e3 * r0, f0, g0, 1e3 * s20, 1e3 * r20, f20, g20);
+  ENSURE(fabs(s0 / r0 - 1) < 0.02 && fabs(f0 / g0 - 1) < 0.02);
+  ENSURE(fabs(s20 / r20 - 1) < 0.02 && fabs(f20 / g20 - 1) < 0.02);
+  ENSURE(f20 < f0); /* softer along the normal when tilted */
+}
+
 int main(void) {
   RUN_TEST(part_law_is_the_two_stage_spring);
   RUN_TEST(upright_drop_on_compliant_legs);
@@ -326,5 +415,6 @@ int main(void) {
   RUN_TEST(energy_audit_with_compliant_legs);
   RUN_TEST(compliant_leg_is_the_exact_series_model);
   RUN_TEST(prop_strike_breaks_the_props);
+  RUN_TEST(tilted_leg_strokes_along_its_axis);
   return TEST_SUMMARY();
 }

@@ -85,10 +85,12 @@ typedef struct dr_phys_part_law {
 void dr_phys_part_law_eval(const dr_phys_part_law *law, double ground_k, double x, double *k, double *xe,
                            double *d, double *energy);
 
-/* a stroking part's leg compression (m) after the last step and before it: its massless node
- * between the part's and the ground's spring-dampers, solved exactly each step (phys_leg.cpp;
- * the quasi-static split of dr_phys_part_law_eval no longer drives the solve) */
-void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before);
+/* a stroking part's leg compression along its axis (m) after the last step and before it, and
+ * the node's travel along the contact normal before it (m; the leg's compression is that times
+ * |cos| of its axis to the normal): its massless node between the part's and the ground's
+ * spring-dampers, solved exactly each step (phys_leg.cpp; the quasi-static split of
+ * dr_phys_part_law_eval no longer drives the solve) */
+void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before, double *normal_before);
 /* t seconds of flight without physics steps (the coasted flight, src/coast.h): every stroking
  * part's leg extends on its own damper, d exp(-k t / c) */
 void dr_phys_part_relax(dr_phys *p, double t);

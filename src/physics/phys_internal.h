@@ -98,7 +98,8 @@ struct ContactLaw {
   std::vector<std::vector<dr_phys_part_law>> parts;  // per body (user index), per child; empty: rigid
   // a stroking part's massless node (phys_leg.cpp), per body, per child as parts
   struct LegNode {
-    double d = 0, d_before = 0;  // m, leg compression after the last step and before it
+    double d = 0, d_before = 0;  // m, the node's travel along the contact normal after the last step and before it
+    double c = 1, c_before = 1;  // |cos| of the leg's axis to the normal for them
     // this step's solve: the part's points and their depth shares, its depth and affine force
     int n = 0;
     btManifoldPoint *pt[MANIFOLD_CACHE_SIZE];
@@ -158,7 +159,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
     btDiscreteDynamicsWorld::solveConstraints(info);
-    if (!law.nodes.empty()) leg_nodes_update(law, *law.step_h);
+    if (law.ground && !law.nodes.empty()) leg_nodes_update(law, *law.step_h);  // no ground: nothing strokes
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
   }

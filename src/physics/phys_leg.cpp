@@ -1,5 +1,5 @@
 // phys_leg.cpp: a stroking part (a compliant landing-gear leg, phys.h's dr_phys_part_law) as a
-// massless node between two spring-dampers, solved exactly each step.
+// massless node between two spring-dampers, solved exactly each step, stroking along its axis.
 //
 // The leg (spring kl, damper cl) and the ground under its foot (kg, cg; Hunt-Crossley: cg =
 // lambda times the ground's own depth) act in series along the contact normal. The node
@@ -23,6 +23,8 @@
 #include "phys_internal.h"
 
 namespace {
+// the smallest |cos| of a leg's axis to the normal the node takes (a leg lying flat: 84 deg)
+constexpr double kMinCos = 0.1;
 // N s/m: the ground's damping under the foot (the ground's own depth xg)
 double ground_damping(const ContactLaw &law, double xg) {
   return law.hunt_crossley ? law.hc_lambda * std::max(xg, 0.0) : law.damping;
@@ -56,7 +58,17 @@ void leg_prepare(ContactLaw &law, btPersistentManifold *pm, bool veh0, const btC
       node->veh = veh;
       node->veh0 = veh0;
       node->X0 = X0;
-      double kg = law.stiffness, kl = pl->stiffness, cl = pl->damping, s = pl->stroke, d0 = node->d;
+      // the leg strokes along its axis (the part's z, btCapsuleShapeZ) at angle theta to the
+      // normal: its compression is d cos(theta) for the node's travel d along the normal, so
+      // along the normal it is a spring kl cos^2, a damper cl cos^2 and a stroke s / cos (the
+      // lateral part of its force is the foot's friction's)
+      const btCompoundShape *cs = static_cast<const btCompoundShape *>(veh->getCollisionShape());
+      btVector3 axis = veh->getWorldTransform().getBasis() * cs->getChildTransform(child).getBasis().getColumn(2);
+      btVector3 up = veh0 ? pi.m_normalWorldOnB : -pi.m_normalWorldOnB;
+      double cth = std::max(double(btFabs(axis.dot(up))), kMinCos);
+      node->c = cth;
+      double kg = law.stiffness, kl = pl->stiffness * cth * cth, cl = pl->damping * cth * cth, s = pl->stroke / cth;
+      double d0 = node->d;
       double cg = ground_damping(law, X0 - d0);
       node->cg = cg;
       double D = cl + cg + h * (kl + kg);
@@ -64,7 +76,6 @@ void leg_prepare(ContactLaw &law, btPersistentManifold *pm, bool veh0, const btC
       // the approach speed now decides stroke or stop (the foot's speed changes little in a step)
       const btManifoldPoint &p0 = *node->pt[0];
       const btRigidBody *body = btRigidBody::upcast(veh);
-      btVector3 up = veh0 ? p0.m_normalWorldOnB : -p0.m_normalWorldOnB;
       btVector3 at = veh0 ? p0.getPositionWorldOnA() : p0.getPositionWorldOnB();
       double v0 = -up.dot(body->getVelocityInLocalPoint(at - body->getCenterOfMassPosition()));
       node->stop = Ad + Bd * v0 >= s;
@@ -98,7 +109,9 @@ void leg_nodes_update(ContactLaw &law, double h) {
       if (ch >= law.parts[b].size()) continue;
       const dr_phys_part_law &pl = law.parts[b][ch];
       if (pl.stiffness <= 0) continue;
-      double kg = law.stiffness, kl = pl.stiffness, cl = pl.damping, s = pl.stroke, d0 = node.d;
+      double cth = node.c;  // this step's axis angle (the last one's while the foot is off)
+      double kg = law.stiffness, kl = pl.stiffness * cth * cth, cl = pl.damping * cth * cth, s = pl.stroke / cth;
+      double d0 = node.d;
       double lambda = 0, v = 0, d1;
       for (int i = 0; i < node.n; i++) {
         const btManifoldPoint &p = *node.pt[i];
@@ -119,17 +132,21 @@ void leg_nodes_update(ContactLaw &law, double h) {
         d1 = cl > 0 ? cl * d0 / (cl + h * kl) : 0.0;  // the foot carries nothing: the leg extends
       }
       node.d_before = d0;
+      node.c_before = node.c;
       node.d = std::min(std::max(d1, 0.0), s);
       node.n = 0;
     }
 }
 
-extern "C" void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before) {
-  *now = *before = 0;
+extern "C" void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before,
+                                    double *normal_before) {
+  *now = *before = *normal_before = 0;
   const auto &nodes = p->world.law.nodes;
   if (body < 0 || size_t(body) >= nodes.size() || child < 0 || size_t(child) >= nodes[size_t(body)].size()) return;
-  *now = nodes[size_t(body)][size_t(child)].d;
-  *before = nodes[size_t(body)][size_t(child)].d_before;
+  const ContactLaw::LegNode &n = nodes[size_t(body)][size_t(child)];
+  *now = n.d * n.c;
+  *before = n.d_before * n.c_before;
+  *normal_before = n.d_before;
 }
 
 extern "C" void dr_phys_part_relax(dr_phys *p, double t) {
@@ -140,6 +157,7 @@ extern "C" void dr_phys_part_relax(dr_phys *p, double t) {
       ContactLaw::LegNode &node = law.nodes[b][ch];
       if (pl.stiffness <= 0) continue;
       node.d_before = node.d;
+      node.c_before = node.c;
       node.d = pl.damping > 0 ? node.d * std::exp(-pl.stiffness * t / pl.damping) : 0.0;
     }
 }
