@@ -31,8 +31,10 @@
 enum { DR_STATUS_OK = 0, DR_STATUS_NAN = 1, DR_STATUS_NO_CONTACT = 2, DR_STATUS_ERROR = 3 };
 
 #define DR_MAX_CONTACTS 64
-/* sub-steps one loads.force_window may span (checked when the model is built) */
-#define DR_WIN_CAP DR_WIN_CAP_STEPS
+/* sub-steps one loads.force_window may span (checked when the model is built), and room for
+ * the sub-steps cut at located touchdowns (sim_policy.c: a part's fast crossing of the surface,
+ * a few per part and bounce) */
+#define DR_WIN_CAP (DR_WIN_CAP_STEPS + 32)
 
 /* channels of the sliding window (src/loads.h): the part classes, their total, each gear leg,
  * each arm with its motor and prop (N s), and the velocity changes of the system CoM and of
@@ -43,7 +45,8 @@ enum {
   DR_CH_ARMSET0 = DR_CH_LEG0 + DR_NARM,
   DR_CH_DV_COM = DR_CH_ARMSET0 + DR_NARM,
   DR_CH_DV_BATTERY,
-  DR_LOAD_NCH
+  DR_CH_PROP0,                     /* each prop disc (N s), for prop strikes that break (rig.prop_fail_force) */
+  DR_LOAD_NCH = DR_CH_PROP0 + DR_NARM
 };
 
 /* impulses of one physics (sub-)step, for the sliding force window */
@@ -127,6 +130,10 @@ typedef struct dr_state {
   double gear_fail_time;           /* s since release, first break (NaN: none) */
   int gear_bottomed;               /* bit i: leg i reached its hard stop */
   double gear_max_stroke;          /* m, largest leg compression */
+  dr_phys_part_law prop_law[DR_NARM]; /* each prop disc's law as given to the physics (rigid; broken) */
+  int prop_broken;                 /* bit i: prop i broke */
+  int prop_failed;                 /* props broken */
+  double prop_fail_time;           /* s since release, first break (NaN: none) */
   double peak_moment[DR_NARM];     /* N m */
   double rest_Jz, rest_T;          /* N s, s: vertical impulse and time of the current rest streak */
   double rest_since;               /* s, start of the current rest streak (-1: moving) */
@@ -134,8 +141,9 @@ typedef struct dr_state {
   double max_tilt, max_roll, max_pitch; /* rad, before first contact */
   double max_penetration;          /* m */
   /* energy audit after first contact (nothing may create mechanical energy) */
+  int audit_on;                    /* the audit has its first state (the one the first contact's step started from) */
   double energy_contact;           /* J, mechanical energy just before first contact */
-  double energy_max_after;         /* J, largest mechanical energy after first contact */
+  double energy_max_after;         /* J, largest mechanical energy from the instant of first contact on */
   double drive_work_after;         /* J, positive work of the carriage drives after first contact */
   double energy_gain_max;          /* J, largest rise of (mechanical + spring energy - drive work) over any interval after first contact */
   double energy_g_min;             /* J, running minimum of that audit quantity */
@@ -156,6 +164,7 @@ typedef struct dr_state {
   int coasting;                    /* the last step coasted */
   double box_c[DR_NBODY][3], box_h[DR_NBODY][3]; /* m, each body's bounding box in its frame (centre, half extents) */
   long ncoast;                     /* steps coasted */
+  double coast_since;              /* s, time the current coasting began */
   dr_coast coast;
   double coast_F[DR_NBODY][3];     /* N, external forces gathered for the coasting step (gravity excluded) */
   double coast_T[DR_NBODY][3];     /* N m, external torques about the bodies' CoMs */

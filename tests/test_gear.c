@@ -227,6 +227,188 @@ static void energy_audit_with_compliant_legs(void) {
   fprintf(stderr, "   6 compliant drops: largest energy rise after contact %.3f %% of the energy at contact\n", 100 * worst);
 }
 
+/* the exact series model of one of four legs (level drop): mass M/4 on the leg's spring-damper
+ * (kl, cl) in series with the ground's (kg, cg) through a massless node, RK4 at 1 us from
+ * touchdown at speed v; out: the largest leg compression (m) and the 1 ms window peak of the
+ * four legs' force (N) */
+static void series_reference(double M, double v, double kg, double cg, double kl, double cl, double s, double *stroke,
+                             double *peak) {
+  double m = M / 4, g = 9.81, dt = 1e-6, x = 0, xd = v, d = 0, best = 0, sum = 0;
+  enum { W = 1000, N = 40000 };
+  static double F[N];
+  *stroke = 0;
+  int n = 0;
+  for (; n < N; n++) {
+    double y[3] = {x, xd, d}, k[4][3], f0 = 0;
+    for (int st = 0; st < 4; st++) {
+      double a = st == 0 ? 0 : st == 3 ? 1 : 0.5, yy[3];
+      for (int j = 0; j < 3; j++) yy[j] = y[j] + (st ? a * dt * k[st - 1][j] : 0);
+      double dd = (kg * yy[0] + cg * yy[1] - (kl + kg) * yy[2]) / (cl + cg), f;
+      if (yy[2] >= s && dd > 0) {
+        dd = 0;
+        f = kg * (yy[0] - s) + cg * yy[1];
+      } else {
+        f = kl * yy[2] + cl * dd;
+      }
+      if (f < 0) f = 0;
+      if (st == 0) f0 = f;
+      k[st][0] = yy[1];
+      k[st][1] = g - f / m;
+      k[st][2] = dd;
+    }
+    F[n] = 4 * f0;
+    x += dt / 6 * (k[0][0] + 2 * k[1][0] + 2 * k[2][0] + k[3][0]);
+    xd += dt / 6 * (k[0][1] + 2 * k[1][1] + 2 * k[2][1] + k[3][1]);
+    d += dt / 6 * (k[0][2] + 2 * k[1][2] + 2 * k[2][2] + k[3][2]);
+    d = fmin(fmax(d, 0), s);
+    if (d > *stroke) *stroke = d;
+    if (n > 4000 && f0 <= 0) break;
+  }
+  for (int i = 0; i < n; i++) {
+    sum += F[i] - (i >= W ? F[i - W] : 0);
+    if (sum > best) best = sum;
+  }
+  *peak = best / W;
+}
+
+/* the leg is a massless node between its spring-damper and the ground's, solved exactly (both
+ * dampers at their defaults, cl / kl = 0.002 s against cg / kg = 0.004 s, where the former
+ * scaled rule stroked 11.42 mm for 12.33): 1.5 m (no bottoming) and 5 m (bottoms) level drops
+ * against the exact series model, stroke and peak within 1 % at 40 sub-steps and converging at
+ * first order (within 3 % at the default 10) */
+static void compliant_leg_is_the_exact_series_model(void) {
+  const char *hs[2] = {"release.height=1.5", "release.height=5"};
+  const char *subs[3] = {"sim.contact_substeps=10", "sim.contact_substeps=20", "sim.contact_substeps=40"};
+  for (int i = 0; i < 2; i++) {
+    double err_prev = 0;
+    for (int k = 0; k < 3; k++) {
+      const char *sets[] = {hs[i], "gear.model=compliant", "gear.fail_force=0", "release.roll=0", "release.pitch=0",
+                            "sim.after_contact=0.1", subs[k]};
+      dr_result r = tu_run(sets, TU_N(sets), NULL);
+      double stroke, peak;
+      series_reference(r.total_mass, r.impact_speed, 5e4, 200, 2e4, 40, 0.015, &stroke, &peak);
+      double es = r.gear_max_stroke / stroke - 1, ep = r.loads_peak_total_force / peak - 1;
+      fprintf(stderr, "   %s %s: stroke %.3f mm (exact %.3f, %+.2f %%), peak %.1f N (exact %.1f, %+.2f %%)\n", hs[i], subs[k],
+              1e3 * r.gear_max_stroke, 1e3 * stroke, 100 * es, r.loads_peak_total_force, peak, 100 * ep);
+      ENSURE(fabs(es) < (k == 2 ? 0.01 : 0.03));
+      ENSURE(fabs(ep) < (k == 2 ? 0.01 : 0.03));
+      if (k > 0) ENSURE(fabs(ep) < 0.7 * fabs(err_prev) + 1e-3); /* first order: halves with the sub-step */
+      err_prev = ep;
+    }
+  }
+}
+
+/* a prop strike breaks the disc at rig.prop_fail_force (35 N: a 7-inch blade's root): inverted
+ * from 15 m all four break at touchdown and stop carrying, the motors and arms take the strike
+ * (their arm-set peaks drop from the rigid discs' 2949 N); with the key at 0 nothing breaks */
+static void prop_strike_breaks_the_props(void) {
+  const char *sets[] = {"release.height=15", "release.roll=180", "sim.after_contact=0.3"};
+  const char *never[] = {"release.height=15", "release.roll=180", "sim.after_contact=0.3", "rig.prop_fail_force=0"};
+  dr_result r = tu_run(sets, TU_N(sets), NULL), r0 = tu_run(never, TU_N(never), NULL);
+  fprintf(stderr, "   inverted 15 m: %d props broke (mask %d) %.4f s after contact; prop %.3f motor %.3f N s, arm set peak %.0f N"
+                  " (unbreakable: %d broke, prop %.3f N s, arm set peak %.0f N)\n",
+          r.prop_failed, r.prop_failed_props, r.prop_fail_time - r.fall_time, r.loads_prop_impulse, r.loads_motor_impulse,
+          r.loads_per_arm_peak_force[0], r0.prop_failed, r0.loads_prop_impulse, r0.loads_per_arm_peak_force[0]);
+  ENSURE(r.first_contact_part == DR_CLASS_PROP);
+  ENSURE(r.prop_failed == 4 && r.prop_failed_props == 15);
+  ENSURE(r.prop_fail_time - r.fall_time < 1e-3);
+  ENSURE(r.loads_prop_impulse < 0.1 * r.loads_motor_impulse);
+  ENSURE(r0.prop_failed == 0 && isnan(r0.prop_fail_time) && r0.loads_prop_impulse > r0.loads_motor_impulse);
+  /* upright on the gear nothing touches a prop */
+  const char *up[] = {"release.height=15"};
+  dr_result ru = tu_run(up, TU_N(up), NULL);
+  ENSURE(ru.prop_failed == 0 && isnan(ru.prop_fail_time));
+}
+
+/* one leg (capsule, r 5 mm, half length 50 mm) with the default leg law on a 0.27 kg body that
+ * cannot turn, tilted by `deg` about x, touching down at 5 m/s with friction 0.6 (the foot
+ * sticks): the largest compression along the leg's axis (m) and the largest normal force (N),
+ * stepped through phys.h at h */
+static void tilted_leg(double deg, double h, double *stroke, double *fpeak) {
+  dr_phys_world_def wd = {9.81, 1, 0.0, 0.6, 0.0, 5e4, 200, 0, 0, 20};
+  dr_phys *p = dr_phys_create(&wd);
+  dr_phys_ground_active(p, 1);
+  dr_phys_body_def d;
+  memset(&d, 0, sizeof d);
+  d.mass = 0.27;
+  d.inertia[0] = d.inertia[1] = d.inertia[2] = 1e6; /* no turning: the leg keeps its angle */
+  d.n_shapes = 1;
+  dr_phys_shape *s = &d.shapes[0];
+  s->shape = 2;
+  s->half[0] = s->half[1] = 0.005;
+  s->half[2] = 0.05;
+  double a = deg * DR_PI / 180;
+  double rot[9] = {1, 0, 0, 0, cos(a), -sin(a), 0, sin(a), cos(a)};
+  memcpy(s->rot, rot, sizeof rot);
+  d.quat[3] = 1;
+  d.pos[2] = 0.05 * cos(a) + 0.005 - 1e-6; /* the foot just in the ground */
+  d.vel[2] = -5.0;
+  dr_phys_add_body(p, &d);
+  dr_phys_part_law law = {2e4, 40, 0.015, 0};
+  dr_phys_set_part_law(p, 0, 0, &law);
+  *stroke = *fpeak = 0;
+  for (int i = 0; i < (int)(0.03 / h); i++) {
+    dr_phys_step(p, h);
+    dr_phys_contact c[8];
+    int n = dr_phys_contacts(p, c, 8);
+    double Fz = 0;
+    for (int k = 0; k < n && k < 8; k++) Fz += c[k].impulse[2] / h;
+    double dn, db, dnb;
+    dr_phys_part_stroke(p, 0, 0, &dn, &db, &dnb);
+    *stroke = fmax(*stroke, dn);
+    *fpeak = fmax(*fpeak, Fz);
+  }
+  dr_phys_destroy(p);
+}
+
+/* the exact leg's stroke along its axis: the series model with the leg's spring and damper
+ * projected on the normal (kl cos^2, cl cos^2, stroke s / cos), RK4 at 1 us; out as tilted_leg */
+static void tilted_leg_reference(double deg, double *stroke, double *fpeak) {
+  double c = cos(deg * DR_PI / 180), m = 0.27, g = 9.81, kg = 5e4, cg = 200, kl = 2e4 * c * c, cl = 40 * c * c, sn = 0.015 / c;
+  double x = 1e-6, xd = 5.0, dd = 0, dt = 1e-6;
+  *stroke = *fpeak = 0;
+  for (int i = 0; i < 30000; i++) {
+    double y[3] = {x, xd, dd}, k[4][3];
+    for (int st = 0; st < 4; st++) {
+      double w = st == 0 ? 0 : st == 3 ? 1 : 0.5, yy[3], f;
+      for (int j = 0; j < 3; j++) yy[j] = y[j] + (st ? w * dt * k[st - 1][j] : 0);
+      double ddot = (kg * yy[0] + cg * yy[1] - (kl + kg) * yy[2]) / (cl + cg);
+      if (yy[2] >= sn && ddot > 0) {
+        ddot = 0;
+        f = kg * (yy[0] - sn) + cg * yy[1];
+      } else {
+        f = kl * yy[2] + cl * ddot;
+      }
+      if (f < 0 || yy[0] - yy[2] < 0) f = 0, ddot = yy[2] > 0 ? -kl * yy[2] / cl : 0;
+      if (st == 0) *fpeak = fmax(*fpeak, f);
+      k[st][0] = yy[1];
+      k[st][1] = g - f / m;
+      k[st][2] = ddot;
+    }
+    x += dt / 6 * (k[0][0] + 2 * k[1][0] + 2 * k[2][0] + k[3][0]);
+    xd += dt / 6 * (k[0][1] + 2 * k[1][1] + 2 * k[2][1] + k[3][1]);
+    dd += dt / 6 * (k[0][2] + 2 * k[1][2] + 2 * k[2][2] + k[3][2]);
+    dd = fmin(fmax(dd, 0), sn);
+    *stroke = fmax(*stroke, c * dd);
+  }
+}
+
+/* a 20 deg landing strokes along the leg: at 0 and 20 deg the largest compression along the
+ * axis and the largest normal force agree with the projected series model within 2 % (at a
+ * 25 us step), and the tilted leg is the softer one along the normal */
+static void tilted_leg_strokes_along_its_axis(void) {
+  double s0, f0, s20, f20, r0, g0, r20, g20;
+  tilted_leg(0, 2.5e-5, &s0, &f0);
+  tilted_leg(20, 2.5e-5, &s20, &f20);
+  tilted_leg_reference(0, &r0, &g0);
+  tilted_leg_reference(20, &r20, &g20);
+  fprintf(stderr, "   leg upright: stroke %.3f mm (exact %.3f), force %.1f N (exact %.1f); at 20 deg: stroke %.3f mm "
+                  "(exact %.3f), force %.1f N (exact %.1f)\n", 1e3 * s0, 1e3 * r0, f0, g0, 1e3 * s20, 1e3 * r20, f20, g20);
+  ENSURE(fabs(s0 / r0 - 1) < 0.02 && fabs(f0 / g0 - 1) < 0.02);
+  ENSURE(fabs(s20 / r20 - 1) < 0.02 && fabs(f20 / g20 - 1) < 0.02);
+  ENSURE(f20 < f0); /* softer along the normal when tilted */
+}
+
 int main(void) {
   RUN_TEST(part_law_is_the_two_stage_spring);
   RUN_TEST(upright_drop_on_compliant_legs);
@@ -234,5 +416,8 @@ int main(void) {
   RUN_TEST(leg_breaks_and_the_next_part_takes_the_load);
   RUN_TEST(prop_first_inverted_drop);
   RUN_TEST(energy_audit_with_compliant_legs);
+  RUN_TEST(compliant_leg_is_the_exact_series_model);
+  RUN_TEST(prop_strike_breaks_the_props);
+  RUN_TEST(tilted_leg_strokes_along_its_axis);
   return TEST_SUMMARY();
 }

@@ -69,9 +69,9 @@ typedef struct dr_phys_contact {
  * ground stiffness kg and the part's kl, depth x (the rigid shape's penetration) splits into
  * the leg's compression d and the ground's x - d with kl d = kg (x - d) until d reaches the
  * stroke s, so F = ks x, ks = kg kl / (kg + kl), up to x* = s (1 + kl / kg); beyond, the leg
- * sits on its hard stop and F = kg (x - s). Damping while stroking: each damper sees its
- * spring's share of the motion, cs = cg (ks/kg)^2 + cl (ks/kl)^2 (exact when cl/kl = cg/kg;
- * the massless leg carries no state of its own), cg on the stop. A broken
+ * sits on its hard stop and F = kg (x - s) (dr_phys_part_law_eval: the static law). In the
+ * solve both dampers act through the leg's massless node, solved exactly each step with its
+ * compression as state (phys_leg.cpp, dr_phys_part_stroke). A broken
  * part carries nothing: its ground points are dropped before the solve. */
 typedef struct dr_phys_part_law {
   double stiffness;   /* N/m, the part's own spring along the contact normal (0: rigid part) */
@@ -84,6 +84,16 @@ typedef struct dr_phys_part_law {
  * stored in both springs (J); ground_k: the ground's stiffness of the part */
 void dr_phys_part_law_eval(const dr_phys_part_law *law, double ground_k, double x, double *k, double *xe,
                            double *d, double *energy);
+
+/* a stroking part's leg compression along its axis (m) after the last step and before it, and
+ * the node's travel along the contact normal before it (m; the leg's compression is that times
+ * |cos| of its axis to the normal): its massless node between the part's and the ground's
+ * spring-dampers, solved exactly each step (phys_leg.cpp; the quasi-static split of
+ * dr_phys_part_law_eval no longer drives the solve) */
+void dr_phys_part_stroke(const dr_phys *p, int body, int child, double *now, double *before, double *normal_before);
+/* t seconds of flight without physics steps (the coasted flight, src/coast.h): every stroking
+ * part's leg extends on its own damper, d exp(-k t / c) */
+void dr_phys_part_relax(dr_phys *p, double t);
 
 dr_phys *dr_phys_create(const dr_phys_world_def *def);
 void dr_phys_destroy(dr_phys *p);
@@ -123,6 +133,11 @@ double dr_phys_slider_force(dr_phys *p, int joint);
 /* external force (N, through the CoM) and torque (N m) for the next step only */
 void dr_phys_apply_force_torque(dr_phys *p, int body, const double f[3], const double torque[3]);
 void dr_phys_step(dr_phys *p, double h);
+/* the joints' position correction for the following steps: Bullet's ERP (0.2) times scale (<= 1).
+ * Bullet corrects a joint's position error e at the speed ERP e / h, so a step much shorter than
+ * the ones around it (a located touchdown, src/sim_policy.c) turns the slider rows' error into a
+ * transient of metres per second; scale = h / h_nominal keeps the correction speed of h_nominal */
+void dr_phys_set_joint_erp_scale(dr_phys *p, double scale);
 /* sequential-impulse iterations of the following steps (free flight needs fewer than an impact) */
 void dr_phys_set_solver_iterations(dr_phys *p, int iterations);
 /* solver iterations for the slider rows only (not the end stops, not a hinge), at most the

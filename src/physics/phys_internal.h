@@ -96,6 +96,29 @@ struct ContactLaw {
   double stiffness = 0, damping = 0, hc_lambda = 0;  // per part
   const double *step_h = nullptr;
   std::vector<std::vector<dr_phys_part_law>> parts;  // per body (user index), per child; empty: rigid
+  // a stroking part's massless node (phys_leg.cpp), per body, per child as parts
+  struct LegNode {
+    double d = 0, d_before = 0;  // m, the node's travel along the contact normal after the last step and before it
+    double c = 1, c_before = 1;  // |cos| of the leg's axis to the normal for them
+    // this step's solve: the part's points and their depth shares, its depth and affine force
+    int n = 0;
+    btManifoldPoint *pt[MANIFOLD_CACHE_SIZE];
+    double w[MANIFOLD_CACHE_SIZE];
+    const btCollisionObject *veh = nullptr;
+    bool veh0 = false, stop = false;
+    double X0 = 0, A = 0, B = 0, cg = 0;
+  };
+  std::vector<std::vector<LegNode>> nodes;
+  LegNode *node_of(const btCollisionObject *veh, int child) {
+    int b = veh->getUserIndex();
+    if (veh == locked) {
+      if (child < 0 || size_t(child) >= locked_map->size()) return nullptr;
+      b = (*locked_map)[size_t(child)].first;
+      child = (*locked_map)[size_t(child)].second;
+    }
+    if (b < 0 || size_t(b) >= nodes.size() || child < 0 || size_t(child) >= nodes[size_t(b)].size()) return nullptr;
+    return &nodes[size_t(b)][size_t(child)];
+  }
   std::vector<std::pair<btManifoldPoint *, btScalar>> moved;  // distances changed for the solve
   // the locked body (dr_phys_lock_bodies): its child i is child map[i].second of body map[i].first
   const btCollisionObject *locked = nullptr;
@@ -114,6 +137,12 @@ struct ContactLaw {
     return l->stiffness > 0 || l->broken ? l : nullptr;
   }
 };
+
+// the massless leg nodes (phys_leg.cpp): before the solve, the affine force F = A + B v of a
+// stroking part's points (v: approach speed at the end of the step); after it, the nodes' step
+void leg_prepare(ContactLaw &law, btPersistentManifold *pm, bool veh0, const btCollisionObject *veh, double h);
+void leg_point(const ContactLaw::LegNode &node, double w, double h, double *k, double *c, double *xe);
+void leg_nodes_update(ContactLaw &law, double h);
 
 class LawWorld : public btDiscreteDynamicsWorld {
  public:
@@ -134,6 +163,7 @@ class LawWorld : public btDiscreteDynamicsWorld {
   void solveConstraints(btContactSolverInfo &info) override {
     if (law.ground) share_part_law();
     btDiscreteDynamicsWorld::solveConstraints(info);
+    if (law.ground && !law.nodes.empty()) leg_nodes_update(law, *law.step_h);  // no ground: nothing strokes
     for (auto &m : law.moved) m.first->m_distance1 = m.second;
     law.moved.clear();
   }
@@ -251,6 +281,10 @@ struct GroundPairCreateFunc : btCollisionAlgorithmCreateFunc {
 int ground_pair_algorithm_size();  // bytes, for the dispatcher's algorithm pool
 // registers p's ground algorithms with its dispatcher (at creation)
 void register_ground_algorithm(dr_phys *p);
+// the ground points of a round part (cylinder, capsule; phys_rim.cpp) at pose `world` into its
+// manifold through out; false (nothing done) for other shapes
+bool add_rim_points(const btCollisionShape *shape, const btTransform &world, const btCollisionObjectWrapper *ground,
+                    btPersistentManifold *manifold, btManifoldResult *out);
 
 struct dr_phys {
   GroundPairCreateFunc ground_cp, ground_pc;  // before the dispatcher: they outlive it
