@@ -78,13 +78,19 @@ for c in cmds:
             if m and longs:
                 short[longs[0]] = m.group(1)
     column -= {"--help"}
-    if c != "export":
-        check(len(column) > 0, "%s has an option column" % c)
+    check(len(column) > 0, "%s has an option column" % c)
     words = set(re.findall(OPT, usage)) | set(re.findall(r"(?<![\w-])-\w\b", usage))
     missing = {o for o in column if o not in words and short.get(o) not in words}
     check(not missing, "%s: options missing from the usage line: %s" % (c, sorted(missing)))
     sec = man.split(".SS %s\n" % c, 1)[-1].split(".SS ", 1)[0]
     check(all(o in sec for o in column), "%s: man page lists every option" % c)
+# fit and export parse through their tables too: a misspelled option names the nearest one
+r = run("fit", "--max-itre", "3")
+check(r.returncode == 2 and "did you mean '--max-iter'" in r.stderr, "fit --max-itre: did you mean: " + r.stderr)
+r = run("export", "eq.h5", "--forse")
+check(r.returncode == 2 and "did you mean '--force'" in r.stderr, "export --forse: did you mean: " + r.stderr)
+r = run("export", "eq.h5", "--out=eqx.csv")
+check(r.returncode == 0 and open("eqx.csv").readline().startswith("#"), "export --out=FILE")
 r = run("campaign", "-c", smoke, "-o", "x.h5", "--tirals", "3")
 check(r.returncode == 2 and "did you mean '--trials'" in r.stderr and not os.path.exists("x.h5"), "--tirals: did you mean")
 r = run("campain", "-c", smoke)

@@ -44,9 +44,6 @@ struct dr_model;
 /* loads the spec (runnable: as a trial, dr_cli_load_trial_spec) and builds the model (malloc'd
  * into *out); on bad input prints "droprig CMD: ..." and returns DR_EXIT_USAGE */
 int dr_cli_load_model(const dr_cli_scenario *sc, const char *cmd, int runnable, struct dr_model **out);
-/* value of an option that takes one: argv[++*i], or an error message (cmd_export.c's own
- * loop; every other command parses through its dr_cli_cmd table) */
-const char *dr_cli_value(int argc, char **argv, int *i);
 
 /* ---- one options table per command (cli_opts.c): the parser (getopt_long), the usage lines,
  * `--help` and the man page (cli_man.c) are all made from it, so none can leave an option out */
@@ -105,14 +102,13 @@ int dr_cli_edit_distance(const char *a, const char *b);
 /* the command tables (each in its cmd_*.c), for main.c and the man page */
 extern const dr_cli_cmd dr_cli_trial_cmd, dr_cli_rig_cmd, dr_cli_config_cmd, dr_cli_campaign_cmd,
     dr_cli_replay_cmd, dr_cli_merge_cmd, dr_cli_report_cmd, dr_cli_render_cmd, dr_cli_bench_cmd,
-    dr_cli_sensitivity_cmd, dr_cli_sweep_cmd, dr_cli_compare_cmd, dr_cli_contrast_cmd;
-/* cli_man.c: the droprig(1) page in troff from the command tables (ncmds entries; NULL entries
- * (a command without a table) are written from their `--help` text by help_of) */
+    dr_cli_sensitivity_cmd, dr_cli_sweep_cmd, dr_cli_compare_cmd, dr_cli_contrast_cmd,
+    dr_cli_export_cmd, dr_cli_fit_cmd;
+/* cli_man.c: the droprig(1) page in troff from the command tables (ncmds entries) */
 typedef struct dr_cli_entry {
   const char *name;
   int (*fn)(int, char **);
-  const char *summary;
-  const dr_cli_cmd *cmd; /* NULL: the command parses its own options (export) */
+  const dr_cli_cmd *cmd; /* its options table: the parser, usage, --help and the man page */
 } dr_cli_entry;
 void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *version);
 /* writes text to path atomically (temp file + rename); DR_OK, or DR_FAIL with err */
@@ -151,5 +147,6 @@ int dr_cli_is_campaign_file(const char *path);
 int dr_cmd_config_campaign(const dr_cli_scenario *sc);
 int dr_cmd_contrast(int argc, char **argv);
 int dr_cmd_fit(int argc, char **argv); /* cmd_fit.c */
+int dr_cmd_export(int argc, char **argv); /* cmd_export.c */
 
 #endif

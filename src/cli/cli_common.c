@@ -52,14 +52,6 @@ int dr_cli_parse_u64(const char *cmd, const char *opt, const char *v, unsigned l
 
 int dr_cli_is_help(const char *a) { return !strcmp(a, "-h") || !strcmp(a, "--help"); }
 
-const char *dr_cli_value(int argc, char **argv, int *i) {
-  if (*i + 1 >= argc) {
-    fprintf(stderr, "droprig: option '%s' needs a value\n", argv[*i]);
-    return NULL;
-  }
-  return argv[++*i];
-}
-
 #ifndef DR_INSTALL_DATADIR
 #define DR_INSTALL_DATADIR "/usr/local/share/droprig"
 #endif

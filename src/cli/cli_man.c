@@ -4,7 +4,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "cli.h"
 
@@ -33,35 +32,6 @@ static void nf(FILE *f, const char *s) {
   fputs(".fi\n", f);
 }
 
-/* what the command without a table prints for --help (cmd_export.c parses its own options) */
-static char *help_of(const dr_cli_entry *e) {
-  fflush(stdout);
-  FILE *t = tmpfile();
-  if (!t) return NULL;
-  int saved = dup(STDOUT_FILENO);
-  if (saved < 0) {
-    fclose(t);
-    return NULL;
-  }
-  dup2(fileno(t), STDOUT_FILENO);
-  char a0[32], a1[] = "--help";
-  snprintf(a0, sizeof a0, "%s", e->name);
-  char *argv[] = {a0, a1, NULL};
-  e->fn(2, argv);
-  fflush(stdout);
-  dup2(saved, STDOUT_FILENO);
-  close(saved);
-  long n = ftell(t);
-  char *buf = n >= 0 ? malloc((size_t)n + 1) : NULL;
-  if (buf) {
-    rewind(t);
-    size_t got = fread(buf, 1, (size_t)n, t);
-    buf[got] = '\0';
-  }
-  fclose(t);
-  return buf;
-}
-
 static char *usage_of(const dr_cli_cmd *c) {
   char *buf = NULL;
   size_t len = 0;
@@ -77,7 +47,7 @@ void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *
   fputs(".SH NAME\ndroprig \\- quadcopter drop-test simulator (Bullet) with Monte Carlo statistics\n", f);
   fputs(".SH SYNOPSIS\n.nf\ndroprig COMMAND [options]\n", f);
   for (int i = 0; i < ncmds; i++) {
-    char *u = cmds[i].cmd ? usage_of(cmds[i].cmd) : help_of(&cmds[i]);
+    char *u = usage_of(cmds[i].cmd);
     if (!u) continue;
     /* the usage lines without "usage: " (continuation lines lose as many spaces) */
     for (char *p = u; *p;) {
@@ -106,12 +76,6 @@ void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *
   for (int i = 0; i < ncmds; i++) {
     const dr_cli_cmd *c = cmds[i].cmd;
     fprintf(f, ".SS %s\n", cmds[i].name);
-    if (!c) {
-      char *h = help_of(&cmds[i]);
-      if (h) nf(f, h);
-      free(h);
-      continue;
-    }
     esc_s(f, c->summary);
     fputs(".\n", f);
     char *u = usage_of(c);
@@ -143,7 +107,7 @@ void dr_cli_write_man(FILE *f, const dr_cli_entry *cmds, int ncmds, const char *
   fputs(".SH EXAMPLES\n", f);
   for (int i = 0; i < ncmds; i++) {
     const dr_cli_cmd *c = cmds[i].cmd;
-    if (!c || !c->examples) continue;
+    if (!c->examples) continue;
     fprintf(f, ".PP\n%s:\n", c->name);
     fputs(".RS\n", f);
     nf(f, c->examples);

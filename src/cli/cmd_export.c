@@ -14,51 +14,52 @@
 #include "fsutil.h"
 #include "report.h"
 
-int dr_cmd_export(int argc, char **argv);
+enum { O_FORCE = 256 };
 
-static void export_usage(FILE *f) {
-  fprintf(f,
-          "usage: droprig export CAMPAIGN.h5 -o FILE.csv [--force]\n\n"
-          "Writes the /trials table of a campaign file as CSV: two comment lines starting with\n"
-          "'#' (the file; \"# units:\" and the unit of every column in column order, \"-\" for\n"
-          "none), the column names, then one line per trial. Code columns (status, device,\n"
-          "cfg_controller_mode, first_contact_part, orientation_at_impact) are written as their\n"
-          "names, array members as their scalar columns (com_x, inertia_xx, ...); after\n"
-          "tipped_over comes tip_outcome (upright, tipped, undetermined: did not rest). Floats\n"
-          "are printed in the shortest form that reads back to the same double.\n"
-          "pandas: pd.read_csv(\"FILE.csv\", comment=\"#\") (numeric columns as numbers).\n\n"
-          "options:\n"
-          "  -o, --out FILE     the CSV file (written to FILE.tmp, then renamed); - for standard output\n"
-          "  --force            replace FILE when it exists\n"
-          "  -h, --help         this help\n\n"
-          "Exit status: 0 ok, 1 write failure, 2 bad input (not a campaign file, bad options,\n"
-          "FILE exists without --force).\n");
-}
+static const dr_cli_opt export_opts[] = {
+    {'o', 'o', "out", "FILE.csv", "the CSV file (written to FILE.tmp, then renamed); - for standard output", DR_OPT_INARGS},
+    {O_FORCE, 0, "force", NULL, "replace FILE when it exists", 0},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_export_cmd = {
+    "export", "write a campaign file's trial table as CSV", "CAMPAIGN.h5 -o FILE.csv|-",
+    "Writes the /trials table of a campaign file as CSV: two comment lines starting with\n"
+    "'#' (the file; \"# units:\" and the unit of every column in column order, \"-\" for\n"
+    "none), the column names, then one line per trial. Code columns (status, device,\n"
+    "cfg_controller_mode, first_contact_part, orientation_at_impact) are written as their\n"
+    "names, array members as their scalar columns (com_x, inertia_xx, ...); after\n"
+    "tipped_over comes tip_outcome (upright, tipped, undetermined: did not rest). Floats\n"
+    "are printed in the shortest form that reads back to the same double.\n"
+    "pandas: pd.read_csv(\"FILE.csv\", comment=\"#\") (numeric columns as numbers).\n",
+    export_opts,
+    "Exit status: 0 ok, 1 write failure, 2 bad input (not a campaign file, bad options,\n"
+    "FILE exists without --force).\n",
+    "droprig export out.h5 -o trials.csv\n"
+    "# to standard output, for a pipe\n"
+    "droprig export out.h5 -o - | head"};
 
 int dr_cmd_export(int argc, char **argv) {
   const char *in = NULL, *out = NULL;
   int force = 0;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (dr_cli_is_help(a)) {
-      export_usage(stdout);
-      return DR_EXIT_OK;
-    } else if (!strcmp(a, "-o") || !strcmp(a, "--out")) {
-      if (!(out = dr_cli_value(argc, argv, &i))) return DR_EXIT_USAGE;
-    } else if (!strcmp(a, "--force")) {
-      force = 1;
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "droprig export: unknown option '%s' (droprig export --help)\n", a);
-      return DR_EXIT_USAGE;
-    } else if (!in) {
-      in = a;
-    } else {
-      fprintf(stderr, "droprig export: more than one campaign file ('%s', '%s')\n", in, a);
-      return DR_EXIT_USAGE;
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_export_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        if (in) {
+          fprintf(stderr, "droprig export: more than one campaign file ('%s', '%s')\n", in, p.val);
+          return DR_EXIT_USAGE;
+        }
+        in = p.val;
+        break;
+      case 'o': out = p.val; break;
+      case O_FORCE: force = 1; break;
     }
   }
   if (!in || !out) {
-    export_usage(stderr);
+    dr_cli_usage(&dr_cli_export_cmd, stderr);
     return DR_EXIT_USAGE;
   }
   char tmp[4096], err[2048] = "";

@@ -2,7 +2,6 @@
  * (montecarlo/fit.h), and its overlay figure (analysis/plot.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,40 +12,33 @@
 #include "fit.h"
 #include "plot.h"
 
-/* one table drives parsing and the help text: X(name, code, takes_value, short_letter, meta, doc);
- * options without a short letter get a code above 255 */
 enum { OPT_DATA = 256, OPT_MANIFEST, OPT_FIT, OPT_SENSOR, OPT_WINDOW, OPT_MAXITER, OPT_JSON };
-#define DR_FIT_OPTIONS(X)                                                                                       \
-  X("data", OPT_DATA, 1, 0, "FILE.csv", "a measured drop: t_s and force_N or accel_g (repeatable)")            \
-  X("manifest", OPT_MANIFEST, 1, 0, "FILE", "several drops, one line each: TRACE.csv [key=value ...]")        \
-  X("config", 'c', 1, 1, "FILE.yaml", "scenario of the drops (default: built-in defaults)")                    \
-  X("set", 's', 1, 1, "KEY=VAL", "override a key for every drop (repeatable); the start values of --fit")    \
-  X("fit", OPT_FIT, 1, 0, "KEY[,KEY...]", "keys to fit (real-valued keys; a 3-vector's component as KEY.x)")  \
-  X("sensor", OPT_SENSOR, 1, 0, "PART", "accel_g traces: the part carrying the accelerometer (default: CoM)") \
-  X("window", OPT_WINDOW, 1, 0, "S", "seconds after the found contact that are fitted (default 0.1)")        \
-  X("max-iter", OPT_MAXITER, 1, 0, "N", "Levenberg-Marquardt iterations (default 40)")                        \
-  X("json", OPT_JSON, 0, 0, "", "print the result as one JSON object")                                        \
-  X("output", 'o', 1, 1, "DIR", "write fit.yaml, fit-values.yaml, fit.json, fit.png, fit.csv into DIR")      \
-  X("verbose", 'v', 0, 1, "", "progress of the iterations on stderr")                                        \
-  X("help", 'h', 0, 1, "", "this help")
 
-static void fit_help(void) {
-  printf("usage: droprig fit --data FILE.csv [--data FILE2.csv ...] [--manifest FILE] [-c SCENARIO.yaml]\n"
-         "                   [--set k=v ...] --fit KEY[,KEY...] [--sensor PART] [--json] [-o DIR]\n\n"
-         "Fits scenario keys (ground.stiffness, ground.damping, gear.stiffness, ...) to measured drops\n"
-         "by Levenberg-Marquardt, each residual evaluation a droprig trial; prints the fitted values\n"
-         "with 95 %% intervals, the residual RMS, the correlation matrix and which keys the data do not\n"
-         "identify (docs/calibration.md). Exit 2 on bad data or keys, nothing written.\n\n");
-#define DR_FIT_HELP(name, code, arg, pub, meta, doc)                                      \
-  {                                                                                       \
-    char left[48];                                                                        \
-    if (pub) snprintf(left, sizeof left, "-%c, --%s %s", (char)(code), name, meta);       \
-    else snprintf(left, sizeof left, "--%s %s", name, meta);                              \
-    printf("  %-28s %s\n", left, doc);                                                    \
-  }
-  DR_FIT_OPTIONS(DR_FIT_HELP)
-#undef DR_FIT_HELP
-}
+static const dr_cli_opt fit_opts[] = {
+    {OPT_DATA, 0, "data", "FILE.csv", "a measured drop: t_s and force_N or accel_g (repeatable)", DR_OPT_INARGS | DR_OPT_MANY},
+    {OPT_MANIFEST, 0, "manifest", "FILE", "several drops, one line each: TRACE.csv [key=value ...]", DR_OPT_MANY},
+    DR_CLI_OPT_CONFIG("scenario of the drops (default: built-in defaults)"),
+    {DR_O_SET, 's', "set", "KEY=VAL", "override a key for every drop (repeatable); the start values of --fit",
+     DR_OPT_MANY | DR_OPT_LONG},
+    {OPT_FIT, 0, "fit", "KEY[,KEY...]", "keys to fit (real-valued keys; a 3-vector's component as KEY.x)", DR_OPT_INARGS},
+    {OPT_SENSOR, 0, "sensor", "PART", "accel_g traces: the part carrying the accelerometer (default: CoM)", 0},
+    {OPT_WINDOW, 0, "window", "S", "seconds after the found contact that are fitted (default 0.1)", 0},
+    {OPT_MAXITER, 0, "max-iter", "N", "Levenberg-Marquardt iterations (default 40)", 0},
+    {OPT_JSON, 0, "json", NULL, "print the result as one JSON object", 0},
+    {'o', 'o', "output", "DIR", "write fit.yaml, fit-values.yaml, fit.json, fit.png, fit.csv into DIR", 0},
+    {'v', 'v', "verbose", NULL, "progress of the iterations on stderr", DR_OPT_LONG},
+    {0, 0, NULL, NULL, NULL, 0}};
+
+const dr_cli_cmd dr_cli_fit_cmd = {
+    "fit", "calibrate contact and gear keys to a measured drop (force plate, accelerometer)",
+    "--data FILE.csv [--data FILE.csv ...] --fit KEY[,KEY...]",
+    "Fits scenario keys (ground.stiffness, ground.damping, gear.stiffness, ...) to measured drops\n"
+    "by Levenberg-Marquardt, each residual evaluation a droprig trial; prints the fitted values\n"
+    "with 95 % intervals, the residual RMS, the correlation matrix and which keys the data do not\n"
+    "identify (docs/calibration.md). --manifest may stand in for --data.\n",
+    fit_opts, "Exit status: 0 ok, 1 a failed fit or write, 2 bad data or keys (nothing written).\n",
+    "# fit the ground's stiffness and damping to a force-plate trace of a 2 m drop\n"
+    "droprig fit --data plate.csv --set release.height=2 --fit ground.stiffness,ground.damping -o cal"};
 
 /* formats into memory, then writes atomically */
 static int write_out(const char *dir, const char *name, void (*fmt)(FILE *, const void *), const void *arg) {
@@ -125,61 +117,46 @@ static int parse_real(const char *opt, const char *v, double lo, double hi, doub
 }
 
 int dr_cmd_fit(int argc, char **argv) {
-#define DR_FIT_LONG(name, code, arg, pub, meta, doc) {name, arg ? required_argument : no_argument, NULL, code},
-  static const struct option longopts[] = {DR_FIT_OPTIONS(DR_FIT_LONG){NULL, 0, NULL, 0}};
-#undef DR_FIT_LONG
   const char *data[DR_FIT_MAX_DROPS], *manifests[DR_FIT_MAX_DROPS], *keys = NULL, *outdir = NULL;
   int ndata = 0, nman = 0, json = 0;
   dr_cli_scenario sc = {0};
   dr_fit_options opt = dr_fit_default_options();
-  optind = 0; /* glibc: a full reset for this argv */
-  opterr = 0;
-  int ch;
-  while ((ch = getopt_long(argc, argv, "+:c:s:o:vh", longopts, NULL)) != -1) {
-    switch (ch) {
+  dr_cli_parser p;
+  dr_cli_parser_init(&p, &dr_cli_fit_cmd, argc, argv);
+  for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
+    int s = dr_cli_scenario_opt(&sc, "fit", id, p.val);
+    if (s < 0) return DR_EXIT_USAGE;
+    if (s) continue;
+    switch (id) {
+      case DR_CLI_HELP: return DR_EXIT_OK;
+      case DR_CLI_BAD: return DR_EXIT_USAGE;
+      case DR_CLI_ARG:
+        fprintf(stderr, "droprig fit: unexpected argument '%s' (traces go with --data)\n", p.val);
+        return DR_EXIT_USAGE;
       case OPT_DATA:
       case OPT_MANIFEST:
-        if ((ch == OPT_DATA ? ndata : nman) >= DR_FIT_MAX_DROPS) {
+        if ((id == OPT_DATA ? ndata : nman) >= DR_FIT_MAX_DROPS) {
           fprintf(stderr, "droprig fit: more than %d drops\n", DR_FIT_MAX_DROPS);
           return DR_EXIT_USAGE;
         }
-        if (ch == OPT_DATA) data[ndata++] = optarg;
-        else manifests[nman++] = optarg;
+        if (id == OPT_DATA) data[ndata++] = p.val;
+        else manifests[nman++] = p.val;
         break;
-      case 'c': sc.config = optarg; break;
-      case 's':
-        if (sc.nsets >= DR_MAX_SETS) {
-          fprintf(stderr, "droprig fit: more than %d --set\n", DR_MAX_SETS);
-          return DR_EXIT_USAGE;
-        }
-        sc.sets[sc.nsets++] = optarg;
-        break;
-      case OPT_FIT: keys = optarg; break;
-      case OPT_SENSOR: snprintf(opt.sensor, sizeof opt.sensor, "%s", optarg); break;
+      case OPT_FIT: keys = p.val; break;
+      case OPT_SENSOR: snprintf(opt.sensor, sizeof opt.sensor, "%s", p.val); break;
       case OPT_WINDOW:
-        if (parse_real("window", optarg, 1e-3, 10.0, &opt.window)) return DR_EXIT_USAGE;
+        if (parse_real("window", p.val, 1e-3, 10.0, &opt.window)) return DR_EXIT_USAGE;
         break;
       case OPT_MAXITER: {
         unsigned long long n;
-        if (dr_cli_parse_count("fit", "--max-iter", optarg, 1, 10000, &n)) return DR_EXIT_USAGE;
+        if (dr_cli_parse_count("fit", "--max-iter", p.val, 1, 10000, &n)) return DR_EXIT_USAGE;
         opt.max_iter = (int)n;
         break;
       }
       case OPT_JSON: json = 1; break;
-      case 'o': outdir = optarg; break;
+      case 'o': outdir = p.val; break;
       case 'v': opt.verbose = 1; break;
-      case 'h': fit_help(); return DR_EXIT_OK;
-      case ':':
-        fprintf(stderr, "droprig fit: option '%s' needs a value\n", argv[optind - 1]);
-        return DR_EXIT_USAGE;
-      default:
-        fprintf(stderr, "droprig fit: unknown option '%s' (droprig fit --help)\n", argv[optind - 1]);
-        return DR_EXIT_USAGE;
     }
-  }
-  if (optind < argc) {
-    fprintf(stderr, "droprig fit: unexpected argument '%s' (traces go with --data)\n", argv[optind]);
-    return DR_EXIT_USAGE;
   }
   if (ndata + nman == 0 || !keys) {
     fprintf(stderr, "droprig fit: %s is required (droprig fit --help)\n", keys ? "--data or --manifest" : "--fit");

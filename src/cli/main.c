@@ -6,24 +6,22 @@
 #include "cli.h"
 #include "droprig.h"
 
-int dr_cmd_export(int argc, char **argv); /* cmd_export.c */
-
 static const dr_cli_entry commands[] = {
-    {"trial", dr_cmd_trial, NULL, &dr_cli_trial_cmd},
-    {"rig", dr_cmd_rig, NULL, &dr_cli_rig_cmd},
-    {"config", dr_cmd_config, NULL, &dr_cli_config_cmd},
-    {"campaign", dr_cmd_campaign, NULL, &dr_cli_campaign_cmd},
-    {"replay", dr_cmd_replay, NULL, &dr_cli_replay_cmd},
-    {"merge", dr_cmd_merge, NULL, &dr_cli_merge_cmd},
-    {"report", dr_cmd_report, NULL, &dr_cli_report_cmd},
-    {"export", dr_cmd_export, "write a campaign file's trial table as CSV", NULL},
-    {"render", dr_cmd_render, NULL, &dr_cli_render_cmd},
-    {"sensitivity", dr_cmd_sensitivity, NULL, &dr_cli_sensitivity_cmd},
-    {"sweep", dr_cmd_sweep, NULL, &dr_cli_sweep_cmd},
-    {"compare", dr_cmd_compare, NULL, &dr_cli_compare_cmd},
-    {"bench", dr_cmd_bench, NULL, &dr_cli_bench_cmd},
-    {"contrast", dr_cmd_contrast, NULL, &dr_cli_contrast_cmd},
-    {"fit", dr_cmd_fit, "calibrate contact and gear keys to a measured drop (force plate, accelerometer)", NULL},
+    {"trial", dr_cmd_trial, &dr_cli_trial_cmd},
+    {"rig", dr_cmd_rig, &dr_cli_rig_cmd},
+    {"config", dr_cmd_config, &dr_cli_config_cmd},
+    {"campaign", dr_cmd_campaign, &dr_cli_campaign_cmd},
+    {"replay", dr_cmd_replay, &dr_cli_replay_cmd},
+    {"merge", dr_cmd_merge, &dr_cli_merge_cmd},
+    {"report", dr_cmd_report, &dr_cli_report_cmd},
+    {"export", dr_cmd_export, &dr_cli_export_cmd},
+    {"render", dr_cmd_render, &dr_cli_render_cmd},
+    {"sensitivity", dr_cmd_sensitivity, &dr_cli_sensitivity_cmd},
+    {"sweep", dr_cmd_sweep, &dr_cli_sweep_cmd},
+    {"compare", dr_cmd_compare, &dr_cli_compare_cmd},
+    {"bench", dr_cmd_bench, &dr_cli_bench_cmd},
+    {"contrast", dr_cmd_contrast, &dr_cli_contrast_cmd},
+    {"fit", dr_cmd_fit, &dr_cli_fit_cmd},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
@@ -33,7 +31,7 @@ static void usage(FILE *f) {
           "usage: droprig COMMAND [options]    (droprig COMMAND --help for its options)\n\n"
           "commands:\n",
           dr_version());
-  for (size_t i = 0; i < NCOMMANDS; i++) fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].cmd ? commands[i].cmd->summary : commands[i].summary);
+  for (size_t i = 0; i < NCOMMANDS; i++) fprintf(f, "  %-11s %s\n", commands[i].name, commands[i].cmd->summary);
   fprintf(f,
           "\noptions:\n  -h, --help     this help\n  -V, --version  print the version\n\n"
           "Units are SI; angles in degrees at the interface. World ENU (z up), body FLU.\n"
