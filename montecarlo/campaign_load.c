@@ -108,6 +108,21 @@ static const dr_campaign_key *campaign_key_find(const char *name) {
   return NULL;
 }
 
+/* the campaign key nearest to a misspelled one (1 edit per 3 characters, at least 1), or NULL */
+static const dr_campaign_key *campaign_key_nearest(const char *name) {
+  const dr_campaign_key *best = NULL;
+  int bd = 1000;
+  for (int i = 0; i < DR_CAMPAIGN_NKEYS; i++) {
+    int d = dr_edit_distance(name, campaign_keys[i].name);
+    if (d < bd) {
+      bd = d;
+      best = &campaign_keys[i];
+    }
+  }
+  int lim = (int)strlen(name) / 3;
+  return bd <= (lim < 1 ? 1 : lim) ? best : NULL;
+}
+
 /* index of text in "a|b|c", -1 if absent */
 static int choice_of(const char *choices, const char *text) {
   size_t len = strlen(text);
@@ -221,7 +236,9 @@ static int set_campaign_key(dr_campaign *c, load_ctx *lc, const char *key, const
     names[0] = '\0';
     for (int i = 0; i < DR_CAMPAIGN_NKEYS && n < sizeof names; i++)
       n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", i ? ", " : "", campaign_keys[i].name);
-    snprintf(err, errlen, "%s: unknown key 'campaign.%s' (value '%s'); campaign keys: %s", src, key, v, names);
+    const dr_campaign_key *near = campaign_key_nearest(key);
+    snprintf(err, errlen, "%s: unknown key 'campaign.%s' (value '%s'); %s%s%scampaign keys: %s", src, key, v,
+             near ? "did you mean 'campaign." : "", near ? near->name : "", near ? "'? " : "", names);
     return -1;
   }
   if (campaign_key_set(c, k, v, src, err, errlen) != 0) return -1;
@@ -451,6 +468,34 @@ static int apply_sections(dr_campaign *c, load_ctx *lc, const dr_config_doc *doc
   return rc;
 }
 
+/* a top-level section that is a misspelled campaign: or dispersions: ("dispersion:", "campaing:")
+ * and no scenario section either: named with the section meant, rather than as an unknown key */
+static int misspelled_section(const dr_config_doc *doc, const char *const *sections, char *err, size_t errlen) {
+  for (int i = 0; i < doc->n; i++) {
+    const dr_config_entry *e = &doc->e[i];
+    char top[64];
+    size_t n = strcspn(e->key, ".");
+    if (n >= sizeof top) continue;
+    memcpy(top, e->key, n);
+    top[n] = '\0';
+    char probe[80];
+    snprintf(probe, sizeof probe, "%s.", top);
+    int scenario = 0, nk;
+    const dr_spec_key *k = dr_spec_keys(&nk);
+    for (int j = 0; j < nk && !scenario; j++) scenario = !strncmp(k[j].key, probe, n + 1) || !strcmp(k[j].key, top);
+    if (scenario) continue;
+    for (const char *const *sec = sections; *sec; sec++) {
+      if (!strcmp(top, *sec)) break;
+      if (dr_edit_distance(top, *sec) <= 2) {
+        snprintf(err, errlen, "%s:%d: unknown section '%s:' (key '%s'); did you mean '%s:'?", e->file, e->line, top,
+                 e->key, *sec);
+        return -1;
+      }
+    }
+  }
+  return 0;
+}
+
 dr_rc dr_campaign_load(const char *path, const dr_campaign_overrides *ov, dr_campaign **out,
                        char *err, size_t errlen) {
   *out = NULL;
@@ -468,7 +513,8 @@ dr_rc dr_campaign_load(const char *path, const dr_campaign_overrides *ov, dr_cam
     return rrc;
   }
   static const char *const extra[] = {"campaign", "dispersions", NULL};
-  int rc = dr_config_apply(&doc, &c->base, extra, err, errlen);
+  int rc = misspelled_section(&doc, extra, err, errlen);
+  if (rc == 0) rc = dr_config_apply(&doc, &c->base, extra, err, errlen);
   for (int i = 0; ov && rc == 0 && i < ov->nsets; i++) rc = dr_config_apply_set(&c->base, ov->sets[i], err, errlen);
   if (rc == 0) rc = apply_sections(c, &lc, &doc, 0, err, errlen);
   if (rc == 0 && !(c->config_yaml = dup_text(doc.text ? doc.text : ""))) {

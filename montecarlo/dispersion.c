@@ -105,6 +105,22 @@ static int resolve_key(dr_dispersion *d, const char *key) {
   return -1;
 }
 
+const char *dr_disp_nearest_key(const char *key, char *buf, size_t len) {
+  size_t n = strlen(key);
+  if (dr_edit_distance(key, DR_DISP_MASS_SCALE) <= 2) return DR_DISP_MASS_SCALE;
+  const char *k;
+  if (n > 2 && key[n - 2] == '.' && (key[n - 1] == 'x' || key[n - 1] == 'y' || key[n - 1] == 'z')) {
+    char base[128];
+    snprintf(base, sizeof base, "%.*s", (int)(n - 2), key);
+    const dr_spec_key *sk = (k = dr_spec_nearest_key(base)) ? dr_spec_find(k) : NULL;
+    if (sk && sk->kind == DR_KIND_V) {
+      snprintf(buf, len, "%s.%c", k, key[n - 1]);
+      return buf;
+    }
+  }
+  return dr_spec_nearest_key(key);
+}
+
 /* allowed range of the dispersed field */
 static void key_range(const dr_dispersion *d, double *lo, double *hi) {
   const dr_spec_key *k = d->spec_key;
@@ -445,10 +461,12 @@ dr_rc dr_disp_add(dr_disp_set *s, const char *key, const char *text, const char 
     return DR_BAD_INPUT;
   }
   if (resolve_key(&d, key) != 0) {
+    char hint[160] = "";
+    const char *near = dr_disp_nearest_key(key, hint, sizeof hint);
     snprintf(err, errlen,
-             "%s: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys, "
+             "%s: unknown key '%s' (value '%s'); %s%s%s`droprig config --keys` lists the keys, "
              "plus %s and KEY.x|.y|.z for vectors",
-             src, key, text, DR_DISP_MASS_SCALE);
+             src, key, text, near ? "did you mean '" : "", near ? near : "", near ? "'? " : "", DR_DISP_MASS_SCALE);
     return DR_BAD_INPUT;
   }
   if (parse_dist(&d, src, err, errlen) != 0) return DR_BAD_INPUT;

@@ -32,6 +32,9 @@
 #define DR_DISP_MAX 64         /* dispersion entries per campaign */
 #define DR_DISP_MAX_CHOICES 64 /* options of one choice() */
 #define DR_DISP_MASS_SCALE "rig.mass_scale"
+/* the dispersion key nearest to a misspelled one (a spec key, KEY.x|.y|.z of a vector, or
+ * DR_DISP_MASS_SCALE; buf holds a component name), or NULL when none is close */
+const char *dr_disp_nearest_key(const char *key, char *buf, size_t len);
 
 /* Distribution kinds, one row each. Everything else is generated from this list: the
  * dr_dist_kind enum, the names the parser knows, argument counts and the usage text of its

@@ -89,7 +89,9 @@ static int parse_var(dr_study_var *v, const char *key, const char *text, const c
   snprintf(src, sizeof src, "%s: design.%s", v->source, key);
   const dr_spec_key *k = dr_spec_find(key);
   if (!k) {
-    snprintf(err, errlen, "%s: unknown key '%s' (value '%s'); `droprig config --keys` lists the keys", src, key, text);
+    const char *near = dr_spec_nearest_key(key);
+    snprintf(err, errlen, "%s: unknown key '%s' (value '%s'); %s%s%s`droprig config --keys` lists the keys", src, key,
+             text, near ? "did you mean '" : "", near ? near : "", near ? "'? " : "");
     return -1;
   }
   if (k->kind == DR_KIND_V) {

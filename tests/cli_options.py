@@ -108,6 +108,24 @@ check(r.returncode == 0 and "bit for bit" in r.stderr, "replay of a campaign run
 r = run("campaign", "-c", smoke, "-o", "bad.h5", "--set", "ground.frictoin=0.3")
 check(r.returncode == 2 and "did you mean 'ground.friction'" in r.stderr and not os.path.exists("bad.h5"),
       "campaign --set of a misspelled key: did you mean, nothing written")
+# did you mean for campaign keys, dispersion keys (a vector's component, rig.mass_scale), a misspelled
+# section and a study's design keys; nothing written
+cases = [("campaign:\n  trails: 5\n", "did you mean 'campaign.trials'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  ground.frictoin: uniform(0.3, 0.6)\n", "did you mean 'ground.friction'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  release.omegaa.x: normal(0, 1)\n", "did you mean 'release.omega.x'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  rig.mas_scale: normal(1, 0.01)\n", "did you mean 'rig.mass_scale'"),
+         ("campaign:\n  trials: 5\ndispersion:\n  ground.friction: uniform(0.3, 0.6)\n", "did you mean 'dispersions:'"),
+         ("campaing:\n  trials: 5\n", "did you mean 'campaign:'")]
+for i, (text, want) in enumerate(cases):
+    open("dym%d.yaml" % i, "w").write(text)
+    r = run("campaign", "-c", "dym%d.yaml" % i, "-o", "dym.h5")
+    check(r.returncode == 2 and want in r.stderr and ("dym%d.yaml" % i) in r.stderr and not os.path.exists("dym.h5"),
+          "%s: %s" % (want, r.stderr.strip()))
+open("dyms.yaml", "w").write("campaign:\n  trials: 2\ndesign:\n  controller.kpp: [0.1, 0.2]\n")
+r = run("sweep", "-c", "dyms.yaml", "-o", "dyms.h5")
+check(r.returncode == 2 and "did you mean 'controller.kp'" in r.stderr and not os.path.exists("dyms.h5"),
+      "sweep design key: did you mean: " + r.stderr.strip())
+
 # config --keys: sections in order (release first), a defaults column that is the built-in value
 keys = run("config", "--keys").stdout.split("\n# campaign keys")[0].splitlines()
 klines = [l for l in keys if re.match(r"^[a-z_]+(\.[a-z_.0-9]+)?\s", l)]
