@@ -162,8 +162,10 @@ void dr_campaign_free(dr_campaign *c);
 /* draw and device half (0 off, 1 on; unpaired: 0) of trial index */
 int dr_campaign_draw_of(const dr_campaign *c, int index, int *k);
 /* spec of trial index: base + sampled dispersions (+ controller.mode when paired);
- * values[] (>= c->disp.ndims, may be NULL) receives the draws. Returns the
- * dr_spec_validate result (DR_OK, or DR_BAD_INPUT with err). */
+ * values[] (>= c->disp.ndims, may be NULL) receives the draws. DR_OK, or DR_BAD_INPUT with err
+ * ("trial I (draw D): key ...") when the spec fails dr_spec_validate or dr_spec_check_runnable:
+ * the campaign records such a trial as status error (3) and says why on stderr; the first draw
+ * failing refuses the campaign before anything is written. */
 dr_rc dr_campaign_trial_spec(const dr_campaign *c, int index, dr_spec *spec, double *values, char *err,
                              size_t errlen);
 int dr_campaign_stores_series(const dr_campaign *c, int index);

@@ -41,7 +41,11 @@ dr_rc dr_campaign_trial_spec(const dr_campaign *c, int index, dr_spec *spec, dou
   if (values) memcpy(values, v, (size_t)c->disp.ndims * sizeof *v);
   char src[96];
   snprintf(src, sizeof src, "trial %d (draw %d)", index, draw);
-  return dr_spec_validate(spec, src, err, errlen);
+  /* a draw the model cannot run (dr_spec_check_runnable: e.g. a carriage 100 times lighter than the
+     battery) is refused like one out of range: recorded as status error with this message, never
+     run into a NaN blow-up */
+  dr_rc rc = dr_spec_validate(spec, src, err, errlen);
+  return rc == DR_OK ? dr_spec_check_runnable(spec, src, err, errlen) : rc;
 }
 
 int dr_campaign_stores_series(const dr_campaign *c, int index) {

@@ -126,6 +126,29 @@ r = run("sweep", "-c", "dyms.yaml", "-o", "dyms.h5")
 check(r.returncode == 2 and "did you mean 'controller.kp'" in r.stderr and not os.path.exists("dyms.h5"),
       "sweep design key: did you mean: " + r.stderr.strip())
 
+# a dispersed draw the model cannot run (dr_spec_check_runnable: a carriage 1200 times lighter than the
+# frame) is not run into a NaN: recorded as status error (3), the key and the draw named on stderr;
+# replay of it says why; the dry run marks it invalid
+open("unrun.yaml", "w").write("include: %s\nsim.after_contact: 0.3\ncampaign:\n  trials: 8\n  seed: 1\n"
+                              "  paired: false\n  store_timeseries: 0\ndispersions:\n"
+                              "  rig.carriage_mass: choice([0.14, 0.0005])\n" % ff)
+r = run("campaign", "-c", "unrun.yaml", "-o", "unrun.h5")
+rows = [l.split(",") for l in run("export", "unrun.h5", "-o", "-").stdout.splitlines() if not l.startswith("#")]
+col = {n: k for k, n in enumerate(rows[0])} if rows else {}
+bad = [int(x[0]) for x in rows[1:] if float(x[col["p_rig_carriage_mass"]]) < 0.001] if col else []
+st = {int(x[0]): x[col["status"]] for x in rows[1:]} if col else {}
+check(r.returncode == 0 and bad and all(st[i] == "error" for i in bad) and all(st[i] == "ok" for i in st if i not in bad),
+      "unrunnable draws recorded as status error, the others ok: %s %s" % (bad, st))
+check(bad and all("trial %d (draw %d): key 'rig.carriage_mass'" % (i, i) in r.stderr for i in bad[:4]),
+      "the unrunnable draws are named with the key: " + r.stderr[:400])
+if bad:
+    rr = run("replay", "unrun.h5", "--trial", str(bad[0]))
+    check(rr.returncode == 2 and "rig.carriage_mass" in rr.stderr, "replay of an unrunnable draw says why: " + rr.stderr)
+r = run("campaign", "-c", "unrun.yaml", "-o", "unrun2.h5", "--dry-run")
+csv = open("unrun2.h5").read().splitlines() if os.path.exists("unrun2.h5") else []
+check(r.returncode in (0, 1) and len(csv) == 9 and sum(l.endswith(",0") for l in csv[1:]) == len(bad),
+      "dry run marks the unrunnable draws invalid: %s" % r.stderr[-300:])
+
 # config --keys: sections in order (release first), a defaults column that is the built-in value
 keys = run("config", "--keys").stdout.split("\n# campaign keys")[0].splitlines()
 klines = [l for l in keys if re.match(r"^[a-z_]+(\.[a-z_.0-9]+)?\s", l)]
