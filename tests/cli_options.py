@@ -149,6 +149,31 @@ csv = open("unrun2.h5").read().splitlines() if os.path.exists("unrun2.h5") else 
 check(r.returncode in (0, 1) and len(csv) == 9 and sum(l.endswith(",0") for l in csv[1:]) == len(bad),
       "dry run marks the unrunnable draws invalid: %s" % r.stderr[-300:])
 
+# a thrust scenario's summary: failure, recovery time, max tilt after failure and rotor energy, the
+# values of --json; the same in replay --trial's summary
+mo = SRC + "/config/motor-out.yaml"
+for sets in ([], ["--set", "flight.recovery_tilt=60"]):
+    r = run("trial", "-c", mo, "--set", "sim.duration=2", *sets)
+    j = json.loads(run("trial", "-c", mo, "--set", "sim.duration=2", *sets, "--json").stdout)["flight"]
+    m_t = re.search(r"^  max tilt after failure ([0-9.]+) deg", r.stdout, re.M)
+    m_e = re.search(r"^  rotor energy +([0-9.]+) J", r.stdout, re.M)
+    m_r = re.search(r"^  recovery time +(not recovered|[0-9.]+ s)", r.stdout, re.M)
+    check(r.returncode == 0 and "failure           motor_out at 1.000 s" in r.stdout and m_t and m_e and m_r,
+          "trial -c motor-out.yaml prints the flight after failure:\n" + r.stdout)
+    if m_t and m_e and m_r:
+        check(abs(float(m_t.group(1)) - j["max_tilt_after_failure"]) < 1e-3
+              and abs(float(m_e.group(1)) - j["rotor_energy"]) < 6e-3, "summary values == --json %s" % j)
+        rec = m_r.group(1)
+        check((rec == "not recovered") == (j["recovery_time"] is None)
+              and (j["recovery_time"] is None or abs(float(rec.split()[0]) - j["recovery_time"]) < 1e-3),
+              "recovery time %s vs --json %s" % (rec, j["recovery_time"]))
+check("recovery time" not in run("trial", "-c", ff).stdout, "no flight lines for a free fall")
+r = run("campaign", "-c", SRC + "/config/motor-out-campaign.yaml", "-o", "mo.h5", "--trials", "1", "--quiet",
+        "--set", "sim.duration=1.6")
+rr = run("replay", "mo.h5", "--trial", "1")
+check(r.returncode == 0 and rr.returncode == 0 and "max tilt after failure" in rr.stdout and "rotor energy" in rr.stdout
+      and "bit for bit" in rr.stderr, "replay --trial of a thrust campaign prints the flight lines: " + rr.stdout + rr.stderr)
+
 # config --keys: sections in order (release first), a defaults column that is the built-in value
 keys = run("config", "--keys").stdout.split("\n# campaign keys")[0].splitlines()
 klines = [l for l in keys if re.match(r"^[a-z_]+(\.[a-z_.0-9]+)?\s", l)]

@@ -79,6 +79,21 @@ static void print_summary(const char *cmd, const dr_model *m, const dr_result *r
     printf("  peak acceleration %.0f g (CoM), %.0f g (battery)\n", r->peak_accel_g, r->peak_accel_g_battery);
     printf("  resting force     %.2f N (weight %.2f N)\n", r->rest_force, r->total_mass * m->spec.sim_gravity);
   }
+  if (m->spec.flight_enabled && m->spec.failure_mode != DR_FAILURE_NONE) { /* a thrust scenario: flight after failure */
+    char fm[32];
+    printf("  failure           %s at %.3f s; flight after it %.3f s (to first contact or the end)\n",
+           dr_spec_choice_name(dr_spec_find("failure.mode"), m->spec.failure_mode, fm, sizeof fm), m->spec.failure_time,
+           r->flight_time_after_failure);
+    if (r->flight_recovery_time == r->flight_recovery_time)
+      printf("  recovery time     %.3f s (tilt below flight.recovery_tilt %.2f deg from then on)\n",
+             r->flight_recovery_time, m->spec.flight_recovery_tilt);
+    else
+      printf("  recovery time     not recovered (tilt not kept below flight.recovery_tilt %.2f deg)\n",
+             m->spec.flight_recovery_tilt);
+    printf("  max tilt after failure %.3f deg\n", r->flight_max_tilt_after_failure);
+    printf("  rotor energy      %.2f J electrical after the failure (stage %.2f J)\n", r->flight_rotor_energy,
+           r->flight_stage_energy);
+  }
   printf("  steps             %d (%d fine), simulated %.3f s\n", r->steps, r->fine_steps, r->sim_time);
   if (r->warn_nan || r->warn_penetration)
     printf("  warnings          nan %d, deep penetration %d (max %.3f m)\n", r->warn_nan, r->warn_penetration,
