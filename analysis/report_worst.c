@@ -376,7 +376,8 @@ void dr_rsec_worst(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
       dr_observer obs = {&w[k], NULL, on_substep};
       int ran = dr_campaign_trial_spec(camp, ws[k].index, &sp, NULL, e2, sizeof e2) == 0 &&
                 dr_model_build(&sp, model, e2, sizeof e2) == 0 &&
-                dr_trial_run(model, camp->seed, (uint64_t)ws[k].index, &r2, &obs, e2, sizeof e2) == 0 && !w[k].oom;
+                dr_trial_run(model, camp->seed, (uint64_t)dr_campaign_local_index(camp, ws[k].index, NULL), &r2, &obs, e2,
+                             sizeof e2) == 0 && !w[k].oom;
       if (ran) {
         W = model->spec.loads_force_window;
         v[k] = malloc((w[k].n ? w[k].n : 1) * W_NCH * sizeof *v[k]);

@@ -123,6 +123,8 @@ typedef struct dr_campaign_key {
 
 const dr_campaign_key *dr_campaign_keys(int *n);
 
+#define DR_CAMPAIGN_MAX_DESIGN_VARS 4 /* = DR_STUDY_MAX_VARS (sweep.h) */
+
 typedef struct dr_campaign {
   char source[1024];        /* campaign file, or the HDF5 file it was restored from */
   char *config_yaml;        /* full text of the campaign file */
@@ -143,7 +145,18 @@ typedef struct dr_campaign {
   dr_schema schema;
   int col_draw, col_device, col_height, col_mode, col_p0;
   int *res_col;             /* per dr_result_fields() entry: its column, or -1 (status) */
+  /* a design study's combined file (`droprig sweep`, read by dr_campaign_load_stored): n_designs
+     points of n_per_point trials; trial index = point * n_per_point + i runs as the point's trial
+     i (its draw and random streams), with the point's /designs row put into the spec. 0 for a
+     campaign. The schema then ends with the `design` column (col_design). */
+  int n_designs, n_per_point, design_nvars, col_design;
+  const dr_spec_key *design_key[DR_CAMPAIGN_MAX_DESIGN_VARS];
+  double *design_value;     /* n_designs x design_nvars field values (dr_spec_put) */
 } dr_campaign;
+
+/* the index of trial index within its design point (index itself for a campaign): the index of
+ * its draw and of its random streams (dr_trial_run); *point (may be NULL) receives the point */
+int dr_campaign_local_index(const dr_campaign *c, int index, int *point);
 
 /* reads and validates a campaign file: every key, every dispersion, and the sampled specs
  * of the first draw through dr_spec_validate and dr_model_build. Errors name FILE:LINE and
@@ -154,7 +167,8 @@ dr_rc dr_campaign_load(const char *path, const dr_campaign_overrides *ov, dr_cam
 /* the campaign a file was written by, from its stored attributes only: config_resolved
  * and campaign_resolved are read by the campaign file's reader (dr_config_read_text, the
  * scenario keys, then the campaign and dispersions sections) and kept verbatim, so shards
- * compare by the text they hold. DR_OK, or (*out NULL) DR_BAD_INPUT (not a campaign file,
+ * compare by the text they hold. A sweep's combined file (attribute n_designs) gives the
+ * campaign of every point at once: point 0's texts, /designs' rows per point (n_designs). DR_OK, or (*out NULL) DR_BAD_INPUT (not a campaign file,
  * or not written by `droprig campaign`) / DR_FAIL (read error, out of memory) with err. */
 dr_rc dr_campaign_load_stored(const char *h5path, dr_campaign **out, char *err, size_t errlen);
 void dr_campaign_free(dr_campaign *c);

@@ -12,6 +12,7 @@
 
 #include "config.h"
 #include "dr_assert.h"
+#include "h5read.h"
 #include "droprig.h"
 #include "rig.h"
 #include "trial.h"
@@ -268,6 +269,7 @@ void dr_campaign_free(dr_campaign *c) {
   free(c->campaign_resolved);
   free(c->ts_list);
   free(c->res_col);
+  free(c->design_value);
   dr_disp_lhs_free(&c->lhs);
   free(c);
 }
@@ -604,6 +606,66 @@ int dr_campaign_same_resolved(const dr_campaign *c, const char *where, const cha
   return rc;
 }
 
+/* a sweep's combined file: /designs' variables and rows, the `design` column; c->n_trials becomes
+ * the file's (every point's) count. 0, or -1 with err */
+static int load_designs(dr_campaign *c, const char *h5path, int nd, int n_file, char *err, size_t errlen) {
+  dr_h5r *r = NULL;
+  dr_h5r_table *t = NULL;
+  char *vars = NULL;
+  double *col = NULL;
+  int rc = -1;
+  if (nd < 1 || nd > 1 << 20 || c->n_trials < 1 || (long long)nd * c->n_trials != n_file) {
+    snprintf(err, errlen, "%s: n_trials attribute %d is not n_designs %d x the %d trials of a design point "
+             "(campaign_resolved)", h5path, n_file, nd, c->n_trials);
+    return -1;
+  }
+  if (dr_h5r_open(h5path, &r, err, errlen) != 0 || dr_h5r_table_open(r, "/designs", &t, err, errlen) != 0 ||
+      dr_h5r_attr_str(r, "/designs", "variables", &vars, err, errlen) != 0)
+    goto done;
+  if (dr_h5r_table_nrows(t) != (size_t)nd) {
+    snprintf(err, errlen, "%s: /designs has %zu rows, n_designs is %d", h5path, dr_h5r_table_nrows(t), nd);
+    goto done;
+  }
+  c->n_designs = nd;
+  c->n_per_point = c->n_trials;
+  c->design_nvars = 0;
+  if (!(col = malloc((size_t)nd * sizeof *col)) ||
+      !(c->design_value = calloc((size_t)nd * DR_CAMPAIGN_MAX_DESIGN_VARS, sizeof *c->design_value))) {
+    snprintf(err, errlen, "%s: out of memory", h5path);
+    goto done;
+  }
+  for (char *save = NULL, *key = strtok_r(vars, "\n", &save); key; key = strtok_r(NULL, "\n", &save)) {
+    const dr_spec_key *k = dr_spec_find(key);
+    if (!k || k->kind == DR_KIND_V || c->design_nvars >= DR_CAMPAIGN_MAX_DESIGN_VARS) {
+      snprintf(err, errlen, "%s: /designs variable '%s' is not a scalar key of this droprig (or more than %d)",
+               h5path, key, DR_CAMPAIGN_MAX_DESIGN_VARS);
+      goto done;
+    }
+    char name[160];
+    snprintf(name, sizeof name, "%s", key);
+    for (char *p = name; *p; p++)
+      if (*p == '.') *p = '_';
+    if (dr_h5r_column_f64(t, name, col, err, errlen) != 0) goto done;
+    int j = c->design_nvars++;
+    c->design_key[j] = k;
+    for (int p = 0; p < nd; p++) c->design_value[p * DR_CAMPAIGN_MAX_DESIGN_VARS + j] = col[p];
+  }
+  c->col_design = dr_schema_add(&c->schema, "design", DR_COL_I32, 1, "-", "design point of the trial (row of /designs)");
+  if (c->col_design < 0) {
+    snprintf(err, errlen, "%s: cannot add the design column", h5path);
+    goto done;
+  }
+  dr_schema_finish(&c->schema);
+  c->n_trials = n_file;
+  rc = 0;
+done:
+  free(col);
+  free(vars);
+  dr_h5r_table_close(t);
+  dr_h5r_close(r);
+  return rc;
+}
+
 dr_rc dr_campaign_load_stored(const char *h5path, dr_campaign **out, char *err, size_t errlen) {
   *out = NULL;
   dr_h5_meta_read meta;
@@ -634,6 +696,10 @@ dr_rc dr_campaign_load_stored(const char *h5path, dr_campaign **out, char *err, 
       rc = -1;
     }
     if (rc == 0) rc = finish_load(c, &lc, 0, err, errlen);
+    double nd;
+    char e2[256];
+    if (rc == 0 && dr_h5_read_attr_f64(h5path, "/", "n_designs", &nd, e2, sizeof e2) == 0)
+      rc = load_designs(c, h5path, (int)nd, meta.n_trials, err, errlen);
     if (rc == 0 && c->n_trials != meta.n_trials) {
       snprintf(err, errlen, "%s: n_trials attribute %d does not match campaign_resolved (%d trials)", h5path,
                meta.n_trials, c->n_trials);

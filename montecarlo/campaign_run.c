@@ -24,7 +24,14 @@
 
 /* ------------------------------------------------------------------ one trial */
 
+int dr_campaign_local_index(const dr_campaign *c, int index, int *point) {
+  int p = c->n_designs > 0 && c->n_per_point > 0 ? index / c->n_per_point : 0;
+  if (point) *point = p;
+  return c->n_designs > 0 && c->n_per_point > 0 ? index % c->n_per_point : index;
+}
+
 int dr_campaign_draw_of(const dr_campaign *c, int index, int *k) {
+  index = dr_campaign_local_index(c, index, NULL);
   if (k) *k = c->paired ? index % 2 : 0;
   return c->paired ? index / 2 : index;
 }
@@ -32,15 +39,20 @@ int dr_campaign_draw_of(const dr_campaign *c, int index, int *k) {
 dr_rc dr_campaign_trial_spec(const dr_campaign *c, int index, dr_spec *spec, double *values, char *err,
                              size_t errlen) {
   double v[DR_DISP_MAX * 3];
-  int k, draw = dr_campaign_draw_of(c, index, &k);
+  int k, draw = dr_campaign_draw_of(c, index, &k), point;
+  dr_campaign_local_index(c, index, &point);
   *spec = c->base;
+  if (c->n_designs > 0 && point < c->n_designs) /* a sweep's point: its /designs row (no design key is dispersed) */
+    for (int j = 0; j < c->design_nvars; j++)
+      dr_spec_put(spec, c->design_key[j], 0, c->design_value[point * DR_CAMPAIGN_MAX_DESIGN_VARS + j]);
   if (c->sampling == DR_SAMPLING_SALTELLI) dr_disp_sample_saltelli(&c->disp, c->seed, (uint64_t)draw, v);
   else dr_disp_sample(&c->disp, c->sampling == DR_SAMPLING_LHS ? &c->lhs : NULL, c->seed, (uint64_t)draw, v);
   dr_disp_apply(&c->disp, v, spec);
   if (c->paired) spec->controller_mode = k ? c->device_mode : DR_MODE_OFF;
   if (values) memcpy(values, v, (size_t)c->disp.ndims * sizeof *v);
   char src[96];
-  snprintf(src, sizeof src, "trial %d (draw %d)", index, draw);
+  if (c->n_designs > 0) snprintf(src, sizeof src, "trial %d (design %d, draw %d)", index, point, draw);
+  else snprintf(src, sizeof src, "trial %d (draw %d)", index, draw);
   /* a draw the model cannot run (dr_spec_check_runnable: e.g. a carriage 100 times lighter than the
      battery) is refused like one out of range: recorded as status error with this message, never
      run into a NaN blow-up */
@@ -49,6 +61,7 @@ dr_rc dr_campaign_trial_spec(const dr_campaign *c, int index, dr_spec *spec, dou
 }
 
 int dr_campaign_stores_series(const dr_campaign *c, int index) {
+  index = dr_campaign_local_index(c, index, NULL);
   if (index < c->ts_first) return 1;
   return c->ts_n > 0 &&
          bsearch(&index, c->ts_list, (size_t)c->ts_n, sizeof *c->ts_list, dr_campaign_cmp_int) != NULL;
@@ -77,6 +90,7 @@ static void pack_row(const dr_campaign *c, int index, const dr_spec *sp, const d
       else dr_row_f64(s, row, 0, col)[j] = v;
     }
   }
+  if (c->n_designs > 0) dr_campaign_local_index(c, index, dr_row_i32(s, row, 0, c->col_design));
   dr_schema_fill_split(s, row, 1); /* com_x, ... (h5log.h) */
 }
 
@@ -130,7 +144,8 @@ dr_rc dr_campaign_run_trial_ws(const dr_campaign *c, int index, void *row, dr_re
     } else {
       dr_observer obs;
       if (series) obs = dr_series_observer(series);
-      if (dr_trial_run_ws(m, c->seed, (uint64_t)index, r, series ? &obs : NULL, ws, inner, sizeof inner) != 0) {
+      uint64_t stream = (uint64_t)dr_campaign_local_index(c, index, NULL);
+      if (dr_trial_run_ws(m, c->seed, stream, r, series ? &obs : NULL, ws, inner, sizeof inner) != 0) {
         snprintf(err, errlen, "trial %d: %s", index, inner);
         rc = DR_FAIL;
       }

@@ -48,7 +48,7 @@
 
 #include "campaign.h"
 
-#define DR_STUDY_MAX_VARS 4
+#define DR_STUDY_MAX_VARS DR_CAMPAIGN_MAX_DESIGN_VARS /* 4: a stored sweep holds as many (campaign.h) */
 #define DR_STUDY_MAX_LEVELS 64
 #define DR_STUDY_MAX_POINTS 1024
 

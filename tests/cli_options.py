@@ -231,4 +231,40 @@ check(r.returncode == 0 and json.loads(r.stdout) == json.loads(run("trial", "-c"
 r = subprocess.run([pre + "/bin/droprig", "config", "-c", "no-such.yaml"], capture_output=True, text=True)
 check(r.returncode == 2 and "no-such.yaml" in r.stderr, "a name in neither place is named")
 
+# a sweep file: a trial index spans the design points (point x trials per point + i); replay applies
+# the point's /designs row and its own draw and random streams, bit for bit; the report's worst-case
+# replay commands run and its filmstrip is drawn
+study = SRC + "/config/study-gains.yaml"
+r = run("sweep", "-c", study, "-o", "sw.h5", "--trials", "2", "--quiet", "--set", "sim.after_contact=0.2",
+        "--set", "imu.gyro_noise=0.05")
+check(r.returncode == 0, "sweep: " + r.stderr[-300:])
+res = {}
+for t in (0, 2, 7, 23):
+    rr = run("replay", "sw.h5", "--trial", str(t), "--json")
+    d = json.loads(rr.stdout) if rr.returncode == 0 else {}
+    res[t] = d
+    check(rr.returncode == 0 and "reproduced bit for bit" in rr.stderr and d["trial"]["design"] == t // 2
+          and d["trial"]["draw"] == t % 2, "replay sweep trial %d: %s" % (t, rr.stderr[-300:]))
+if res.get(0) and res.get(2):
+    check(res[0]["trial"]["parameters"] == res[2]["trial"]["parameters"] and res[0]["max_tilt"] != res[2]["max_tilt"],
+          "trials 0 and 2: the same draw at two design points, different results")
+r = run("replay", "sw.h5", "--trial", "24")
+check(r.returncode == 2 and "out of range" in r.stderr, "replay past the last design point: " + r.stderr)
+r = run("replay", "sw.h5", "--trial", "7", "--yaml", "sw7.yaml")
+first = open("sw7.yaml").readline().split() if r.returncode == 0 else []
+r = run(*first[2:], "--json")
+ref = dict(res.get(7, {}))
+ref.pop("trial", None)
+check(r.returncode == 0 and json.loads(r.stdout) == ref, "sweep trial 7's --yaml reproduces it: %s" % first)
+r = run("report", "sw.h5", "-o", "swrep", "--format", "md", "--quiet")
+md = open("swrep/report.md").read() if r.returncode == 0 else ""
+cmds = sorted(set(re.findall(r"droprig replay sw\.h5 --trial (\d+)", md)))
+check(r.returncode == 0 and cmds and "cannot be re-run" not in md and "| differs |" not in md,
+      "report of a sweep re-runs its worst trials: " + r.stderr[-300:])
+for t in cmds:
+    rr = run("replay", "sw.h5", "--trial", t)
+    check(rr.returncode == 0 and "bit for bit" in rr.stderr, "the report's `droprig replay sw.h5 --trial %s` runs" % t)
+check(any(f.startswith("filmstrip") and f.endswith(".png") for f in os.listdir("swrep")) if os.path.isdir("swrep") else False,
+      "the report of a sweep has its filmstrip")
+
 finish("cli_options")

@@ -309,6 +309,12 @@ static char *trial_member(const char *file, long trial, int draw, const dr_campa
   dr_json_int(&j, trial);
   dr_json_key(&j, "draw");
   dr_json_int(&j, draw);
+  if (c->n_designs > 0) { /* a sweep's trial: its design point (row of /designs) */
+    int point;
+    dr_campaign_local_index(c, (int)trial, &point);
+    dr_json_key(&j, "design");
+    dr_json_int(&j, point);
+  }
   dr_json_key(&j, "seed");
   dr_json_uint(&j, (unsigned long long)c->seed);
   dr_json_key(&j, "device");
@@ -379,7 +385,7 @@ int dr_cmd_replay(int argc, char **argv) {
     fprintf(stderr, "droprig replay: %s\n", err);
     return DR_EXIT_USAGE;
   }
-  int rc = DR_EXIT_USAGE, k, draw = 0, bad = 0, checked = sc.nsets == 0, reproduced = 0;
+  int rc = DR_EXIT_USAGE, k, draw = 0, stream = 0, bad = 0, checked = sc.nsets == 0, reproduced = 0;
   double *values = malloc((size_t)(c->disp.ndims > 0 ? c->disp.ndims : 1) * sizeof *values);
   dr_model *model = malloc(sizeof *model);
   char *extra = NULL;
@@ -393,6 +399,7 @@ int dr_cmd_replay(int argc, char **argv) {
     goto done;
   }
   draw = dr_campaign_draw_of(c, (int)trial, &k);
+  stream = dr_campaign_local_index(c, (int)trial, NULL); /* a sweep's trial: its index within the design point */
   if (dr_campaign_trial_spec(c, (int)trial, &spec, values, err, sizeof err) != 0) {
     fprintf(stderr, "droprig replay: %s trial %ld: %s\n", file, trial, err);
     goto done;
@@ -424,7 +431,7 @@ int dr_cmd_replay(int argc, char **argv) {
     size_t len = 0;
     FILE *m = open_memstream(&buf, &len);
     if (m) {
-      fprintf(m, "# droprig trial -c %s --seed %llu --index %ld\n", yaml, (unsigned long long)c->seed, trial);
+      fprintf(m, "# droprig trial -c %s --seed %llu --index %d\n", yaml, (unsigned long long)c->seed, stream);
       fprintf(m, "# trial %ld of %s (draw %d%s), resolved: every key\n", trial, file, draw,
               sc.nsets ? ", with the --set values of the replay" : "");
       dr_spec_dump(&spec, m);
@@ -434,14 +441,14 @@ int dr_cmd_replay(int argc, char **argv) {
       fprintf(stderr, "droprig replay: %s\n", buf ? err : "out of memory");
       rc = DR_EXIT_FAIL;
     } else {
-      fprintf(stderr, "droprig replay: wrote %s; `droprig trial -c %s --seed %llu --index %ld` reproduces the trial\n",
-              yaml, yaml, (unsigned long long)c->seed, trial);
+      fprintf(stderr, "droprig replay: wrote %s; `droprig trial -c %s --seed %llu --index %d` reproduces the trial\n",
+              yaml, yaml, (unsigned long long)c->seed, stream);
     }
     free(buf);
   }
   extra = trial_member(file, trial, draw, c, &spec, values, checked, reproduced, &sc);
   o.nan_ok = 1; /* a trial that blew up in the campaign is reproduced as such: not a failure here */
-  int prc = dr_cli_trial_run_print("replay", model, c->seed, (unsigned long long)trial, &o, o.json ? extra : NULL, NULL);
+  int prc = dr_cli_trial_run_print("replay", model, c->seed, (unsigned long long)stream, &o, o.json ? extra : NULL, NULL);
   if (prc != DR_EXIT_OK && rc == DR_EXIT_OK) rc = prc;
 done:
   free(extra);

@@ -249,11 +249,10 @@ int dr_cmd_render(int argc, char **argv) {
     }
     /* trial I as the campaign ran it: the stored base scenario (config_resolved), the
        dispersions and seed (campaign_resolved), draw and device half of index I */
-    if (dr_cli_load_campaign_trial(h5, trial, &spec, &seed, err, sizeof err) != 0) {
+    if (dr_cli_load_campaign_trial(h5, trial, &spec, &seed, &index, err, sizeof err) != 0) {
       fprintf(stderr, "droprig render: %s\n", err);
       return DR_EXIT_USAGE;
     }
-    index = trial;
     snprintf(src_buf, sizeof src_buf, "%s trial %llu", h5, trial);
   } else {
     int rc = dr_cli_refuse_campaign_file("render", sc.config);

@@ -11,7 +11,7 @@
 #include "cli.h"
 
 int dr_cli_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec *spec, unsigned long long *seed,
-                               char *err, size_t errlen) {
+                               unsigned long long *stream, char *err, size_t errlen) {
   if (access(h5, R_OK) != 0) {
     snprintf(err, errlen, "%s: cannot read: %s", h5, strerror(errno));
     return DR_EXIT_USAGE;
@@ -32,6 +32,7 @@ int dr_cli_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec
     rc = DR_EXIT_USAGE;
   } else {
     *seed = camp->seed;
+    if (stream) *stream = (unsigned long long)dr_campaign_local_index(camp, (int)trial, NULL);
   }
   dr_campaign_free(camp);
   return rc;
@@ -40,7 +41,7 @@ int dr_cli_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec
 int dr_cli_render_campaign_trial(const char *h5, int trial, const dr_render_trial_opts *o, dr_render_trial_info *info,
                                  dr_spec *spec, char *err, size_t errlen) {
   dr_spec local;
-  unsigned long long seed = 0;
+  unsigned long long seed = 0, stream = 0;
   if (!spec) spec = &local;
   memset(info, 0, sizeof *info);
   info->contact_frame = -1;
@@ -48,9 +49,9 @@ int dr_cli_render_campaign_trial(const char *h5, int trial, const dr_render_tria
     snprintf(err, errlen, "%s: trial %d is out of range", h5, trial);
     return DR_EXIT_USAGE;
   }
-  int rc = dr_cli_load_campaign_trial(h5, (unsigned long long)trial, spec, &seed, err, errlen);
+  int rc = dr_cli_load_campaign_trial(h5, (unsigned long long)trial, spec, &seed, &stream, err, errlen);
   if (rc) return rc;
   char src[1200];
   snprintf(src, sizeof src, "%s trial %d", h5, trial);
-  return dr_render_trial(spec, seed, (unsigned long long)trial, src, o, info, err, errlen);
+  return dr_render_trial(spec, seed, stream, src, o, info, err, errlen);
 }

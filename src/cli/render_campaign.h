@@ -10,9 +10,10 @@
 
 /* trial `trial` of a campaign file as `droprig campaign` ran it: the stored base scenario
    (config_resolved), that trial's dispersions (and device half when paired) and the campaign
-   seed (*seed; the stream index is the trial index). DR_OK, or DR_BAD_INPUT with err. */
+   seed (*seed) and the index of its random streams (*stream, may be NULL: the trial index, or
+   for a sweep's file its index within the design point). DR_OK, or DR_BAD_INPUT with err. */
 int dr_cli_load_campaign_trial(const char *h5, unsigned long long trial, dr_spec *spec, unsigned long long *seed,
-                               char *err, size_t errlen);
+                               unsigned long long *stream, char *err, size_t errlen);
 
 /* dr_cli_load_campaign_trial + dr_render_trial: renders trial `trial` of campaign file h5.
    spec (may be NULL) receives the trial's scenario. Returns a dr_rc (info filled as by
