@@ -22,7 +22,9 @@
  *
  * OUT.h5 is a campaign file (h5log.h layout, readable by `droprig report`) with:
  *   /trials        every point's rows, index = K * n_trials_per_point + i, plus a last
- *                  column `design` (= K); `draw` stays the point's draw
+ *                  column `design` (= K); `draw` stays the point's draw. `droprig replay OUT.h5
+ *                  --trial I` (and render, the report's worst cases) re-run any of them:
+ *                  dr_campaign_load_stored reads /designs, and trial I runs as point K's trial i
  *   /timeseries    the stored series of every point under the global index
  *   /summary/{retention,orientation,loads,paired}   pooled over the design points
  *   /summary/design_retention  per (design, device): n, retained, rate, wilson_lo/hi (95 %),
