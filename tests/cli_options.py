@@ -78,13 +78,19 @@ for c in cmds:
             if m and longs:
                 short[longs[0]] = m.group(1)
     column -= {"--help"}
-    if c != "export":
-        check(len(column) > 0, "%s has an option column" % c)
+    check(len(column) > 0, "%s has an option column" % c)
     words = set(re.findall(OPT, usage)) | set(re.findall(r"(?<![\w-])-\w\b", usage))
     missing = {o for o in column if o not in words and short.get(o) not in words}
     check(not missing, "%s: options missing from the usage line: %s" % (c, sorted(missing)))
     sec = man.split(".SS %s\n" % c, 1)[-1].split(".SS ", 1)[0]
     check(all(o in sec for o in column), "%s: man page lists every option" % c)
+# fit and export parse through their tables too: a misspelled option names the nearest one
+r = run("fit", "--max-itre", "3")
+check(r.returncode == 2 and "did you mean '--max-iter'" in r.stderr, "fit --max-itre: did you mean: " + r.stderr)
+r = run("export", "eq.h5", "--forse")
+check(r.returncode == 2 and "did you mean '--force'" in r.stderr, "export --forse: did you mean: " + r.stderr)
+r = run("export", "eq.h5", "--out=eqx.csv")
+check(r.returncode == 0 and open("eqx.csv").readline().startswith("#"), "export --out=FILE")
 r = run("campaign", "-c", smoke, "-o", "x.h5", "--tirals", "3")
 check(r.returncode == 2 and "did you mean '--trials'" in r.stderr and not os.path.exists("x.h5"), "--tirals: did you mean")
 r = run("campain", "-c", smoke)
@@ -102,6 +108,72 @@ check(r.returncode == 0 and "bit for bit" in r.stderr, "replay of a campaign run
 r = run("campaign", "-c", smoke, "-o", "bad.h5", "--set", "ground.frictoin=0.3")
 check(r.returncode == 2 and "did you mean 'ground.friction'" in r.stderr and not os.path.exists("bad.h5"),
       "campaign --set of a misspelled key: did you mean, nothing written")
+# did you mean for campaign keys, dispersion keys (a vector's component, rig.mass_scale), a misspelled
+# section and a study's design keys; nothing written
+cases = [("campaign:\n  trails: 5\n", "did you mean 'campaign.trials'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  ground.frictoin: uniform(0.3, 0.6)\n", "did you mean 'ground.friction'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  release.omegaa.x: normal(0, 1)\n", "did you mean 'release.omega.x'"),
+         ("campaign:\n  trials: 5\ndispersions:\n  rig.mas_scale: normal(1, 0.01)\n", "did you mean 'rig.mass_scale'"),
+         ("campaign:\n  trials: 5\ndispersion:\n  ground.friction: uniform(0.3, 0.6)\n", "did you mean 'dispersions:'"),
+         ("campaing:\n  trials: 5\n", "did you mean 'campaign:'")]
+for i, (text, want) in enumerate(cases):
+    open("dym%d.yaml" % i, "w").write(text)
+    r = run("campaign", "-c", "dym%d.yaml" % i, "-o", "dym.h5")
+    check(r.returncode == 2 and want in r.stderr and ("dym%d.yaml" % i) in r.stderr and not os.path.exists("dym.h5"),
+          "%s: %s" % (want, r.stderr.strip()))
+open("dyms.yaml", "w").write("campaign:\n  trials: 2\ndesign:\n  controller.kpp: [0.1, 0.2]\n")
+r = run("sweep", "-c", "dyms.yaml", "-o", "dyms.h5")
+check(r.returncode == 2 and "did you mean 'controller.kp'" in r.stderr and not os.path.exists("dyms.h5"),
+      "sweep design key: did you mean: " + r.stderr.strip())
+
+# a dispersed draw the model cannot run (dr_spec_check_runnable: a carriage 1200 times lighter than the
+# frame) is not run into a NaN: recorded as status error (3), the key and the draw named on stderr;
+# replay of it says why; the dry run marks it invalid
+open("unrun.yaml", "w").write("include: %s\nsim.after_contact: 0.3\ncampaign:\n  trials: 8\n  seed: 1\n"
+                              "  paired: false\n  store_timeseries: 0\ndispersions:\n"
+                              "  rig.carriage_mass: choice([0.14, 0.0005])\n" % ff)
+r = run("campaign", "-c", "unrun.yaml", "-o", "unrun.h5")
+rows = [l.split(",") for l in run("export", "unrun.h5", "-o", "-").stdout.splitlines() if not l.startswith("#")]
+col = {n: k for k, n in enumerate(rows[0])} if rows else {}
+bad = [int(x[0]) for x in rows[1:] if float(x[col["p_rig_carriage_mass"]]) < 0.001] if col else []
+st = {int(x[0]): x[col["status"]] for x in rows[1:]} if col else {}
+check(r.returncode == 0 and bad and all(st[i] == "error" for i in bad) and all(st[i] == "ok" for i in st if i not in bad),
+      "unrunnable draws recorded as status error, the others ok: %s %s" % (bad, st))
+check(bad and all("trial %d (draw %d): key 'rig.carriage_mass'" % (i, i) in r.stderr for i in bad[:4]),
+      "the unrunnable draws are named with the key: " + r.stderr[:400])
+if bad:
+    rr = run("replay", "unrun.h5", "--trial", str(bad[0]))
+    check(rr.returncode == 2 and "rig.carriage_mass" in rr.stderr, "replay of an unrunnable draw says why: " + rr.stderr)
+r = run("campaign", "-c", "unrun.yaml", "-o", "unrun2.h5", "--dry-run")
+csv = open("unrun2.h5").read().splitlines() if os.path.exists("unrun2.h5") else []
+check(r.returncode in (0, 1) and len(csv) == 9 and sum(l.endswith(",0") for l in csv[1:]) == len(bad),
+      "dry run marks the unrunnable draws invalid: %s" % r.stderr[-300:])
+
+# a thrust scenario's summary: failure, recovery time, max tilt after failure and rotor energy, the
+# values of --json; the same in replay --trial's summary
+mo = SRC + "/config/motor-out.yaml"
+for sets in ([], ["--set", "flight.recovery_tilt=60"]):
+    r = run("trial", "-c", mo, "--set", "sim.duration=2", *sets)
+    j = json.loads(run("trial", "-c", mo, "--set", "sim.duration=2", *sets, "--json").stdout)["flight"]
+    m_t = re.search(r"^  max tilt after failure ([0-9.]+) deg", r.stdout, re.M)
+    m_e = re.search(r"^  rotor energy +([0-9.]+) J", r.stdout, re.M)
+    m_r = re.search(r"^  recovery time +(not recovered|[0-9.]+ s)", r.stdout, re.M)
+    check(r.returncode == 0 and "failure           motor_out at 1.000 s" in r.stdout and m_t and m_e and m_r,
+          "trial -c motor-out.yaml prints the flight after failure:\n" + r.stdout)
+    if m_t and m_e and m_r:
+        check(abs(float(m_t.group(1)) - j["max_tilt_after_failure"]) < 1e-3
+              and abs(float(m_e.group(1)) - j["rotor_energy"]) < 6e-3, "summary values == --json %s" % j)
+        rec = m_r.group(1)
+        check((rec == "not recovered") == (j["recovery_time"] is None)
+              and (j["recovery_time"] is None or abs(float(rec.split()[0]) - j["recovery_time"]) < 1e-3),
+              "recovery time %s vs --json %s" % (rec, j["recovery_time"]))
+check("recovery time" not in run("trial", "-c", ff).stdout, "no flight lines for a free fall")
+r = run("campaign", "-c", SRC + "/config/motor-out-campaign.yaml", "-o", "mo.h5", "--trials", "1", "--quiet",
+        "--set", "sim.duration=1.6")
+rr = run("replay", "mo.h5", "--trial", "1")
+check(r.returncode == 0 and rr.returncode == 0 and "max tilt after failure" in rr.stdout and "rotor energy" in rr.stdout
+      and "bit for bit" in rr.stderr, "replay --trial of a thrust campaign prints the flight lines: " + rr.stdout + rr.stderr)
+
 # config --keys: sections in order (release first), a defaults column that is the built-in value
 keys = run("config", "--keys").stdout.split("\n# campaign keys")[0].splitlines()
 klines = [l for l in keys if re.match(r"^[a-z_]+(\.[a-z_.0-9]+)?\s", l)]
@@ -158,5 +230,41 @@ check(r.returncode == 0 and json.loads(r.stdout) == json.loads(run("trial", "-c"
       "-c freefall-15m.yaml from the installed config folder: " + r.stderr[-200:])
 r = subprocess.run([pre + "/bin/droprig", "config", "-c", "no-such.yaml"], capture_output=True, text=True)
 check(r.returncode == 2 and "no-such.yaml" in r.stderr, "a name in neither place is named")
+
+# a sweep file: a trial index spans the design points (point x trials per point + i); replay applies
+# the point's /designs row and its own draw and random streams, bit for bit; the report's worst-case
+# replay commands run and its filmstrip is drawn
+study = SRC + "/config/study-gains.yaml"
+r = run("sweep", "-c", study, "-o", "sw.h5", "--trials", "2", "--quiet", "--set", "sim.after_contact=0.2",
+        "--set", "imu.gyro_noise=0.05")
+check(r.returncode == 0, "sweep: " + r.stderr[-300:])
+res = {}
+for t in (0, 2, 7, 23):
+    rr = run("replay", "sw.h5", "--trial", str(t), "--json")
+    d = json.loads(rr.stdout) if rr.returncode == 0 else {}
+    res[t] = d
+    check(rr.returncode == 0 and "reproduced bit for bit" in rr.stderr and d["trial"]["design"] == t // 2
+          and d["trial"]["draw"] == t % 2, "replay sweep trial %d: %s" % (t, rr.stderr[-300:]))
+if res.get(0) and res.get(2):
+    check(res[0]["trial"]["parameters"] == res[2]["trial"]["parameters"] and res[0]["max_tilt"] != res[2]["max_tilt"],
+          "trials 0 and 2: the same draw at two design points, different results")
+r = run("replay", "sw.h5", "--trial", "24")
+check(r.returncode == 2 and "out of range" in r.stderr, "replay past the last design point: " + r.stderr)
+r = run("replay", "sw.h5", "--trial", "7", "--yaml", "sw7.yaml")
+first = open("sw7.yaml").readline().split() if r.returncode == 0 else []
+r = run(*first[2:], "--json")
+ref = dict(res.get(7, {}))
+ref.pop("trial", None)
+check(r.returncode == 0 and json.loads(r.stdout) == ref, "sweep trial 7's --yaml reproduces it: %s" % first)
+r = run("report", "sw.h5", "-o", "swrep", "--format", "md", "--quiet")
+md = open("swrep/report.md").read() if r.returncode == 0 else ""
+cmds = sorted(set(re.findall(r"droprig replay sw\.h5 --trial (\d+)", md)))
+check(r.returncode == 0 and cmds and "cannot be re-run" not in md and "| differs |" not in md,
+      "report of a sweep re-runs its worst trials: " + r.stderr[-300:])
+for t in cmds:
+    rr = run("replay", "sw.h5", "--trial", t)
+    check(rr.returncode == 0 and "bit for bit" in rr.stderr, "the report's `droprig replay sw.h5 --trial %s` runs" % t)
+check(any(f.startswith("filmstrip") and f.endswith(".png") for f in os.listdir("swrep")) if os.path.isdir("swrep") else False,
+      "the report of a sweep has its filmstrip")
 
 finish("cli_options")
