@@ -331,9 +331,9 @@ static void print_spec_keys(void) {
                    dr_fmt_double(a[1], sizeof a[1], dr_spec_get(&def, &k[i], 1)),
                    dr_fmt_double(a[2], sizeof a[2], dr_spec_get(&def, &k[i], 2)));
           break;
-        case DR_KIND_S:
+        case DR_KIND_S: /* the default as `droprig config` writes it: every text key's is empty */
           snprintf(range, sizeof range, "%s", k[i].path ? "a path" : "text");
-          snprintf(dv, sizeof dv, "-");
+          snprintf(dv, sizeof dv, "\"\"");
           break;
         default:
           snprintf(range, sizeof range, "[%s, %s] %s%s", dr_fmt_double(a[0], sizeof a[0], k[i].lo),
