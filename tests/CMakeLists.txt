@@ -17,3 +17,5 @@ foreach(fragment core impact render mc analysis device study reduced fast gear m
     include(${fragment}.cmake OPTIONAL)
   endif()
 endforeach()
+# the `sanitize` label (scripts/test.sh's ASan+UBSan pass) and its sanitizer-report check
+include(sanitize.cmake)

@@ -4,9 +4,11 @@
 # naming the file, nothing written (no output, no temporary, the input unchanged), never a
 # crash; forged rows of an unfinished file resumed without a journal are dropped with a
 # warning naming the file and run again (the table equals an undamaged run's), as damaged
-# journal records are. Env: DROPRIG_BIN, DROPRIG_BUILD_DIR (make_hostile), DROPRIG_SOURCE_DIR.
+# journal records are. Env: DROPRIG_BIN, DROPRIG_BUILD_DIR (make_hostile), DROPRIG_SOURCE_DIR;
+# by hand: run_hostile.sh DROPRIG [BUILD_DIR] (e.g. build-asan/src/cli/droprig build-asan/tests).
 set -u
-bin=${DROPRIG_BIN:?} make=${DROPRIG_BUILD_DIR:?}/make_hostile src=${DROPRIG_SOURCE_DIR:?}/tests/hostile
+bin=$(realpath "${1:-${DROPRIG_BIN:?}}") make=$(realpath "${2:-${DROPRIG_BUILD_DIR:-$(dirname "$0")/../../build/tests}}")/make_hostile
+src=$(realpath "${DROPRIG_SOURCE_DIR:-$(dirname "$0")/../..}")/tests/hostile
 work=$(mktemp -d "${TMPDIR:-/tmp}/droprig-hostile-XXXXXX") || exit 2
 fails=0 cases=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
