@@ -8,6 +8,7 @@
 # Every pass runs even when an earlier one failed; each ends with ctest's summary line and the
 # script ends with one line per pass and exits 1 when any build or test failed. ccache is used
 # when installed (DROPRIG_CCACHE=0: not). BUILD_DIR, MPI_BUILD_DIR, SAN_BUILD_DIR: the folders.
+# shellcheck disable=SC2317 # the pass functions are called through pass()
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/deps.sh
@@ -34,13 +35,13 @@ main_pass() {
     ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure -j "$jobs"
 }
 # a second build of the droprig binary alone: every test fragment but the pass's is left out
-side_build() { # DIR SKIP-FRAGMENTS TARGETS CMAKE-OPTIONS...
-  local dir=$1 skip=$2 targets=$3
+side_build() { # DIR SKIP-FRAGMENTS "TARGET..." CMAKE-OPTIONS...
+  local dir=$1 skip=$2 targets
+  read -ra targets <<<"$3"
   shift 3
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" "${launcher[@]}" \
     -DDR_SKIP_TEST_FRAGMENTS="$skip" "$@" >/dev/null &&
-    # shellcheck disable=SC2086 # TARGETS is a list
-    cmake --build "$dir" -j "$jobs" --target $targets
+    cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
 }
 mpi_pass() {
   local dir="${MPI_BUILD_DIR:-build-mpi}"
