@@ -50,9 +50,9 @@ mpi_pass() {
 }
 sanitize_pass() {
   local dir="${SAN_BUILD_DIR:-build-asan}"
-  # tests/mc.cmake holds test_hostile and test_config_fuzz; make_hostile writes the HDF5 cases
-  side_build "$dir" "core;impact;render;analysis;device;study;reduced;fast;gear;mpi;fit" \
-    "droprig make_hostile" -DDROPRIG_SANITIZE=ON -DDROPRIG_MPI=OFF &&
+  # every fragment is configured (any test labelled sanitize runs); make_hostile writes the
+  # HDF5 cases of test_hostile
+  side_build "$dir" "" "droprig make_hostile" -DDROPRIG_SANITIZE=ON -DDROPRIG_MPI=OFF &&
     ctest --test-dir "$dir" -L sanitize --no-tests=error --output-on-failure -j "$jobs"
 }
 pass "tests (${BUILD_DIR:-build})" main_pass

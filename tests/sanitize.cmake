@@ -8,10 +8,20 @@
 # (GCC's UBSan ignores log_path beside ASan). The scripts check every run's exit status, and
 # sanitize_reports (the fixture's cleanup) fails on any file in sanitizer-reports/, so a report
 # from a run whose status a script does not check fails too. Known leaks: lsan_fontconfig.supp.
-set(DR_SANITIZE_TESTS test_hostile test_config_fuzz)
-foreach(t ${DR_SANITIZE_TESTS})
+# A fragment puts another test in the pass by giving it the label (its executables must then be
+# among the targets test.sh's sanitize_pass builds); this file gives every such test the
+# sanitizer options and the report check.
+foreach(t test_hostile test_config_fuzz)
   if(TEST ${t})
     set_property(TEST ${t} APPEND PROPERTY LABELS sanitize)
+  endif()
+endforeach()
+get_property(dr_all_tests DIRECTORY PROPERTY TESTS)
+set(DR_SANITIZE_TESTS "")
+foreach(t ${dr_all_tests})
+  get_property(labels TEST ${t} PROPERTY LABELS)
+  if("sanitize" IN_LIST labels)
+    list(APPEND DR_SANITIZE_TESTS ${t})
   endif()
 endforeach()
 if(DROPRIG_SANITIZE)
@@ -24,11 +34,9 @@ if(DROPRIG_SANITIZE)
   set_tests_properties(sanitize_reports_clear PROPERTIES LABELS sanitize FIXTURES_SETUP dr_sanitize)
   set_tests_properties(sanitize_reports PROPERTIES LABELS sanitize FIXTURES_CLEANUP dr_sanitize)
   foreach(t ${DR_SANITIZE_TESTS})
-    if(TEST ${t})
-      set_property(TEST ${t} APPEND PROPERTY FIXTURES_REQUIRED dr_sanitize)
-      set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
-        "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:exitcode=86:log_path=${DR_SANITIZE_REPORTS}/asan"
-        "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=87")
-    endif()
+    set_property(TEST ${t} APPEND PROPERTY FIXTURES_REQUIRED dr_sanitize)
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+      "ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:exitcode=86:log_path=${DR_SANITIZE_REPORTS}/asan"
+      "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=87")
   endforeach()
 endif()
