@@ -106,6 +106,11 @@ with tempfile.TemporaryDirectory() as d:
     # kill and stop need a run that lasts: on two free cores a smoke trial takes ~30 ms, so 20 draws
     # (40 trials) on 3 ranks were over before the first signal; 80 draws last a few seconds
     draws = {"table": 12, "sbatch": 4}.get(mode, 80)
+    # kill: on loaded cores the job took long to notice a killed rank, and one run was 155 of 160
+    # trials in before it ended, so the resume had nothing left to be killed in; the job ends
+    # at the kill whatever its length, so a longer one costs no time
+    if mode == "kill":
+        draws = 240
     # and each of those trials runs its full 3 s after contact (no early end at rest): with the
     # faster stepping of issue 13 a 160-trial run was 156 trials in before SIGTERM arrived
     longer = "sim:\n  rest_time: 60\n" if mode in ("kill", "stop") else ""
