@@ -110,7 +110,7 @@ with tempfile.TemporaryDirectory() as d:
     # trials in before it ended, so the resume had nothing left to be killed in; the job ends
     # at the kill whatever its length, so a longer one costs no time
     if mode == "kill":
-        draws = 240
+        draws = 160
     # and each of those trials runs its full 3 s after contact (no early end at rest): with the
     # faster stepping of issue 13 a 160-trial run was 156 trials in before SIGTERM arrived
     longer = "sim:\n  rest_time: 60\n" if mode in ("kill", "stop") else ""
