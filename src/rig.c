@@ -165,8 +165,6 @@ static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t e
     }
     char name[16];
     snprintf(name, sizeof name, "gear_%d", i);
-    m->gear_part[i] = m->n_parts;
-    m->gear_child[i] = m->n_parts; /* frame parts are the frame compound's children, in order */
     add_part(m, name, DR_CLASS_GEAR, i, DR_BODY_FRAME, DR_SHAPE_CAPSULE, r, r, half_cyl, R * cos(a),
              R * sin(a), -hub_hz - 0.5 * s->rig_gear_length, 0, s->rig_gear_mass);
   }
@@ -176,7 +174,6 @@ static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t e
   double h = 0.5 * s->rig_stage_size[2];
   add_part(m, "stage", DR_CLASS_STAGE, -1, DR_BODY_FRAME, DR_SHAPE_BOX, 0.5 * s->rig_stage_size[0],
            0.5 * s->rig_stage_size[1], h, 0, 0, z + sg * h, 0, s->rig_stage_mass);
-  for (int i = 0; i < DR_NARM; i++) m->prop_child[i] = -1;
   if (s->rig_prop_radius > 0) {
     /* stopped props as discs just above their motors (the same centres as the aero disc model,
        prop_rel below); massless: rig.motor_mass carries the prop, so masses and inertias are
@@ -186,7 +183,6 @@ static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t e
       double zc = 0.5 * s->rig_arm_thickness + s->rig_motor_height + 0.005;
       char name[16];
       snprintf(name, sizeof name, "prop_%d", i);
-      m->prop_child[i] = m->n_parts; /* frame parts are the frame compound's children, in order */
       add_part(m, name, DR_CLASS_PROP, i, DR_BODY_FRAME, DR_SHAPE_CYLINDER, s->rig_prop_radius,
                s->rig_prop_radius, 0.5 * s->rig_prop_thickness, L * cos(a), L * sin(a), zc, 0, 0.0);
     }
@@ -207,6 +203,27 @@ static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t e
   return DR_OK;
 }
 
+/* the per-leg and per-prop indices, from the parts' classes and indices, the same for every
+ * source of the parts (builtin_parts, a vehicle file, a URDF): gear_part, gear_child and
+ * prop_child (-1 where the vehicle has no such part). Frame parts are the frame compound's
+ * children, in order (sim_setup.c add_shapes), so a frame part's child index is its index. */
+static dr_rc part_indices(dr_model *m, char *err, size_t errlen) {
+  for (int i = 0; i < DR_NARM; i++) m->gear_part[i] = m->gear_child[i] = m->prop_child[i] = -1;
+  for (int k = 0; k < m->n_frame_parts; k++) {
+    const dr_part *p = &m->parts[k];
+    int *slot = p->cls == DR_CLASS_GEAR ? m->gear_part : p->cls == DR_CLASS_PROP ? m->prop_child : NULL;
+    if (!slot) continue;
+    if (p->body != DR_BODY_FRAME || p->arm < 0 || p->arm >= DR_NARM || slot[p->arm] >= 0) {
+      snprintf(err, errlen, "internal: part '%s' (%s %d) is not the one frame part of its index", p->name,
+               dr_class_names[p->cls], p->arm);
+      return DR_FAIL;
+    }
+    slot[p->arm] = k;
+    if (p->cls == DR_CLASS_GEAR) m->gear_child[p->arm] = k;
+  }
+  return DR_OK;
+}
+
 dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen) {
   memset(m, 0, sizeof *m);
   m->spec = *spec;
@@ -215,6 +232,7 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
   /* the frame's parts from a vehicle file (rig.vehicle, rig.urdf: src/vehicle.h) or the rig.* keys */
   int from_file = dr_vehicle_wanted(spec);
   dr_rc rc = from_file ? dr_vehicle_parts(spec, m, err, errlen) : builtin_parts(spec, m, err, errlen);
+  if (rc == DR_OK) rc = part_indices(m, err, errlen);
   if (rc != DR_OK) return rc;
 
   static const char *const bnames[DR_NBODY] = {"frame", "carriage_x", "carriage_y"};

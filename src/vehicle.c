@@ -821,7 +821,6 @@ dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) 
       if (v->parts[k].cls == DR_CLASS_HUB && v->parts[k].shape == DR_SHAPE_BOX) hub = &v->parts[k];
     v3_set(mount, hub->pos[0], hub->pos[1], hub->pos[2] + sg * hub->half[2]);
   }
-  for (int i = 0; i < DR_NARM; i++) m->gear_part[i] = m->gear_child[i] = -1;
   double h = 0.5 * s->rig_stage_size[2];
   m->n_parts = 0;
   for (int k = 0; k <= v->n_parts; k++) {
@@ -830,7 +829,6 @@ dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) 
                mount[2] + sg * h, s->rig_stage_mass);
     if (k == v->n_parts) break;
     const dr_part *p = &v->parts[k];
-    if (p->cls == DR_CLASS_GEAR) m->gear_part[p->arm] = m->gear_child[p->arm] = m->n_parts;
     if (p->cls == DR_CLASS_ARM) {
       /* the arm's axis: a box's x, a tube's z; its root: given, or the end nearer the origin */
       double ax[3] = {p->rot[0], p->rot[3], p->rot[6]}, hl = p->half[0];

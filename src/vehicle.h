@@ -45,8 +45,9 @@ dr_rc dr_vehicle_load(const char *path, dr_vehicle *v, char *err, size_t errlen)
 dr_rc dr_vehicle_load_urdf(const char *path, const char *classes, dr_vehicle *v, char *err, size_t errlen);
 /* the rules of this slice (arm sets, legs, part count) for spec s; DR_OK or DR_BAD_INPUT */
 dr_rc dr_vehicle_check(const dr_vehicle *v, const dr_spec *s, char *err, size_t errlen);
-/* the model's parts (frame, then the device's carriage_x, carriage_y, battery), gear_part,
- * gear_child, arm_root, arm_dir, battery_part and n_frame_parts from the file spec names */
+/* the model's parts (frame, then the device's carriage_x, carriage_y, battery), arm_root,
+ * arm_dir, battery_part and n_frame_parts from the file spec names (gear_part, gear_child and
+ * prop_child follow from the parts in dr_model_build, as for the parametric rig) */
 dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen);
 
 /* the part table of `droprig rig`: class, index, shape, mass, centre, inertia (about the
