@@ -690,6 +690,26 @@ dr_rc dr_vehicle_load_urdf(const char *path, const char *classes, dr_vehicle *v,
 
 /* ---- the rules of this slice, and the parts into the model ---- */
 
+/* the smallest |cos| between a compliant leg's axis and the body's z (phys_leg.cpp's kMinCos) */
+#define DR_VEHICLE_LEG_MIN_COS 0.1
+
+static int is_sphere(const dr_part *p) { return p->shape == DR_SHAPE_CAPSULE && p->half[2] == 0; }
+
+/* a sphere leg's axes: the body's. Its shape and its inertia about its centre do not depend on
+ * its axes, but a compliant leg strokes along its part z (phys_leg.cpp), and a sphere's z is
+ * only that of the frame it was written in (a URDF link's, a file's rpy). The given inertia
+ * (part axes) turns with it into the body axes: R I R^T. */
+static void sphere_leg_axes(dr_part *p) {
+  if (p->cls != DR_CLASS_GEAR || !is_sphere(p)) return;
+  if (p->inertia_given) {
+    double Rt[9], t[9];
+    m3_transpose(Rt, p->rot);
+    m3_mul(t, p->rot, p->inertia);
+    m3_mul(p->inertia, t, Rt);
+  }
+  m3_rot_z(p->rot, 0);
+}
+
 dr_rc dr_vehicle_check(const dr_vehicle *v, const dr_spec *s, char *err, size_t errlen) {
   int arms[DR_NARM] = {0}, motors[DR_NARM] = {0}, props[DR_NARM] = {0}, legs[DR_NARM] = {0}, nlegs = 0;
   for (int k = 0; k < v->n_parts; k++) {
@@ -723,6 +743,19 @@ dr_rc dr_vehicle_check(const dr_vehicle *v, const dr_spec *s, char *err, size_t 
   if (s->gear_model == DR_GEAR_COMPLIANT && nlegs != DR_NARM) {
     snprintf(err, errlen, "%s: gear.model = compliant needs %d legs (class gear, leg 0..%d); the vehicle has %d",
              v->source, DR_NARM, DR_NARM - 1, nlegs);
+    return DR_BAD_INPUT;
+  }
+  /* a compliant leg strokes along its axis, the part's z (phys_leg.cpp); a leg lying flat would
+     stroke across the ground (phys_leg.cpp clamps |cos| at 0.1, 84 deg: the axis must be
+     steeper). A sphere has no axis of its own: it strokes along the body's z (sphere_leg_axes). */
+  for (int k = 0; k < v->n_parts && s->gear_model == DR_GEAR_COMPLIANT; k++) {
+    const dr_part *p = &v->parts[k];
+    if (p->cls != DR_CLASS_GEAR || is_sphere(p) || fabs(p->rot[8]) >= DR_VEHICLE_LEG_MIN_COS) continue;
+    snprintf(err, errlen, "%s: part '%s' (%s): gear.model = compliant strokes a leg along its axis (the %s's z), "
+             "here %.1f deg from the body's z: more than %.1f deg (a skid or a leg lying flat cannot stroke; "
+             "use gear.model = rigid, or give the leg as an upright capsule, cylinder or sphere)",
+             v->source, p->name, v->origin[k], p->shape == DR_SHAPE_BOX ? "box" : "tube", acos(fmin(1.0, fabs(p->rot[8]))) / DR_DEG,
+             acos(DR_VEHICLE_LEG_MIN_COS) / DR_DEG);
     return DR_BAD_INPUT;
   }
   int w = s->stage_mount == DR_MOUNT_UNDER ? 0 : 1;
@@ -846,7 +879,8 @@ dr_rc dr_vehicle_parts(const dr_spec *s, dr_model *m, char *err, size_t errlen) 
       v3_copy(m->arm_root[p->arm], v->has_root[k] ? v->root[k] : inner_is_e1 ? e1 : e2);
       v3_copy(m->arm_dir[p->arm], ax);
     }
-    m->parts[m->n_parts++] = *p;
+    m->parts[m->n_parts] = *p;
+    sphere_leg_axes(&m->parts[m->n_parts++]);
   }
   m->n_frame_parts = m->n_parts;
   /* the carriages and the battery stack away from the frame below (or above) the guide */

@@ -176,6 +176,116 @@ static void x500_drops(void) {
   ENSURE(lo > 0.8 * hi && json_num("\"loads\"", "gear_share", 0) == 0);
 }
 
+/* x500.urdf with its skids replaced by four legs at r = 0.1 m on the diagonals, 0.175 m below the
+ * base: `geom` is each leg's collision geometry with its origin's rpy `grpy`, `jrpy` the roll and
+ * pitch of each leg's joint (the yaw is the leg's azimuth). Returns the file's name. */
+static const char *four_legs(const char *name, const char *geom, const char *grpy, const char *jrpy) {
+  static char text[65536], legs[8192];
+  char path[1200];
+  snprintf(path, sizeof path, "%s/config/rig/x500.urdf", src_dir());
+  FILE *f = fopen(path, "r");
+  size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+  text[n] = '\0';
+  if (f) fclose(f);
+  char *a = strstr(text, "  <link name=\"skid_left\">"), *b = strstr(text, "  <link name=\"stage_mount\"/>");
+  ENSURE(a && b && a < b);
+  if (!a || !b) return "";
+  legs[0] = '\0';
+  for (int i = 0; i < 4; i++) {
+    double az = (45.0 + 90.0 * i) * DR_DEG;
+    snprintf(legs + strlen(legs), sizeof legs - strlen(legs),
+             "  <link name=\"leg_%d\">\n"
+             "    <inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"0.02\"/>\n"
+             "      <inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial>\n"
+             "    <collision><origin xyz=\"0 0 0\" rpy=\"%s\"/><geometry>%s</geometry></collision>\n"
+             "  </link>\n"
+             "  <joint name=\"base_to_leg_%d\" type=\"fixed\">\n"
+             "    <parent link=\"base_link\"/><child link=\"leg_%d\"/>\n"
+             "    <origin xyz=\"%.17g %.17g -0.175\" rpy=\"%s %.17g\"/>\n"
+             "  </joint>\n",
+             i, grpy, geom, i, i, 0.1 * cos(az), 0.1 * sin(az), jrpy, az);
+  }
+  FILE *g = fopen(name, "w");
+  ENSURE(g != NULL);
+  if (!g) return "";
+  fwrite(text, 1, (size_t)(a - text), g);
+  fputs(legs, g);
+  fputs(b, g);
+  fclose(g);
+  return name;
+}
+
+/* landing's per-part data reaches a URDF vehicle as it reaches the built-in rig: each prop disc
+ * is its own breakable part (prop_child names the disc, so a broken prop carries nothing
+ * more), and each compliant leg strokes along its own axis: a sphere foot along the body's z
+ * whatever frame its link was written in, a leg lying flat refused */
+static void landing_data(void) {
+  char set[1200];
+  snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
+  const char *sets[] = {set};
+  dr_model *m = build(sets, 1);
+  for (int i = 0; i < 4; i++) {
+    int k = m->prop_child[i];
+    ENSURE(k >= 0 && k < m->n_frame_parts && m->parts[k].cls == DR_CLASS_PROP && m->parts[k].arm == i);
+    ENSURE(m->gear_child[i] == m->gear_part[i]);
+  }
+  free(m);
+  /* inverted, the discs land first; broken at rig.prop_fail_force they pass the strike on to
+     the motors and arms, unbroken (0: never) they carry it */
+  char cmd[2048];
+  double jp[2];
+  int failed[2];
+  for (int brk = 0; brk < 2; brk++) {
+    snprintf(cmd, sizeof cmd, "trial --json --set %s --set release.height=5 --set release.roll=180 --set rig.prop_fail_force=%s",
+             set, brk ? "35" : "0");
+    ENSURE(run(cmd) == 0);
+    jp[brk] = json_num("\"prop\":{\"impulse\"", "impulse", 0);
+    failed[brk] = (int)json_num("\"prop_failed\"", "prop_failed", 0);
+  }
+  fprintf(stderr, "   x500 inverted 5 m: prop discs' impulse %.4f N s unbroken, %.4f N s breaking at 35 N (%d props broke)\n",
+          jp[0], jp[1], failed[1]);
+  ENSURE(failed[0] == 0 && failed[1] == 4);
+  ENSURE(jp[0] > 1 && jp[1] < 0.25 * jp[0]);
+
+  /* four sphere feet, their links level or turned (roll 40 deg, pitch -23 deg): the same vehicle */
+  const char *level = four_legs("legs_level.urdf", "<sphere radius=\"0.012\"/>", "0 0 0", "0 0");
+  const char *turned = four_legs("legs_turned.urdf", "<sphere radius=\"0.012\"/>", "0 0 0", "0.7 -0.4");
+  char sl[1300], st[1300];
+  snprintf(sl, sizeof sl, "rig.urdf=%s", level);
+  snprintf(st, sizeof st, "rig.urdf=%s", turned);
+  const char *s1[] = {sl, "gear.model=compliant"}, *s2[] = {st, "gear.model=compliant"};
+  dr_model *a = build(s1, 2), *b = build(s2, 2);
+  for (int i = 0; i < 4; i++) {
+    const dr_part *p = &b->parts[b->gear_part[i]];
+    ENSURE(b->gear_child[i] >= 0 && p->cls == DR_CLASS_GEAR && p->arm == i);
+    ENSURE(p->rot[8] == 1.0 && p->rot[2] == 0 && p->rot[5] == 0); /* its stroke axis: the body's z */
+  }
+  for (int c = 0; c < 3; c++) ENSURE_NEAR(b->body[0].inertia[c], a->body[0].inertia[c], 1e-12 * a->body[0].inertia[c]);
+  free(a);
+  free(b);
+  /* 0.6 m: the legs stroke 9 mm of their 15, short of the stop (where any axis would read 15) */
+  double stroke[2], leg[2][4];
+  for (int t = 0; t < 2; t++) {
+    snprintf(cmd, sizeof cmd, "trial --json --set %s --set gear.model=compliant --set release.height=0.6", t ? st : sl);
+    ENSURE(run(cmd) == 0);
+    stroke[t] = json_num("\"gear_max_stroke\"", "gear_max_stroke", 0);
+    ENSURE(json_num("\"gear_bottomed\"", "gear_bottomed", 0) == 0);
+    for (int i = 0; i < 4; i++) leg[t][i] = json_num("\"gear_leg\"", "impulse", i);
+  }
+  fprintf(stderr, "   four sphere feet, 0.6 m level drop, compliant: stroke %.6f mm (links level) %.6f mm (turned), "
+          "leg impulses %.4f %.4f %.4f %.4f N s\n", 1e3 * stroke[0], 1e3 * stroke[1], leg[1][0], leg[1][1], leg[1][2], leg[1][3]);
+  ENSURE(stroke[0] > 1e-3 && stroke[0] < 0.9 * 0.015 && fabs(stroke[1] - stroke[0]) < 1e-6 * stroke[0]);
+  for (int i = 0; i < 4; i++) ENSURE(fabs(leg[1][i] - leg[0][0]) < 0.01 * leg[0][0]);
+
+  /* tubes lying flat (skids) cannot stroke: refused with compliant legs, run with rigid ones */
+  const char *flat = four_legs("legs_flat.urdf", "<cylinder radius=\"0.006\" length=\"0.06\"/>", "0 1.5707963267948966 0", "0 0");
+  snprintf(cmd, sizeof cmd, "rig --set rig.urdf=%s --set gear.model=compliant", flat);
+  ENSURE(run(cmd) == 2 && strstr(out, "legs_flat.urdf") && strstr(out, "'leg_0'") && strstr(out, "cannot stroke"));
+  fprintf(stderr, "   flat legs, compliant: %.400s%s", out, strchr(out, '\n') ? "" : "\n");
+  snprintf(cmd, sizeof cmd, "rig --set rig.urdf=%s", flat);
+  ENSURE(run(cmd) == 0);
+}
+
 static void hostile_corpus(void) {
   static const struct { const char *file, *needle; } cases[] = {
       {"mesh_missing", "meshes/base_plate.stl' not found"},
@@ -247,6 +357,7 @@ int main(void) {
   RUN_TEST(x500_against_hand_sums);
   RUN_TEST(class_patterns);
   RUN_TEST(x500_drops);
+  RUN_TEST(landing_data);
   RUN_TEST(hostile_corpus);
   RUN_TEST(fuzzed_corpus);
   return TEST_SUMMARY();
