@@ -267,6 +267,23 @@ static void bad_vehicle_files(void) {
   write_file("veh_bad.yaml", text);
   ENSURE(run("rig --set rig.vehicle=veh_bad.yaml", 1) == 0);
   ENSURE(run("rig --set rig.vehicle=veh_bad.yaml --set gear.model=compliant", 1) == 2 && strstr(out, "needs 4 legs"));
+  /* a compliant leg strokes along its axis (phys_leg.cpp): four legs lying flat (rolled 90 deg)
+     are refused, rigid they run; upright (as given, or splayed 30 deg) they run */
+  for (int tilt = 0; tilt < 3; tilt++) {
+    static const char *const roll[] = {"90", "0", "30"};
+    snprintf(text, sizeof text, "%s%s%s", head, arms, m3);
+    for (int i = 0; i < 4; i++)
+      snprintf(text + strlen(text), sizeof text - strlen(text),
+               "  - {name: leg%d, class: gear, leg: %d, shape: capsule, radius: 0.005, length: 0.06, mass: 0.01, "
+               "xyz: [%s0.06, %s0.06, -0.06], rpy: [%s%s, 0, 0]}\n", i, i, i == 1 || i == 2 ? "-" : "", i >= 2 ? "-" : "",
+               i >= 2 ? "-" : "", roll[tilt]); /* splayed out to either side: mirror-symmetric */
+    write_file("veh_bad.yaml", text);
+    int st = run("rig --set rig.vehicle=veh_bad.yaml --set gear.model=compliant", 1);
+    fprintf(stderr, "   legs rolled %s deg, compliant: exit %d %s%s", roll[tilt], st, st ? out : "", st ? "" : "\n");
+    ENSURE(st == (tilt == 0 ? 2 : 0));
+    if (tilt == 0) ENSURE(strstr(out, "veh_bad.yaml") && strstr(out, "part 'leg0'") && strstr(out, "cannot stroke"));
+    ENSURE(run("rig --set rig.vehicle=veh_bad.yaml", 1) == 0);
+  }
 }
 
 /* the shipped 5-inch racer: its part masses add up, the device rides on top, a drop runs */
