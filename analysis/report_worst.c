@@ -4,9 +4,13 @@
  * from the stored scenario: once as `droprig replay` does (its /trials row packed again and
  * compared with the stored one byte for byte), once with an observer that records every
  * physics step after first contact: the ground impulse per part class and the velocity change
- * of the system CoM and of the battery. Over loads.force_window (the window of the stored
- * peaks) these give the force per class against time over the impact and the acceleration
- * pulse of the CoM and the battery (peak g, and its duration: the time above half the peak).
+ * of the system CoM and of the battery, every sub-step (the ones cut at located touchdowns
+ * included). Over loads.force_window, with the stored peaks' own sliding window (src/loads.h:
+ * windows starting and ending on every step boundary, a step taken in part), these give the
+ * force per class against time over the impact, the peaks (which must be the stored ones: the
+ * report says where they are not, and where the recording run's result is not the trial's)
+ * and the acceleration pulse of the CoM and the battery (peak g, and its duration: the time
+ * above half the peak).
  * The exceedance curves P(load > x) over the ok trials show each class's peak force with the
  * gear leg's gear.fail_force, and the arm root moment with loads.allowable_arm_moment. */
 #define _POSIX_C_SOURCE 200809L
@@ -22,8 +26,8 @@
 #include "stats.h"
 #include "trial.h"
 
-/* one recorded physics step: end time since first contact, length, impulse per class (N s),
-   velocity change of the CoM and of the battery (m/s) */
+/* one recorded physics (sub-)step: start time since first contact, length, impulse per class
+   (N s), velocity change of the CoM and of the battery (m/s) */
 typedef struct wstep {
   double t, h;
   double J[DR_NCLASS][3];
@@ -38,6 +42,10 @@ typedef struct wlog {
   int have_prev;
 } wlog;
 
+/* called after the step's loads (src/sim.c), before the clock advances: s->t is the step's
+   start. The steps recorded are the ones src/loads.c pushes into its window: from the first
+   contact's step to the end of loads.impact_window, the cut sub-steps of located touchdowns
+   included */
 static void on_substep(void *user, const dr_model *m, const dr_state *s, double h) {
   wlog *w = user;
   if (s->contact_seen && h > 0 && s->t - s->t_first <= m->spec.loads_impact_window && !w->oom) {
@@ -60,39 +68,90 @@ static void on_substep(void *user, const dr_model *m, const dr_state *s, double 
   w->have_prev = 1;
 }
 
-/* the sliding sums over the window W of the recorded steps: out[i][ch] = |sum J| / W for the
-   classes (N), |sum dv| / W / g for the CoM and the battery (g) */
+/* the channels: the classes' impulses (N s), then the CoM's and the battery's velocity change (m/s) */
 enum { W_COM = DR_NCLASS, W_BAT, W_NCH };
-static void windowed(const wlog *w, double W, double g, double *out) {
-  double sum[W_NCH][3] = {{0}};
-  size_t j = 0;
-  for (size_t i = 0; i < w->n; i++) {
-    const wstep *e = &w->s[i];
-    for (int c = 0; c < DR_NCLASS; c++)
-      for (int a = 0; a < 3; a++) sum[c][a] += e->J[c][a];
-    for (int k = 0; k < 2; k++)
-      for (int a = 0; a < 3; a++) sum[W_COM + k][a] += e->dv[k][a];
-    while (j < i && w->s[j].t <= e->t - W + 1e-12) { /* step j ends before the window starts */
-      for (int c = 0; c < DR_NCLASS; c++)
-        for (int a = 0; a < 3; a++) sum[c][a] -= w->s[j].J[c][a];
-      for (int k = 0; k < 2; k++)
-        for (int a = 0; a < 3; a++) sum[W_COM + k][a] -= w->s[j].dv[k][a];
-      j++;
-    }
+static const double *wchan(const wstep *e, int ch) { return ch < DR_NCLASS ? e->J[ch] : e->dv[ch - W_COM]; }
+
+/* the sum over a window as src/loads.c forms it: steps newest first from `from` steps before
+   step `now` on (0: step now itself) until span seconds are covered, the last one in part, the
+   first one by first_fraction of it; at most DR_WIN_CAP steps back (the length of loads.c's ring) */
+static void wsum(const wlog *w, size_t now, size_t from, double span, double first_fraction, double out[W_NCH][3]) {
+  memset(out, 0, sizeof(double) * W_NCH * 3);
+  double left = span;
+  size_t have = now + 1 < DR_WIN_CAP ? now + 1 : DR_WIN_CAP;
+  for (size_t i = from; i < have && left > 0; i++) {
+    const wstep *e = &w->s[now - i];
+    double hh = i == from ? e->h * first_fraction : e->h;
+    double f = (i == from ? first_fraction : 1.0) * (hh <= left ? 1.0 : left / hh);
     for (int c = 0; c < W_NCH; c++) {
-      double v = sqrt(sum[c][0] * sum[c][0] + sum[c][1] * sum[c][1] + sum[c][2] * sum[c][2]) / W;
-      out[i * W_NCH + (size_t)c] = c >= W_COM ? (g > 0 ? v / g : NAN) : v;
+      const double *x = wchan(e, c);
+      for (int a = 0; a < 3; a++) out[c][a] += f * x[a];
     }
+    left -= fmin(hh, left);
   }
 }
 
-/* peak of channel ch and the time it stays at or above half of it (s) */
-static void pulse(const wlog *w, const double *v, int ch, double *peak, double *dur) {
-  *peak = 0;
-  *dur = 0;
-  for (size_t i = 0; i < w->n; i++) *peak = fmax(*peak, v[i * W_NCH + (size_t)ch]);
+static double wnorm(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/* the force over the window W ending at each recorded step's end, out[i][ch] = |sum| / W (N; in g
+   for the CoM and the battery), and the peaks over every window with an edge on a step
+   boundary, peak[ch], the sliding-window definition of the stored loads_<class>_peak_force and
+   peak_accel_g (src/loads.h): for a step's impulse spread evenly over it the largest window
+   starts or ends on a boundary, and with the located touchdowns' cut sub-steps the boundaries
+   are not a grid of W / h, so a window takes a step in part */
+static void windowed(const wlog *w, double W, double g, double *out, double peak[W_NCH]) {
+  double S[W_NCH][3];
+  for (int c = 0; c < W_NCH; c++) peak[c] = 0;
+  for (size_t i = 0; i < w->n; i++) {
+    wsum(w, i, 0, W, 1.0, S); /* the window ending now (zero force before the first contact) */
+    for (int c = 0; c < W_NCH; c++) {
+      double v = wnorm(S[c]) / W;
+      out[i * W_NCH + (size_t)c] = v;
+      peak[c] = fmax(peak[c], v);
+    }
+    /* windows starting at an older boundary and ending inside this step: the boundary at the
+       start of step i - j lies D before now, D = the sum of h over steps i - j .. i */
+    const wstep *e = &w->s[i];
+    size_t have = i + 1 < DR_WIN_CAP ? i + 1 : DR_WIN_CAP;
+    double D = 0;
+    for (size_t j = 0; j < have; j++) {
+      D += w->s[i - j].h;
+      if (j == 0) continue;
+      if (D - e->h >= W) break;
+      if (D < W) continue;
+      double frac = (W - (D - e->h)) / e->h;
+      wsum(w, i, 1, D - e->h, 1.0, S);
+      for (int c = 0; c < W_NCH; c++) {
+        const double *x = wchan(e, c);
+        for (int a = 0; a < 3; a++) S[c][a] += frac * x[a];
+        peak[c] = fmax(peak[c], wnorm(S[c]) / W);
+      }
+    }
+  }
   for (size_t i = 0; i < w->n; i++)
-    if (*peak > 0 && v[i * W_NCH + (size_t)ch] >= 0.5 * *peak) *dur += w->s[i].h;
+    for (int c = W_COM; c < W_NCH; c++) out[i * W_NCH + (size_t)c] = g > 0 ? out[i * W_NCH + (size_t)c] / g : NAN;
+  for (int c = W_COM; c < W_NCH; c++) peak[c] = g > 0 ? peak[c] / g : NAN;
+}
+
+/* the time channel ch stays at or above half its peak (s), from the windows ending at each step */
+static double pulse(const wlog *w, const double *v, int ch, double peak) {
+  double dur = 0;
+  for (size_t i = 0; i < w->n; i++)
+    if (peak > 0 && v[i * W_NCH + (size_t)ch] >= 0.5 * peak) dur += w->s[i].h;
+  return dur;
+}
+
+/* the first result field in which the recording run's result differs from the trial's, bit
+   for bit ("" when none) */
+static void compare_results(const dr_result *a, const dr_result *b, char *diff, size_t len) {
+  int nf;
+  const dr_result_field *f = dr_result_fields(&nf);
+  diff[0] = '\0';
+  for (int i = 0; i < nf && !diff[0]; i++)
+    for (int c = 0; c < f[i].count && !diff[0]; c++) {
+      double x = dr_result_get(a, &f[i], c), y = dr_result_get(b, &f[i], c);
+      if (memcmp(&x, &y, sizeof x) != 0) snprintf(diff, len, "%s", f[i].path);
+    }
 }
 
 /* the stored row of trial index in rows (NULL: none) */
@@ -359,7 +418,8 @@ void dr_rsec_worst(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
                 "stored in this file (`droprig replay %s --trial I`; the replayed /trials row is compared with the "
                 "stored one byte for byte), with every physics step after first contact recorded: the ground force "
                 "of each part class and the acceleration of the system CoM and of the battery, both over "
-                "`loads.force_window` as the stored peaks are. Pulse duration: the time the acceleration stays at "
+                "`loads.force_window` as the stored peaks are (the same windows: the peaks below are the stored "
+                "ones). Pulse duration: the time the acceleration stays at "
                 "or above half its peak.", c->name);
     const char *hdr[8] = {"worst by", "trial", "replay", "peak force (N)", "CoM peak (g)", "CoM pulse (ms)",
                           "battery peak (g)", "battery pulse (ms)"};
@@ -393,27 +453,41 @@ void dr_rsec_worst(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
         continue;
       }
       ok[k] = 1;
-      windowed(&w[k], W, model->spec.sim_gravity, v[k]);
-      double pc, dc, pb, db, pf = 0;
-      pulse(&w[k], v[k], W_COM, &pc, &dc);
-      pulse(&w[k], v[k], W_BAT, &pb, &db);
-      for (int cl = 0; cl < DR_NCLASS; cl++) {
-        double pk, du;
-        pulse(&w[k], v[k], cl, &pk, &du);
-        pf = fmax(pf, pk);
-      }
+      double pk[W_NCH], pf = 0;
+      windowed(&w[k], W, model->spec.sim_gravity, v[k], pk);
+      double pc = pk[W_COM], pb = pk[W_BAT], dc = pulse(&w[k], v[k], W_COM, pc), db = pulse(&w[k], v[k], W_BAT, pb);
+      for (int cl = 0; cl < DR_NCLASS; cl++) pf = fmax(pf, pk[cl]);
       char b[5][48];
       dr_doc_cell(d, "%s", dr_fmt_g(b[0], sizeof b[0], pf));
       dr_doc_cell(d, "%s", dr_fmt_g(b[1], sizeof b[1], pc));
       dr_doc_cell(d, "%s", dr_fmt_g(b[2], sizeof b[2], 1000 * dc));
       dr_doc_cell(d, "%s", dr_fmt_g(b[3], sizeof b[3], pb));
       dr_doc_cell(d, "%s", dr_fmt_g(b[4], sizeof b[4], 1000 * db));
+      /* the recorded history must give the trial's own peaks: the same steps, the same windows */
+#define DR_CLASS_PK_(pass, ID, nm, drag, cr, cg, cb, label) res.loads_##nm##_peak_force,
+      const double spk[DR_NCLASS] = {DR_PART_CLASSES(DR_CLASS_PK_, 0)};
+#undef DR_CLASS_PK_
+      int bad = -1;
+      for (int cl = 0; cl < DR_NCLASS && bad < 0; cl++)
+        if (isfinite(spk[cl]) && fabs(pk[cl] - spk[cl]) > 1e-9 * fmax(1.0, spk[cl])) bad = cl;
+      char d2[96];
+      compare_results(&res, &r2, d2, sizeof d2);
       if (diff[0])
         snprintf(notes[k], sizeof notes[k], "Trial %d: the replayed row differs from the stored one in `%s`.",
                  ws[k].index, diff);
-      else if (isfinite(res.peak_accel_g) && fabs(pc - res.peak_accel_g) > 1e-6 * fmax(1.0, res.peak_accel_g))
-        snprintf(notes[k], sizeof notes[k], "Trial %d: the recorded CoM peak %.6g g differs from the stored "
-                 "`peak_accel_g` %.6g g.", ws[k].index, pc, res.peak_accel_g);
+      else if (d2[0])
+        snprintf(notes[k], sizeof notes[k], "Trial %d: the recording run differs from the trial in `%s`.",
+                 ws[k].index, d2);
+      else if (isfinite(res.peak_accel_g) && fabs(pc - res.peak_accel_g) > 1e-9 * fmax(1.0, res.peak_accel_g))
+        snprintf(notes[k], sizeof notes[k], "Trial %d: the recorded CoM peak %.9g g differs from the stored "
+                 "`peak_accel_g` %.9g g.", ws[k].index, pc, res.peak_accel_g);
+      else if (isfinite(res.peak_accel_g_battery) &&
+               fabs(pb - res.peak_accel_g_battery) > 1e-9 * fmax(1.0, res.peak_accel_g_battery))
+        snprintf(notes[k], sizeof notes[k], "Trial %d: the recorded battery peak %.9g g differs from the stored "
+                 "`peak_accel_g_battery` %.9g g.", ws[k].index, pb, res.peak_accel_g_battery);
+      else if (bad >= 0)
+        snprintf(notes[k], sizeof notes[k], "Trial %d: the recorded %s peak %.9g N differs from the stored "
+                 "`loads_%s_peak_force` %.9g N.", ws[k].index, dr_class_names[bad], pk[bad], dr_class_names[bad], spk[bad]);
     }
     for (int k = 0; k < nw; k++)
       if (notes[k][0]) dr_doc_para(d, "%s", notes[k]);
