@@ -365,6 +365,43 @@ static void test_bad_data(void) {
   ENSURE(!exists("fit_bad_out"));
 }
 
+/* the stored trace is today's physics: tests/data/fit/drop2m_2k.csv less the clean force of
+ * today's 2 m drop (averaged here over the same sample intervals, the 12.3 ms clock offset
+ * taken off) is its 10 N noise alone. A change of the contact physics fails here first, with
+ * the remedy (the CLI fit below would only see a biased key): the trace made before issue 27's
+ * located touchdowns was 269 N off at the first contact sample (RMS 25.3 N; today's: 29 N,
+ * 9.5 N) and fitted ground.stiffness 54310 [53199, 55444] */
+static void test_stored_trace_current(void) {
+  const char *src = getenv("DROPRIG_SOURCE_DIR");
+  char path[1024], line[256];
+  snprintf(path, sizeof path, "%s/tests/data/fit/drop2m_2k.csv", src ? src : "..");
+  static double t[1000], y[1000], m[1000];
+  int n = 0;
+  FILE *f = fopen(path, "r");
+  ENSURE(f != NULL);
+  if (!f) return;
+  while (n < 1000 && fgets(line, sizeof line, f))
+    if (sscanf(line, "%lf,%lf", &t[n], &y[n]) == 2) t[n] -= 0.0123, n++;
+  fclose(f);
+  ENSURE(n == 400);
+  dr_spec truth = drop_spec(2.0);
+  ENSURE(clean_force(&truth, t, n, m) == 0);
+  double ss = 0, worst = 0, pk = 0;
+  for (int i = 0; i < n; i++) {
+    ss += (y[i] - m[i]) * (y[i] - m[i]);
+    worst = fmax(worst, fabs(y[i] - m[i]));
+    pk = fmax(pk, m[i]);
+  }
+  double rms = sqrt(ss / n);
+  fprintf(stderr, "  stored trace less today's model: RMS %.2f N, largest %.1f N (noise 10 N; model peak %.0f N)\n", rms,
+          worst, pk);
+  int ok = rms > 8 && rms < 12 && worst < 45 && pk > 1000;
+  if (!ok)
+    fprintf(stderr, "  the physics changed: regenerate it (tests/data/fit/make_trace.py, its options in its header) "
+            "and re-measure docs/calibration.md sections 2-3\n");
+  ENSURE(ok);
+}
+
 /* the CLI end to end on the stored trace: JSON fields, the files of -o DIR, and fit.yaml read
  * back as a campaign include with the dispersions */
 static void test_cli_outputs(void) {
@@ -409,6 +446,7 @@ int main(void) {
   RUN_TEST(test_slow_sampling_flagged);
   RUN_TEST(test_manifest_identifies_gear);
   RUN_TEST(test_bad_data);
+  RUN_TEST(test_stored_trace_current);
   RUN_TEST(test_cli_outputs);
   RUN_TEST(test_bench_row);
   RUN_TEST(test_coverage);
