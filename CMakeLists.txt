@@ -72,3 +72,6 @@ install(TARGETS droprig RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/droprig/config)
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/droprig/data)
 install(FILES ${CMAKE_BINARY_DIR}/droprig.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# the library's public headers (include/droprig/: errors, spec, model, trial, campaign and the
+# umbrella droprig.h); the internal headers are not installed
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

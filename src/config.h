@@ -19,6 +19,8 @@
 #define DR_CONFIG_H
 #include <stddef.h>
 
+#include <droprig/model.h>
+
 #include "dr_rc.h"
 #include "spec.h"
 
@@ -51,13 +53,7 @@ dr_rc dr_config_apply_set(dr_spec *spec, const char *assignment, char *err, size
 /* err of a failed dr_spec_validate(spec, path, ...) ("PATH: key 'K': ...") rewritten to
  * name the file:line that set K (or the first dotted key in the message that doc sets) */
 void dr_config_locate_error(const dr_config_doc *doc, const char *path, char *err, size_t errlen);
-/* defaults, then path (may be NULL), then the --set list, then validation */
-dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
-                          char *err, size_t errlen);
-
-/* the same, then dr_spec_check_runnable (what a trial needs beyond validation), its message put
- * to the key the user gave like a validation error's */
-dr_rc dr_config_load_trial_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
-                                char *err, size_t errlen);
+/* dr_config_load_spec and dr_config_load_trial_spec (a file to a validated spec): the public
+ * droprig/model.h */
 
 #endif

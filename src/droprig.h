@@ -1,5 +1,5 @@
-/* droprig.h: umbrella header of the droprig core library. */
+/* droprig.h: internal name of the public umbrella header droprig/droprig.h. */
 #ifndef DROPRIG_H
 #define DROPRIG_H
-const char *dr_version(void);
+#include <droprig/droprig.h>
 #endif

@@ -17,6 +17,8 @@
 #define DR_SIM_H
 #include <stdint.h>
 
+#include <droprig/errors.h>
+
 #include "coast.h"
 #include "controller.h"
 #include "estimator.h"
@@ -27,8 +29,7 @@
 #include "rng.h"
 #include "stage.h"
 
-/* how a run ended (dr_state.status, result field `status`; names in result.c) */
-enum { DR_STATUS_OK = 0, DR_STATUS_NAN = 1, DR_STATUS_NO_CONTACT = 2, DR_STATUS_ERROR = 3 };
+/* how a run ended (dr_state.status, result field `status`): DR_STATUS_*, droprig/errors.h */
 
 #define DR_MAX_CONTACTS 64
 /* sub-steps one loads.force_window may span (checked when the model is built), and room for
