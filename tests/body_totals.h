@@ -3,8 +3,9 @@
  * computed from the bodies alone (independent of src/coast.c and of the shim). */
 #ifndef DR_BODY_TOTALS_H
 #define DR_BODY_TOTALS_H
+#include <droprig/model.h>
+
 #include "mathx.h"
-#include "rig.h"
 
 typedef struct bodies {
   double pos[DR_NBODY][3], quat[DR_NBODY][4], vel[DR_NBODY][3], omega[DR_NBODY][3];

@@ -9,8 +9,9 @@
 #include <math.h>
 #include <string.h>
 
+#include <droprig/model.h>
+
 #include "mathx.h"
-#include "rig.h"
 
 typedef struct rk4_feet {
   double M, I[9], Iinv[9];      /* kg, kg m^2 about the CoM in body axes, and its inverse */

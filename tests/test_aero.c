@@ -4,10 +4,11 @@
 #include <math.h>
 #include <string.h>
 
+#include <droprig/model.h>
+
 #include "aero.h"
 #include "dr_test.h"
 #include "mathx.h"
-#include "rig.h"
 #include "trial_util.h"
 
 static const double g = 9.81, rho = 1.225;

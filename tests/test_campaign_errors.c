@@ -3,8 +3,9 @@
  * left byte for byte untouched. */
 #include "campaign_util.h"
 
+#include <droprig/campaign.h>
+
 #include "dr_test.h"
-#include "campaign.h"
 #include "journal.h"
 
 static char dir[256], cfg[512], out[512], log_path[512];

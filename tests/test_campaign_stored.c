@@ -10,10 +10,11 @@
  *  - a file whose texts lack keys added since (at their defaults in this run) resumes and
  *    merges; a stored value that differs is refused
  *  - errors in a stored text name the attribute and its line; `include:` is refused */
+#include <droprig/droprig.h>
+
 #include "campaign_util.h"
 
 #include "campaign.h"
-#include "droprig.h"
 #include "dr_test.h"
 
 static char dir[256], log_path[512];

@@ -10,12 +10,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <droprig/model.h>
+#include <droprig/trial.h>
+
 #include "config.h"
 #include "dr_test.h"
 #include "json.h"
-#include "rig.h"
 #include "series.h"
-#include "trial.h"
 
 static char out[8192];
 

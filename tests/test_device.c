@@ -3,12 +3,13 @@
 #include <stdint.h>
 #include <string.h>
 
+#include <droprig/spec.h>
+
 #include "controller.h"
 #include "dr_test.h"
 #include "estimator.h"
 #include "imu.h"
 #include "mathx.h"
-#include "spec.h"
 #include "stage.h"
 
 /* ---------------------------------------------------------------- helpers */

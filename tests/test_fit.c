@@ -15,12 +15,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <droprig/model.h>
+#include <droprig/trial.h>
+
 #include "dr_test.h"
 #include "fit.h"
-#include "rig.h"
 #include "rng.h"
 #include "series.h"
-#include "trial.h"
 
 #define K_TRUE 5.0e4
 #define C_TRUE 200.0

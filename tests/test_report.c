@@ -27,11 +27,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <droprig/model.h>
+
 #include "dr_test.h"
 #include "h5log.h"
 #include "plot.h"
 #include "report.h"
-#include "rig.h"
 #include "stats.h"
 
 #define Z95 1.959963984540054

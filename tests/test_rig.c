@@ -5,7 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "config.h"
+#include <droprig/model.h>
+
 #include "dr_test.h"
 #include "mathx.h"
 #include "trial_util.h"

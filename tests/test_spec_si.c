@@ -4,10 +4,11 @@
 #include <math.h>
 #include <string.h>
 
+#include <droprig/model.h>
+#include <droprig/spec.h>
+
 #include "dr_test.h"
 #include "mathx.h"
-#include "rig.h"
-#include "spec.h"
 
 /* a double field of s (dr_spec or dr_spec_si: the same generated layout) at a key's offset */
 static double field(const void *s, const dr_spec_key *k, int comp) {

@@ -5,8 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <droprig/trial.h>
+
 #include "dr_test.h"
-#include "result.h"
 #include "stats.h"
 #include "summary.h"
 

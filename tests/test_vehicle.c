@@ -14,10 +14,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "config.h"
+#include <droprig/model.h>
+
 #include "dr_test.h"
 #include "mathx.h"
-#include "rig.h"
 #include "vehicle.h"
 #include "vehicle_fuzz.h"
 

@@ -11,10 +11,10 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
-#include "config.h"
+#include <droprig/model.h>
+
 #include "dr_test.h"
 #include "mathx.h"
-#include "rig.h"
 #include "vehicle.h"
 #include "vehicle_fuzz.h"
 

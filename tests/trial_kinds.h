@@ -8,7 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "result.h"
+#include <droprig/trial.h>
 
 #define TK_N 9
 static const char *const tk_sets[TK_N][6] = {

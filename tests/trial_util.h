@@ -4,8 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "config.h"
-#include "trial.h"
+#include <droprig/model.h>
+
+#include "trial.h" /* internal: the tests built on it step dr_state themselves */
 
 /* Tests built on tu_model compare with vacuum analytics (free fall, impulse balance,
  * reaction rotation), so they start from aero.enabled=false; a test that wants air

@@ -3,8 +3,8 @@
 #define DR_CLI_H
 #include <stddef.h>
 
-#include "dr_rc.h"
-#include "spec.h"
+#include <droprig/errors.h>
+#include <droprig/spec.h>
 
 /* a command returns a dr_rc (src/dr_rc.h; DR_EXIT_* are its old names here) and main.c turns
  * it into the process exit status with dr_cli_exit */

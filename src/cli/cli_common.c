@@ -7,9 +7,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <droprig/model.h>
+
 #include "cli.h"
-#include "config.h"
-#include "rig.h"
 #include "sweep.h"
 
 int dr_cli_exit(int rc) {

@@ -7,8 +7,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include <droprig/model.h>
+
 #include "cli.h"
-#include "config.h"
 #include "fit.h"
 #include "plot.h"
 

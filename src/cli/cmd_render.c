@@ -10,11 +10,12 @@
 #include <sys/types.h>
 #include <sys/wait.h>
 
+#include <droprig/trial.h>
+
 #include "cli.h"
 #include "render.h"
 #include "render_campaign.h"
 #include "render_trial.h"
-#include "result.h"
 
 extern char **environ;
 

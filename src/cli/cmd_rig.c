@@ -2,8 +2,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include <droprig/model.h>
+
 #include "cli.h"
-#include "rig.h"
 #include "vehicle.h"
 
 static const dr_cli_opt rig_opts[] = {

@@ -5,15 +5,15 @@
 #include <string.h>
 #include <time.h>
 
+#include <droprig/model.h>
+#include <droprig/trial.h>
+
 #include "campaign.h"
 #include "cli.h"
-#include "config.h"
 #include "dispersion.h"
 #include "json.h"
-#include "rig.h"
 #include "series.h"
 #include "sweep.h"
-#include "trial.h"
 
 enum { O_JSON = 256, O_SERIES, O_IMPACT, O_SEED, O_INDEX, O_KEYS, O_DISPERSIONS };
 

@@ -3,8 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <droprig/droprig.h>
+
 #include "cli.h"
-#include "droprig.h"
 
 static const dr_cli_entry commands[] = {
     {"trial", dr_cmd_trial, &dr_cli_trial_cmd},

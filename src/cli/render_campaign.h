@@ -5,8 +5,9 @@
 #define DR_RENDER_CAMPAIGN_H
 #include <stddef.h>
 
+#include <droprig/spec.h>
+
 #include "render_trial.h"
-#include "spec.h"
 
 /* trial `trial` of a campaign file as `droprig campaign` ran it: the stored base scenario
    (config_resolved), that trial's dispersions (and device half when paired) and the campaign
