@@ -24,3 +24,8 @@ dr_add_test(test_device_physics ${CMAKE_CURRENT_SOURCE_DIR}/test_device_physics.
 dr_add_test(test_spec_si ${CMAKE_CURRENT_SOURCE_DIR}/test_spec_si.c droprig_core)
 # the include graph follows the README's layer picture
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
+# each public header (include/droprig/) compiles alone as C11 (-Wall -Wextra -Wpedantic -Werror)
+# and C++17 with only include/ on the path; a program on the public API alone runs a trial and a campaign
+add_test(NAME layers_public_headers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/public_headers.sh
+         ${CMAKE_C_COMPILER} ${CMAKE_CXX_COMPILER} ${PROJECT_SOURCE_DIR}/include)
+dr_add_test(test_public_api ${CMAKE_CURRENT_SOURCE_DIR}/test_public_api.c droprig_mc)

@@ -10,9 +10,9 @@
  *  - a file whose texts lack keys added since (at their defaults in this run) resumes and
  *    merges; a stored value that differs is refused
  *  - errors in a stored text name the attribute and its line; `include:` is refused */
-#include <droprig/droprig.h>
-
 #include "campaign_util.h"
+
+#include <droprig/droprig.h>
 
 #include "campaign.h"
 #include "dr_test.h"

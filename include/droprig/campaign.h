@@ -18,6 +18,10 @@
 
 #include "errors.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct dr_campaign dr_campaign;
 
 #define DR_CAMPAIGN_MAX_DRAWS 100000000 /* 2 * draws must fit the I32 index column */
@@ -103,4 +107,7 @@ int dr_campaign_signal(void);
 /* stop as if sig had arrived (another MPI rank received it); a signal already set stays */
 void dr_campaign_signal_raise(int sig);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

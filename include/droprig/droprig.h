@@ -19,7 +19,14 @@
 #include "spec.h"
 #include "trial.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* the library version, "MAJOR.MINOR.PATCH" (the project version in CMakeLists.txt) */
 const char *dr_version(void);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -21,6 +21,10 @@
 #include "errors.h"
 #include "spec.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* drag coefficient a part's projected area takes (aero.c): aero.cd_box, aero.cd_arm,
  * aero.cd_cylinder, or none (prop discs: their drag is the aero.prop_area disc model) */
 enum { DR_DRAG_BOX, DR_DRAG_ARM, DR_DRAG_CYLINDER, DR_DRAG_NONE };
@@ -133,4 +137,7 @@ dr_rc dr_config_load_spec(const char *path, const char *const *sets, int nsets, 
 dr_rc dr_config_load_trial_spec(const char *path, const char *const *sets, int nsets, dr_spec *spec,
                                 char *err, size_t errlen);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

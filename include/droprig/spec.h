@@ -26,6 +26,10 @@
 
 #include "errors.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* enum values of E fields, in the order of their choice strings */
 enum { DR_DRIVE_HOLD = 0, DR_DRIVE_SINE = 1 };
 enum { DR_MOUNT_UNDER = 0, DR_MOUNT_OVER = 1 };
@@ -427,4 +431,7 @@ void dr_spec_dump(const dr_spec *s, FILE *f);
 /* name of an enum value, or "?" */
 const char *dr_spec_choice_name(const dr_spec_key *k, int value, char *buf, size_t buflen);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -21,6 +21,10 @@
 #include "errors.h"
 #include "model.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 enum { DR_ORIENT_NONE = 0, DR_ORIENT_UPRIGHT = 1, DR_ORIENT_SIDE = 2, DR_ORIENT_INVERTED = 3 };
 extern const char *const dr_status_names[4];
 extern const char *const dr_orient_names[4];
@@ -181,4 +185,8 @@ dr_rc dr_trial_run_ws(const dr_model *m, uint64_t seed, uint64_t index, dr_resul
                       dr_workspace *ws, char *err, size_t errlen);
 /* frees what ws holds (ws itself is the caller's) */
 void dr_workspace_free(dr_workspace *ws);
+
+#ifdef __cplusplus
+}
+#endif
 #endif
