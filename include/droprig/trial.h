@@ -147,10 +147,6 @@ void dr_result_set(dr_result *r, const dr_result_field *f, int c, double v);
 /* one JSON object (nested by path); extra fields from a caller can be added through `extra`
  * (already formatted `"key": value` pairs, comma separated, or NULL) */
 void dr_result_write_json(const dr_result *r, FILE *f, const char *extra_json);
-struct dr_json;
-/* the result's members into the object open in j (src/json.h), to add members of one's own */
-void dr_result_write_json_members(const dr_result *r, struct dr_json *j);
-
 
 /* the mutable state of one running trial (src/sim.h, internal): an observer gets it to look
  * at, a program that includes only the public headers passes it on untouched */
