@@ -2,7 +2,7 @@
 """cli_json: `droprig trial --json` and `droprig replay --json` are strict JSON (a parser that
 rejects duplicate keys accepts them), every nested object is written once with all its fields
 (stage.* fields are not adjacent in DR_RESULT_FIELDS), and every literal path of
-src/result.h appears exactly once as a leaf."""
+include/droprig/trial.h (DR_RESULT_FIELDS) appears exactly once as a leaf."""
 import json, os, re, subprocess, sys, shutil
 from drtest import BIN, SRC, check, fails, finish, run, workdir
 
@@ -27,8 +27,8 @@ def leaves(o, p=""):
             yield p + k
 
 # the literal paths of the result table (the per-class ones are generated, not literal)
-paths = re.findall(r'\b[DINA]\(\s*\w+,\s*"([a-z_][a-z_.0-9]*)"', open(SRC + "/src/result.h").read())
-check(len(paths) > 40 and any(p.startswith("stage.") for p in paths), "read the paths of src/result.h (%d)" % len(paths))
+paths = re.findall(r'\b[DINA]\(\s*\w+,\s*"([a-z_][a-z_.0-9]*)"', open(SRC + "/include/droprig/trial.h").read())
+check(len(paths) > 40 and any(p.startswith("stage.") for p in paths), "read the paths of include/droprig/trial.h (%d)" % len(paths))
 
 def check_doc(text, what):
     try:
