@@ -1,5 +1,5 @@
 /* test_public_api.c: a program written against the public headers alone (<droprig/droprig.h>,
- * nothing from src/, montecarlo/ or analysis/) does what the README's library section says: a
+ * nothing from src/, montecarlo/ or analysis/) does what include/droprig/droprig.h lists: a
  * config to a validated spec with errors naming the key, a model, one trial that falls as
  * physics says, the result through its field table, and a campaign run, resumed, read back
  * and merged. tests/layers.sh keeps this file to public includes. */
