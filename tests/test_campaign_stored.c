@@ -12,8 +12,9 @@
  *  - errors in a stored text name the attribute and its line; `include:` is refused */
 #include "campaign_util.h"
 
+#include <droprig/droprig.h>
+
 #include "campaign.h"
-#include "droprig.h"
 #include "dr_test.h"
 
 static char dir[256], log_path[512];
