@@ -57,12 +57,15 @@ int dr_controller_update(dr_controller *c, const dr_spec_si *si, double t, doubl
     target[1] = c->cmd[1];
     return 0;
   }
-  double dt = c->n_updates > 0 ? t - c->t_last : period;
+  /* a fixed-rate loop: the filters and the integral advance by the nominal instants elapsed
+     (one period unless physics steps longer than a period skipped some), not by the physics
+     step's grid; the update runs at the first call at or after its instant */
+  double tn = floor(t * si->controller_rate + 1e-6) * period; /* s, the latest nominal instant */
+  double dt = c->n_updates > 0 ? tn - c->t_last : period;
   if (dt <= 0.0) dt = period;
-  c->t_last = t;
+  c->t_last = tn;
   c->n_updates++;
-  c->t_next = (double)c->n_updates * period;
-  if (c->t_next <= t + tol) c->t_next = (floor(t * si->controller_rate + 1e-6) + 1.0) * period;
+  c->t_next = tn + period;
 
   /* low-pass the angles; the first update starts the filter on the input (no start-up lag) */
   if (!c->started) {

@@ -22,7 +22,7 @@
 typedef struct dr_controller {
   long n_updates;   /* commands produced */
   double t_next;    /* s, time of the next update (multiples of 1/controller.rate) */
-  double t_last;    /* s, time of the last update */
+  double t_last;    /* s, nominal instant (a multiple of 1/controller.rate) of the last update */
   int started;      /* the angle filters hold a value */
   double roll_f;    /* rad, low-passed roll */
   double pitch_f;   /* rad, low-passed pitch */

@@ -7,7 +7,19 @@
  * 1/imu.rate (at the first call at or after each; a physics step longer than the sample
  * period therefore gives one sample per step) and delivered imu.latency after they were
  * measured. Noise comes from dr_rng stream (seed, trial, DR_RNG_STREAM_IMU), six normals
- * per sample (gyro x y z, accel x y z), so a trial replays alone. */
+ * per sample (gyro x y z, accel x y z), so a trial replays alone.
+ *
+ * Two ways to feed it. dr_imu_sample: instantaneous values at the caller's instants (tests,
+ * the reduced model). The simulator (sim.c) uses the windowed pair instead, so that what the
+ * IMU reads does not depend on the physics step: dr_imu_integrate, after every physics
+ * (sub-)step with the step's constant body rate and mean specific force, measures each sample
+ * at its exact instant n / imu.rate as the mean over the sample period ending there (a gyro's
+ * delta angle / period and an accelerometer's delta velocity / period: a boxcar anti-alias
+ * filter, as integrating MEMS parts and their digital filters give), splitting a step that a
+ * sample instant falls inside; dr_imu_deliver hands over what is due. A stepper's carriage
+ * jerks the frame at every microstep (the frame's specific force swings by ~1 g within a
+ * millisecond): an instantaneous reading of that is aliased by the step, and the estimator's
+ * accelerometer gate then opened or stayed shut depending on sim.dt (docs/physics.md 11). */
 #ifndef DR_IMU_H
 #define DR_IMU_H
 #include <stddef.h>
@@ -34,6 +46,9 @@ typedef struct dr_imu {
   dr_imu_reading ring[DR_IMU_BUF];  /* measured, not yet delivered */
   int has_delivered;                /* 1 after the first delivered reading */
   double t_delivered;               /* s, measurement time of the last delivered reading */
+  double win_t;                     /* s, time the current sample window has been filled up to */
+  double win_w[3];                  /* rad, body-rate integral over the current window */
+  double win_f[3];                  /* m/s, specific-force integral over the current window */
 } dr_imu;
 
 /* DR_OK when imu.latency x imu.rate fits the buffer, else DR_BAD_INPUT with a message in err
@@ -48,5 +63,16 @@ void dr_imu_init(dr_imu *imu, const dr_spec_si *si, uint64_t seed, uint64_t tria
  * latency) has come, else 0. No allocation. */
 int dr_imu_sample(dr_imu *imu, const dr_spec_si *si, double t, const double omega_body[3],
                   const double specific_force_body[3], dr_imu_reading *out);
+
+/* windowed sampling (see the head of this file). The first call (no sample taken yet) at
+ * t0 also measures the sample at t = 0 from the instantaneous values w0_body (rad/s) and
+ * f0_body (m/s^2), the state at release. Then over the step [t0, t0 + h] (s) the frame had
+ * the constant body rate omega_body (rad/s) and mean specific force f_body (m/s^2, body);
+ * every sample instant in (t0, t0 + h] is measured. No allocation. */
+void dr_imu_integrate(dr_imu *imu, const dr_spec_si *si, double t0, double h, const double w0_body[3],
+                      const double f0_body[3], const double omega_body[3], const double f_body[3]);
+/* returns 1 and fills *out with the newest measured reading whose delivery time (t_measured +
+ * latency) has come by t (s), else 0 (older due readings are dropped, as dr_imu_sample) */
+int dr_imu_deliver(dr_imu *imu, const dr_spec_si *si, double t, dr_imu_reading *out);
 
 #endif

@@ -23,6 +23,18 @@ static void slider_drive(dr_state *s, int a, double v, double fmax) {
 }
 
 
+/* the step [t, t + h] just taken, as the IMU sees it: Bullet (and the coasting integrator) turn the
+ * frame at its end-of-step rate over the step, and its velocity change over h is the mean
+ * acceleration; each sample is the mean over its own period (src/imu.h), whatever sim.dt */
+static void imu_window(const dr_model *m, dr_state *s, double h) {
+  double wb[3], f[3], fb[3];
+  double g_vec[3] = {0, 0, -m->spec.sim_gravity};
+  m3_apply_t(wb, s->R, s->omega[0]);
+  v3_sub(f, s->accel_prev, g_vec);
+  m3_apply_t(fb, s->R, f);
+  dr_imu_integrate(&s->imu, &m->si, s->t, h, wb, fb, wb, fb);
+}
+
 /* device on: IMU -> estimator -> controller -> stepper -> slider motors, every physics step */
 static void drive_device(const dr_model *m, dr_state *s, double h) {
   const dr_spec *sp = &m->spec;
@@ -32,7 +44,9 @@ static void drive_device(const dr_model *m, dr_state *s, double h) {
   v3_sub(f, s->accel_prev, g_vec); /* specific force: what an accelerometer measures */
   m3_apply_t(fb, s->R, f);
   dr_imu_reading rd;
-  if (dr_imu_sample(&s->imu, &m->si, s->t, wb, fb, &rd)) {
+  /* the sample at release from the state now; the later ones from the steps' means (imu_window) */
+  if (s->imu.n_taken == 0) dr_imu_integrate(&s->imu, &m->si, s->t, 0.0, wb, fb, wb, fb);
+  if (dr_imu_deliver(&s->imu, &m->si, s->t, &rd)) {
     dr_estimator_update(&s->est, &m->si, &rd, rd.dt);
     /* touchdown as the firmware sees it: a specific-force spike (free fall reads ~0, rest 1 g) */
     if (!s->landed && sp->controller_landing_accel > 0 &&
@@ -234,6 +248,7 @@ static int substep(const dr_model *m, dr_state *s, double h, double h_nominal, i
   if (fine) s->nfine++;
   dr_sim_read_kinematics(m, s);
   for (int i = 0; i < 3; i++) s->accel_prev[i] = (s->vel[0][i] - vel_before[i]) / h;
+  if (s->device) imu_window(m, s, h);
   stage_power(m, s, pos_before);
   for (int a = 0; a < 2; a++) s->stage_rate[a] = (s->stage_pos[a] - pos_before[a]) / h;
   if (s->device) check_stops(m, s);

@@ -140,8 +140,15 @@ void dr_stage_update(dr_stage *s, const dr_spec_si *si, double h, const double t
       v = 0.0; /* hard stop at the switch */
       if (dn == 0) active = 0.0;
     }
-    rotor_pos[i] = (double)a->field / k;
-    rotor_vel[i] = (double)dn / (k * h);
+    /* the rotor follows the profile between the microstep pulses (its magnetic spring and the
+       carriage's inertia filter the 12 um staircase, pulses come every 50 us at full rate): the
+       carriage is driven along the continuous profile, in the field frame; the pulses, the
+       counter and the field stay whole microsteps. Driving the staircase sampled at the physics
+       step made the carriage's velocity the step's pulse count / h, and the frame's reaction (up
+       to 1 g of specific force within a millisecond) depended on sim.dt (docs/physics.md 11). */
+    double off = (double)(a->field - a->counter); /* microsteps, field frame minus counter frame */
+    rotor_pos[i] = (a->sched + off) / k;
+    rotor_vel[i] = (x - a->sched) / (k * h);
     a->sched = x;
     a->rate = v;
     a->counter += dn;

@@ -65,8 +65,10 @@ void dr_stage_init(dr_stage *s, const dr_spec_si *si, const double start_pos[2])
 /* advance the drive by h (s), before the physics step of h.
  *   target:    m, commanded carriage positions (counter frame)
  *   actual:    m, measured carriage positions now (slider coordinates)
- *   rotor_pos: out, m, field position now (after any pole slip, before this step's pulses)
- *   rotor_vel: out, m/s, mean field velocity over the coming h (pulses issued / (k h))
+ *   rotor_pos: out, m, rotor position now: the continuous profile in the field frame (after
+ *              any pole slip), within a microstep of the field
+ *   rotor_vel: out, m/s, the profile's mean velocity over the coming h (the rotor follows the
+ *              profile between pulses; the pulses issued stay whole microsteps)
  * The caller drives each slider with velocity rotor_vel + stage.hold_gain (rotor_pos -
  * actual) and max force stage.force_limit; then a carriage that keeps up ends the step
  * on the new field position. No allocation. */

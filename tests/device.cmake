@@ -2,3 +2,5 @@
 dr_add_test(test_device ${CMAKE_CURRENT_SOURCE_DIR}/test_device.c droprig_core)
 # issue 17: joint rotor/stage allocation (weighted least squares, src/alloc.h)
 dr_add_test(test_alloc ${CMAKE_CURRENT_SOURCE_DIR}/test_alloc.c droprig_core)
+# issue 27: the device does not depend on the physics step (IMU windows, fixed-rate loop, profile drive)
+dr_add_test(test_device_dt ${CMAKE_CURRENT_SOURCE_DIR}/test_device_dt.c droprig_core)
