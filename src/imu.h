@@ -56,7 +56,8 @@ typedef struct dr_imu {
 dr_rc dr_imu_check_spec(const dr_spec *sp, char *err, size_t errlen);
 /* si: the model's SI spec (dr_model.si); it must pass dr_imu_check_spec (asserted) */
 void dr_imu_init(dr_imu *imu, const dr_spec_si *si, uint64_t seed, uint64_t trial);
-/* call every physics step with the true state at time t (s):
+/* instantaneous sampling (tests, the reduced model; the simulator uses dr_imu_integrate): call at
+ * the caller's instants with the true state at time t (s):
  *   omega_body:          rad/s, body rates of the frame
  *   specific_force_body: m/s^2, (a - g) in body axes at the IMU
  * returns 1 and fills *out with the newest reading whose delivery time (t_measured +
