@@ -257,6 +257,8 @@ long dr_rpooled_orientation(const dr_rcampaign *c, int device, long counts[DR_NO
 /* the pairs of the file (report_pairs.c): 0 with pairs, 1 none (unpaired or no draw /
  * device / retained column), -1 out of memory */
 int dr_rpairs_compute(const dr_rcampaign *c, dr_rpairs *p);
+/* the same pairs for another 0/1 outcome column (DR_RC_TIPPED; DR_RC_ARMS_DAMAGED counts > 0) */
+int dr_rpairs_compute_col(const dr_rcampaign *c, int col, dr_rpairs *p);
 
 /* the arm set: an arm with its motor and prop, the unit every arm panel of the report shows
  * (loads_per_arm_peak_force is per arm set; src/rig.h). Its impulse in trial i: arm + motor +
@@ -309,6 +311,9 @@ typedef struct dr_doc {
   size_t n, cap;
   int oom;
 } dr_doc;
+/* the numerical floor of /summary/floor (montecarlo/floor.h) beside the paired effect of each outcome
+ * (retained, tipped over, arms over allowable), each called resolved only above it (report_pairs.c) */
+void dr_rfloor_section(dr_doc *d, const dr_rcampaign *c);
 
 void dr_doc_heading(dr_doc *d, int level, const char *text);
 #if defined(__GNUC__)

@@ -189,6 +189,7 @@ void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
       dr_doc_cell(d, "%s", dr_fmt_pct(pb[1], sizeof pb[1], e->delta));
     }
     if (pr.unpaired) dr_doc_para(d, "%ld ok trials have no twin (the other half failed or is missing).", pr.unpaired);
+    dr_rfloor_section(d, c);
     return;
   }
   if (c->paired.nrows == 0) {
@@ -211,4 +212,5 @@ void dr_rsec_retention(dr_doc *d, const dr_rcampaign *c, dr_rout *o) {
                                 {"delta_rate", "delta", 'p', 0},
                                 {"n_unpaired", "unpaired", 'i', 1}};
   dr_rsec_table(d, c, &c->paired, sp, (int)(sizeof sp / sizeof sp[0]));
+  dr_rfloor_section(d, c);
 }

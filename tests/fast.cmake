@@ -16,3 +16,8 @@ add_test(NAME golden_campaign COMMAND ${DR_FAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(golden_campaign PROPERTIES TIMEOUT 120 ENVIRONMENT
   "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")
+# `droprig campaign --floor` (issue 27): the flips between dt and dt / 2 in /summary/floor and the report
+add_test(NAME campaign_floor COMMAND ${DR_FAST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/campaign_floor.py
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(campaign_floor PROPERTIES TIMEOUT 120 ENVIRONMENT
+  "DROPRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR};DROPRIG_BIN=$<TARGET_FILE:droprig>")

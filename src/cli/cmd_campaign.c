@@ -14,12 +14,13 @@
 #include "config.h"
 #include "cli.h"
 #include "dryrun.h"
+#include "floor.h"
 #include "json.h"
 #include "mpi_campaign.h"
 #include "progress.h"
 
 enum { O_TRIALS = 256, O_THREADS, O_SEED, O_RESUME, O_SHARD, O_FORCE, O_DRY_RUN, O_MAX_FAILED, O_CHECKPOINT,
-       O_MPI, O_TRIAL, O_JSON, O_SERIES, O_ALLOW_PARTIAL, O_FIGURES, O_RATE, O_IMPACT, O_YAML };
+       O_MPI, O_TRIAL, O_JSON, O_SERIES, O_ALLOW_PARTIAL, O_FIGURES, O_RATE, O_IMPACT, O_YAML, O_FLOOR };
 
 static const dr_cli_opt campaign_opts[] = {
     DR_CLI_OPT_CONFIG_F("campaign file (see config/smoke.yaml)", DR_OPT_INARGS),
@@ -39,13 +40,16 @@ static const dr_cli_opt campaign_opts[] = {
     {O_MPI, 0, "mpi", NULL,
      "one campaign over the ranks of an MPI job (mpirun/srun; build\nwith -DDROPRIG_MPI=ON): rank 0 writes OUT.h5, every rank runs\n"
      "--threads threads; the same table as a single run", 0},
+    {O_FLOOR, 0, "floor", NULL,
+     "then run every trial again at sim.dt / 2 (the sub-step halves with it)\nand store per outcome and device how "
+     "many trials flip\n(/summary/floor: the numerical floor the report prints beside\nevery paired effect)", 0},
     {0, 0, NULL, NULL, NULL, 0}};
 
 const dr_cli_cmd dr_cli_campaign_cmd = {
     "campaign", "run a Monte Carlo campaign into an HDF5 file", "-c FILE.yaml -o OUT.h5",
     "Runs a Monte Carlo campaign: the scenario of FILE.yaml (inline keys and/or include:),\n"
     "its `campaign:` settings and `dispersions:`, trials in parallel, into an HDF5 file\n"
-    "(/trials, /timeseries/<index>, /summary/{retention,orientation,loads,paired}).\n",
+    "(/trials, /timeseries/<index>, /summary/{retention,orientation,loads,paired}; floor with --floor).\n",
     campaign_opts,
     "Finished trials are journalled in OUT.h5.journal (fsync'ed every campaign.flush_every\n"
     "trials); OUT.h5 is written as OUT.h5.tmp and renamed into place, so after any kill it\n"
@@ -69,7 +73,7 @@ int dr_cmd_campaign(int argc, char **argv) {
   dr_campaign_overrides ov = {0, 0, 0, NULL, 0};
   dr_campaign_run_opts o = {NULL, 0, 0, 0, 0, 0, 1, -1, 0, 0, 0};
   unsigned long long x;
-  int dry_run = 0, use_mpi = 0;
+  int dry_run = 0, use_mpi = 0, floor = 0;
   dr_cli_parser p;
   dr_cli_parser_init(&p, &dr_cli_campaign_cmd, argc, argv);
   for (int id; (id = dr_cli_next(&p)) != DR_CLI_END;) {
@@ -127,6 +131,7 @@ int dr_cmd_campaign(int argc, char **argv) {
       case O_RESUME: o.resume = 1; break;
       case O_FORCE: o.force = 1; break;
       case O_MPI: use_mpi = 1; break;
+      case O_FLOOR: floor = 1; break;
       case 'q': o.quiet = 1; break;
     }
   }
@@ -142,6 +147,10 @@ int dr_cmd_campaign(int argc, char **argv) {
   }
   if (!out[0]) { /* before anything runs (the rest of the output checks: dr_campaign_execute) */
     fprintf(stderr, "droprig campaign: -o: the output path is empty\n");
+    return DR_EXIT_USAGE;
+  }
+  if (floor && (use_mpi || dry_run)) {
+    fprintf(stderr, "droprig campaign: --floor excludes --mpi and --dry-run\n");
     return DR_EXIT_USAGE;
   }
   if (use_mpi) { /* mpi_campaign.h: every rank loads and runs; rank 0 writes */
@@ -186,6 +195,17 @@ int dr_cmd_campaign(int argc, char **argv) {
             st.n_not_ok);
   if (rc == DR_CAMPAIGN_OK && !o.quiet && dr_progress_summary(stderr, out, err, sizeof err) != 0) /* progress.h */
     fprintf(stderr, "droprig campaign: warning: no retention summary: %s\n", err);
+  if (rc == DR_CAMPAIGN_OK && floor) { /* floor.h: the same trials at dt / 2, /summary/floor */
+    dr_floor fl;
+    rc = dr_floor_run(c, &o, &fl, err, sizeof err);
+    if (rc != DR_CAMPAIGN_OK) fprintf(stderr, "droprig campaign: %s\n", err);
+    else if (!o.quiet)
+      for (int k = 0; k < DR_FLOOR_N; k++)
+        for (int dv = 0; dv <= fl.paired; dv++)
+          fprintf(stderr, "droprig campaign: floor (dt %g vs %g s): %s%s flips in %d of %d trials\n", fl.dt,
+                  fl.dt_floor, dr_floor_outcome_name(k), fl.paired ? (dv ? ", device on," : ", device off,") : "",
+                  fl.flips[k][dv], fl.n[k][dv]);
+  }
   dr_campaign_free(c);
   return rc;
 }
