@@ -131,8 +131,8 @@ void dr_rfloor_section(dr_doc *d, const dr_rcampaign *c) {
     return;
   }
   dr_doc_para(d, "Numerical floor (`/summary/floor`): the trials run again at sim.dt = %g s instead of %g s (the "
-              "impact sub-step halved with it); flips = trials whose outcome differs. A paired effect of the device "
-              "is called resolved only when it moves more trials than the floor: |c - b| > flips off + flips on "
+              "impact sub-step halved with it); flips = trials whose outcome differs; b / c = pairs with the outcome "
+              "with the device off only / on only. A paired effect of the device is called resolved only when it moves more trials than the floor: |c - b| > flips off + flips on "
               "(each flip can move b or c by one) and the exact McNemar p < 0.05.", dtf, dt);
   const char *hh[8] = {"outcome", "pairs", "off only (b)", "on only (c)", "exact p", "floor off", "floor on",
                        "resolved"};
