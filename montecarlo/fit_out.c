@@ -5,80 +5,66 @@
 #include <string.h>
 
 #include "fit.h"
+#include "json.h" /* the one JSON writer: RFC 8259 escaping, non-finite as null */
 
 static const char *kind_column(int kind) { return kind == DR_TRACE_FORCE ? "force_N" : "accel_g"; }
 static const char *kind_unit(int kind) { return kind == DR_TRACE_FORCE ? "N" : "g"; }
-
-static void json_num(FILE *f, double v) {
-  if (isfinite(v)) fprintf(f, "%.9g", v);
-  else fputs("null", f);
-}
-
-static void json_str(FILE *f, const char *s) {
-  fputc('"', f);
-  for (; *s; s++) {
-    if (*s == '"' || *s == '\\') fprintf(f, "\\%c", *s);
-    else if ((unsigned char)*s < 0x20) fprintf(f, "\\u%04x", *s);
-    else fputc(*s, f);
-  }
-  fputc('"', f);
-}
 
 void dr_fit_write_json(const dr_fit_result *r, FILE *f) {
   fputs("{\"fit\": {", f);
   for (int j = 0; j < r->np; j++) {
     fprintf(f, "%s", j ? ", " : "");
-    json_str(f, r->param[j].name);
+    dr_json_put_string(f, r->param[j].name);
     fputs(": {\"value\": ", f);
-    json_num(f, r->value[j]);
+    dr_json_put_number(f, r->value[j]);
     fputs(", \"ci95\": [", f);
-    json_num(f, r->lo[j]);
+    dr_json_put_number(f, r->lo[j]);
     fputs(", ", f);
-    json_num(f, r->hi[j]);
+    dr_json_put_number(f, r->hi[j]);
     fputs("], \"sd\": ", f);
-    json_num(f, r->sd[j]);
+    dr_json_put_number(f, r->sd[j]);
     fputs(", \"start\": ", f);
-    json_num(f, r->start[j]);
+    dr_json_put_number(f, r->start[j]);
     fprintf(f, ", \"unit\": ");
-    json_str(f, r->param[j].key->unit);
+    dr_json_put_string(f, r->param[j].key->unit);
     fprintf(f, ", \"poorly_identified\": %s, \"why\": ", r->poor[j] ? "true" : "false");
-    json_str(f, r->why[j]);
+    dr_json_put_string(f, r->why[j]);
     fputs("}", f);
   }
   fputs("}, \"rms\": ", f);
-  json_num(f, r->rms);
+  dr_json_put_number(f, r->rms);
   fprintf(f, ", \"n\": %d, \"correlation\": [", r->n);
   for (int i = 0; i < r->np; i++) {
     fprintf(f, "%s[", i ? ", " : "");
     for (int j = 0; j < r->np; j++) {
       if (j) fputs(", ", f);
-      json_num(f, r->corr[i][j]);
+      dr_json_put_number(f, r->corr[i][j]);
     }
     fputs("]", f);
   }
   fputs("], \"keys\": [", f);
   for (int j = 0; j < r->np; j++) {
     fprintf(f, "%s", j ? ", " : "");
-    json_str(f, r->param[j].name);
+    dr_json_put_string(f, r->param[j].name);
   }
   fputs("], \"rms_start\": ", f);
-  json_num(f, r->rms_start);
+  dr_json_put_number(f, r->rms_start);
   fprintf(f, ", \"dof\": %d, \"t_quantile\": ", r->dof);
-  json_num(f, r->tq);
+  dr_json_put_number(f, r->tq);
   fprintf(f, ", \"trials\": %d, \"iterations\": %d, \"converged\": %s, ", r->trials, r->iterations,
           r->status == 0 ? "true" : "false");
   fputs("\"stop\": ", f);
-  json_str(f, r->stop);
+  dr_json_put_string(f, r->stop);
   fputs(", \"drops\": [", f);
   for (int d = 0; d < r->ndrops; d++) {
     fprintf(f, "%s{\"t_contact\": ", d ? ", " : "");
-    json_num(f, r->t_contact[d]);
+    dr_json_put_number(f, r->t_contact[d]);
     fputs(", \"t_contact_sd\": ", f);
-    json_num(f, r->t_contact_sd[d]);
+    dr_json_put_number(f, r->t_contact_sd[d]);
     fputs(", \"rms\": ", f);
-    json_num(f, r->drop_rms[d]);
+    dr_json_put_number(f, r->drop_rms[d]);
     fputs(", \"noise\": ", f);
-    json_num(f, r->noise[d]);
+    dr_json_put_number(f, r->noise[d]);
     fprintf(f, ", \"misfit\": %s, \"samples\": %d}", r->misfit[d] ? "true" : "false", r->count[d]);
   }
   fputs("]}\n", f);
