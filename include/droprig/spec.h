@@ -82,7 +82,10 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
   F(release_yaw, "release.yaw", 0.0, -180.0, 180.0, "deg", "initial yaw, about world z")            \
   V(release_omega, "release.omega", 0.0, 0.0, 0.0, -7200.0, 7200.0, "deg/s",                       \
     "initial body rates p, q, r (body FLU axes)")                                                  \
-  V(release_velocity, "release.velocity", 0.0, 0.0, 0.0, -200.0, 200.0, "m/s",                     \
+  /* +-60 m/s (three times the terminal speed): at 240 m/s with 100 m/s of wind a light, large \
+     battery box took kilonewtons of drag into the stage's end stops and the trial blew up to NaN \
+     (issue 32's fuzzing); 0.39 of that case runs */                                           \
+  V(release_velocity, "release.velocity", 0.0, 0.0, 0.0, -60.0, 60.0, "m/s",                       \
     "initial velocity of the vehicle (world ENU)")                                                 \
   /* simulation */                                                                                 \
   F(sim_dt, "sim.dt", 0.001, 1e-5, 0.01, "s", "base time step")                                    \
@@ -181,7 +184,7 @@ enum { DR_FAILURE_NONE = 0, DR_FAILURE_ALL_CUT = 1, DR_FAILURE_MOTOR_OUT = 2, DR
   F(aero_cd_prop, "aero.cd_prop", 1.2, 0.0, 5.0, "-", "Cd of a stopped propeller, flow normal to the disc") \
   F(aero_prop_area, "aero.prop_area", 0.0027, 0.0, 1.0, "m^2",                                     \
     "blade area of one stopped 7-inch propeller (2 x 89 mm x 15 mm); 0 = no props")               \
-  V(aero_wind, "aero.wind", 0.0, 0.0, 0.0, -100.0, 100.0, "m/s", "steady wind (world ENU)")        \
+  V(aero_wind, "aero.wind", 0.0, 0.0, 0.0, -40.0, 40.0, "m/s", "steady wind (world ENU); +-40 m/s: see release.velocity") \
   E(aero_gust, "aero.gust", DR_GUST_NONE, "none|dryden",                                           \
     "gusts: none, or first-order Dryden-like filtered noise per axis from the trial's seed")     \
   F(aero_gust_sigma, "aero.gust_sigma", 1.0, 0.0, 50.0, "m/s", "gust standard deviation")          \
