@@ -375,7 +375,7 @@ static const char *html_css =
     "pre{background:#f6f6f6;padding:.8em;overflow-x:auto;font-size:.85em}\n"
     "code{background:#f3f3f3;padding:0 .2em}\n"
     "details{margin:.8em 0}\n"
-    "nav ol{columns:2}\n";
+    "nav ul{columns:2;list-style:none;padding-left:0}\n";
 
 /* the file as base64 into o; -1 when it cannot be read */
 static int base64_file(dr_sbuf *o, const char *path) {
@@ -414,7 +414,7 @@ void dr_doc_render_html(const dr_doc *d, const char *title, const char *dir, dr_
   for (size_t i = 0; i < d->n; i++) {
     const dr_doc_block *b = &d->b[i];
     if (!toc_done && b->kind == DR_DOC_HEADING && b->level == 2) {
-      dr_sb_puts(o, "<nav><ol>\n");
+      dr_sb_puts(o, "<nav><ul>\n");
       for (size_t k = i; k < d->n; k++) {
         if (d->b[k].kind != DR_DOC_HEADING || d->b[k].level != 2) continue;
         dr_sb_puts(o, "<li><a href=\"#");
@@ -423,7 +423,7 @@ void dr_doc_render_html(const dr_doc *d, const char *title, const char *dir, dr_
         html_esc(o, d->b[k].text, 1);
         dr_sb_puts(o, "</a></li>\n");
       }
-      dr_sb_puts(o, "</ol></nav>\n");
+      dr_sb_puts(o, "</ul></nav>\n");
       toc_done = 1;
     }
     switch (b->kind) {
