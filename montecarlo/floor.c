@@ -199,6 +199,8 @@ dr_rc dr_floor_run(dr_campaign *c, const dr_campaign_run_opts *o, dr_floor *f, c
     rc = dr_h5_open_resume(tmp, &c->schema, &h, NULL, err, errlen);
     if (rc == DR_OK) {
       rc = write_floor(h, f, c->base.sim_contact_substeps, err, errlen);
+      /* dr_h5_close reports nothing: flush first, so a failed write (a full disk) is not committed */
+      if (rc == DR_OK) rc = dr_h5_flush(h, err, errlen);
       dr_h5_close(h);
     }
     if (rc == DR_OK) rc = dr_h5_commit(tmp, o->out_path, err, errlen);
