@@ -408,6 +408,7 @@ static void test_stored_trace_current(void) {
 static void test_cli_outputs(void) {
   const char *src = getenv("DROPRIG_SOURCE_DIR");
   char args[2048], out[16384];
+  (void)system("rm -rf fit_cli_out"); /* a fit left by an earlier run is not replaced without --force */
   snprintf(args, sizeof args,
            "fit --data %s/tests/data/fit/drop2m_2k.csv --set release.height=2 --set ground.stiffness=8e4 "
            "--fit ground.stiffness,ground.damping --json -o fit_cli_out", src ? src : "..");
@@ -420,6 +421,17 @@ static void test_cli_outputs(void) {
   ENSURE(strstr(out, "\"rms\": ") && strstr(out, "\"n\": ") && strstr(out, "\"correlation\": [[1, "));
   ENSURE(exists("fit_cli_out/fit.yaml") && exists("fit_cli_out/fit-values.yaml") && exists("fit_cli_out/fit.png") &&
          exists("fit_cli_out/fit.json") && exists("fit_cli_out/fit.csv"));
+  /* again into the same DIR: refused up front (exit 2), the files as they were; --force replaces */
+  struct stat before, after;
+  ENSURE(stat("fit_cli_out/fit.yaml", &before) == 0);
+  char again[2300];
+  snprintf(again, sizeof again, "%s --max-iter 1", args);
+  ENSURE(run_droprig(again, out, sizeof out) == 2 && strstr(out, "exists; use --force"));
+  ENSURE(stat("fit_cli_out/fit.yaml", &after) == 0 && after.st_ino == before.st_ino &&
+         after.st_mtim.tv_nsec == before.st_mtim.tv_nsec && after.st_mtim.tv_sec == before.st_mtim.tv_sec);
+  snprintf(again, sizeof again, "%s --force", args);
+  ENSURE(run_droprig(again, out, sizeof out) == 0);
+  ENSURE(stat("fit_cli_out/fit.yaml", &after) == 0 && after.st_ino != before.st_ino);
   FILE *f = fopen("fit_cli_campaign.yaml", "w");
   fprintf(f, "include: fit_cli_out/fit.yaml\nrelease.height: 2\ncampaign:\n  trials: 3\n");
   fclose(f);

@@ -13,7 +13,7 @@
 #include "fit.h"
 #include "plot.h"
 
-enum { OPT_DATA = 256, OPT_MANIFEST, OPT_FIT, OPT_SENSOR, OPT_WINDOW, OPT_MAXITER, OPT_JSON };
+enum { OPT_DATA = 256, OPT_MANIFEST, OPT_FIT, OPT_SENSOR, OPT_WINDOW, OPT_MAXITER, OPT_JSON, OPT_FORCE };
 
 static const dr_cli_opt fit_opts[] = {
     {OPT_DATA, 0, "data", "FILE.csv", "a measured drop: t_s and force_N or accel_g (repeatable)", DR_OPT_INARGS | DR_OPT_MANY},
@@ -27,6 +27,7 @@ static const dr_cli_opt fit_opts[] = {
     {OPT_MAXITER, 0, "max-iter", "N", "Levenberg-Marquardt iterations (default 40)", 0},
     {OPT_JSON, 0, "json", NULL, "print the result as one JSON object", 0},
     {'o', 'o', "output", "DIR", "write fit.yaml, fit-values.yaml, fit.json, fit.png, fit.csv into DIR", 0},
+    {OPT_FORCE, 0, "force", NULL, "replace the fit files already in DIR", 0},
     {'v', 'v', "verbose", NULL, "progress of the iterations on stderr", DR_OPT_LONG},
     {0, 0, NULL, NULL, NULL, 0}};
 
@@ -119,7 +120,7 @@ static int parse_real(const char *opt, const char *v, double lo, double hi, doub
 
 int dr_cmd_fit(int argc, char **argv) {
   const char *data[DR_FIT_MAX_DROPS], *manifests[DR_FIT_MAX_DROPS], *keys = NULL, *outdir = NULL;
-  int ndata = 0, nman = 0, json = 0;
+  int ndata = 0, nman = 0, json = 0, force = 0;
   dr_cli_scenario sc = {0};
   dr_fit_options opt = dr_fit_default_options();
   dr_cli_parser p;
@@ -155,6 +156,7 @@ int dr_cmd_fit(int argc, char **argv) {
         break;
       }
       case OPT_JSON: json = 1; break;
+      case OPT_FORCE: force = 1; break;
       case 'o': outdir = p.val; break;
       case 'v': opt.verbose = 1; break;
     }
@@ -202,6 +204,16 @@ int dr_cmd_fit(int argc, char **argv) {
     if (stat(outdir, &st) == 0 && !S_ISDIR(st.st_mode)) {
       fprintf(stderr, "droprig fit: -o %s: exists and is not a directory\n", outdir);
       return DR_EXIT_USAGE;
+    }
+    /* a fit already in DIR is not replaced without --force (checked before the fit runs) */
+    static const char *const mine[] = {"fit.yaml", "fit-values.yaml", "fit.json", "fit.png", "fit.csv"};
+    for (size_t i = 0; !force && i < sizeof mine / sizeof mine[0]; i++) {
+      char path[1200];
+      snprintf(path, sizeof path, "%s/%s", outdir, mine[i]);
+      if (stat(path, &st) == 0) {
+        fprintf(stderr, "droprig fit: -o %s: %s exists; use --force to replace the fit in it\n", outdir, mine[i]);
+        return DR_EXIT_USAGE;
+      }
     }
   }
   dr_spec base;
