@@ -96,8 +96,6 @@ void dr_cli_usage(const dr_cli_cmd *cmd, FILE *f);
 int dr_cli_scenario_opt(dr_cli_scenario *sc, const char *cmd, int id, const char *val);
 /* "unexpected argument" for a positional a command does not take; returns DR_EXIT_USAGE */
 int dr_cli_unexpected(const char *cmd, const char *arg);
-/* Levenshtein distance of a and b (up to 63 characters each; longer: a large number) */
-int dr_cli_edit_distance(const char *a, const char *b);
 
 /* the command tables (each in its cmd_*.c), for main.c and the man page */
 extern const dr_cli_cmd dr_cli_trial_cmd, dr_cli_rig_cmd, dr_cli_config_cmd, dr_cli_campaign_cmd,

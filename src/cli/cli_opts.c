@@ -21,8 +21,6 @@ static int nopts(const dr_cli_cmd *c) {
 
 static const dr_cli_opt help_opt = {'h', 'h', "help", NULL, "this help", DR_OPT_LONG};
 
-int dr_cli_edit_distance(const char *a, const char *b) { return dr_edit_distance(a, b); }
-
 void dr_cli_parser_init(dr_cli_parser *p, const dr_cli_cmd *cmd, int argc, char **argv) {
   memset(p, 0, sizeof *p);
   p->cmd = cmd;
@@ -36,7 +34,7 @@ static const dr_cli_opt *nearest(const dr_cli_cmd *c, const char *name) {
   int bd = 1000, n = nopts(c);
   for (int i = 0; i <= n; i++) {
     const dr_cli_opt *o = i < n ? &c->opts[i] : &help_opt;
-    int d = dr_cli_edit_distance(name, o->lng);
+    int d = dr_edit_distance(name, o->lng);
     if (d < bd) {
       bd = d;
       best = o;

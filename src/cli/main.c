@@ -91,7 +91,7 @@ static int run(int argc, char **argv) {
   int best = 1000;
   for (size_t i = 0; i < NCOMMANDS; i++) {
     if (!strcmp(argv[1], commands[i].name)) return commands[i].fn(argc - 1, argv + 1);
-    int d = dr_cli_edit_distance(argv[1], commands[i].name);
+    int d = dr_edit_distance(argv[1], commands[i].name);
     if (d < best) {
       best = d;
       near = commands[i].name;
