@@ -192,6 +192,7 @@ dr_rc dr_floor_run(dr_campaign *c, const dr_campaign_run_opts *o, dr_floor *f, c
   if (rc == DR_OK) rc = dr_floor_count(o->out_path, fpath, f, err, errlen);
   if (rc == DR_OK && copy_file(o->out_path, tmp) != 0) {
     snprintf(err, errlen, "%s: cannot copy to %s to add /summary/floor", o->out_path, tmp);
+    unlink(tmp); /* a partial copy (a full disk) */
     rc = DR_FAIL;
   }
   if (rc == DR_OK) {
