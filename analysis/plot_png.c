@@ -41,6 +41,24 @@ dr_rc dr_canvas_vector_surface(dr_canvas *c, const char *path, char *err, size_t
   return DR_OK;
 }
 
+/* the end of a write under tmp: the error of the drawing (st), the close or the writes (werr,
+ * an errno), tmp removed (no truncated file left behind); else tmp renamed onto path */
+static dr_rc commit_tmp(const char *tmp, const char *path, cairo_status_t st, int closed, int werr, char *err,
+                        size_t errlen) {
+  if (st != CAIRO_STATUS_SUCCESS || !closed) {
+    if (werr) dr_err(err, errlen, "cannot write %s: %s", path, strerror(werr));
+    else dr_err(err, errlen, "cannot write %s: %s", path, cairo_status_to_string(st));
+    remove(tmp);
+    return DR_FAIL;
+  }
+  if (rename(tmp, path) != 0) {
+    dr_err(err, errlen, "cannot rename %s into place: %s", path, strerror(errno));
+    remove(tmp);
+    return DR_FAIL;
+  }
+  return DR_OK;
+}
+
 /* the vector page: finished (written through the stream), the file closed and renamed */
 static dr_rc vector_finish(dr_canvas *c, const char *path, char *err, size_t errlen) {
   cairo_destroy(c->cr);
@@ -56,18 +74,7 @@ static dr_rc vector_finish(dr_canvas *c, const char *path, char *err, size_t err
   errno = 0;
   int closed = fclose(f) == 0;
   if (!closed && !werr) werr = errno ? errno : EIO;
-  if (st != CAIRO_STATUS_SUCCESS || !closed) {
-    if (werr) dr_err(err, errlen, "cannot write %s: %s", path, strerror(werr));
-    else dr_err(err, errlen, "cannot write %s: %s", path, cairo_status_to_string(st));
-    remove(tmp);
-    return DR_FAIL;
-  }
-  if (rename(tmp, path) != 0) {
-    dr_err(err, errlen, "cannot rename %s into place: %s", path, strerror(errno));
-    remove(tmp);
-    return DR_FAIL;
-  }
-  return DR_OK;
+  return commit_tmp(tmp, path, st, closed, werr, err, errlen);
 }
 
 dr_rc dr_canvas_write(dr_canvas *c, const char *path, char *err, size_t errlen) {
@@ -99,16 +106,5 @@ dr_rc dr_canvas_write(dr_canvas *c, const char *path, char *err, size_t errlen) 
   errno = 0;
   closed = fclose(k.f) == 0;
   if (!closed && !k.errnum) k.errnum = errno ? errno : EIO;
-  if (st != CAIRO_STATUS_SUCCESS || !closed) {
-    if (k.errnum) dr_err(err, errlen, "cannot write %s: %s", path, strerror(k.errnum));
-    else dr_err(err, errlen, "cannot write %s: %s", path, cairo_status_to_string(st));
-    remove(tmp); /* no truncated PNG left behind */
-    return DR_FAIL;
-  }
-  if (rename(tmp, path) != 0) {
-    dr_err(err, errlen, "cannot rename %s into place: %s", path, strerror(errno));
-    remove(tmp);
-    return DR_FAIL;
-  }
-  return DR_OK;
+  return commit_tmp(tmp, path, st, closed, k.errnum, err, errlen);
 }
