@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "floor.h"
 #include "report_impl.h"
 #include "stats.h"
 
@@ -82,9 +83,12 @@ int dr_rpairs_compute_col(const dr_rcampaign *c, int col, dr_rpairs *p) {
 
 /* ---- the numerical floor (montecarlo/floor.h: /summary/floor) beside the paired effects ---- */
 
-enum { NOUT = 3 };
-static const char *const out_label[NOUT] = {"retained", "tipped over", "arms over allowable"};
-static const int out_col[NOUT] = {DR_RC_RETAINED, DR_RC_TIPPED, DR_RC_ARMS_DAMAGED};
+/* indexed by the codes of the /summary/floor outcome column (floor.h, its writer) */
+enum { NOUT = DR_FLOOR_N };
+static const char *const out_label[NOUT] = {
+    [DR_FLOOR_RETAINED] = "retained", [DR_FLOOR_TIPPED] = "tipped over", [DR_FLOOR_ARMS] = "arms over allowable"};
+static const int out_col[NOUT] = {
+    [DR_FLOOR_RETAINED] = DR_RC_RETAINED, [DR_FLOOR_TIPPED] = DR_RC_TIPPED, [DR_FLOOR_ARMS] = DR_RC_ARMS_DAMAGED};
 
 /* /summary/floor of c's file: flips[outcome][device], n[..]; 0 read, 1 absent, -1 unreadable */
 static int read_floor(const dr_rcampaign *c, int flips[NOUT][2], int n[NOUT][2], double *dt, double *dtf) {
