@@ -224,15 +224,11 @@ static int write_file(const char *path, const char *text, char *err, size_t errl
   return 0;
 }
 
-dr_rc dr_study_point_campaign(const dr_study *s, int k, const char *yaml_path, dr_campaign **out, char *err,
-                              size_t errlen) {
+/* dr_study_point_campaign from point k's YAML text (point_yaml), which stays the caller's */
+static dr_rc point_campaign(const dr_study *s, int k, const char *text, const char *yaml_path, dr_campaign **out,
+                            char *err, size_t errlen) {
   *out = NULL;
-  char *text = point_yaml(s, k);
   char tmp[512], label[1024], inner[2048];
-  if (!text) {
-    snprintf(err, errlen, "%s: out of memory", s->source);
-    return DR_FAIL;
-  }
   const char *path = yaml_path;
   if (!path) {
     const char *td = getenv("TMPDIR");
@@ -240,14 +236,12 @@ dr_rc dr_study_point_campaign(const dr_study *s, int k, const char *yaml_path, d
     int fd = mkstemp(tmp);
     if (fd < 0) {
       snprintf(err, errlen, "%s: cannot create a temporary file: %s", tmp, strerror(errno));
-      free(text);
       return DR_FAIL;
     }
     close(fd);
     path = tmp;
   }
   dr_rc rc = write_file(path, text, inner, sizeof inner) == 0 ? DR_OK : DR_FAIL;
-  free(text);
   if (rc == 0) rc = dr_campaign_load(path, &s->ov, out, inner, sizeof inner);
   if (!yaml_path) unlink(tmp);
   if (rc != 0) {
@@ -259,6 +253,19 @@ dr_rc dr_study_point_campaign(const dr_study *s, int k, const char *yaml_path, d
     dr_study_point_label(s, k, label, sizeof label);
     snprintf(err, errlen, "%s: design point %d (%s): %s", s->source, k, label, msg);
   }
+  return rc;
+}
+
+dr_rc dr_study_point_campaign(const dr_study *s, int k, const char *yaml_path, dr_campaign **out, char *err,
+                              size_t errlen) {
+  *out = NULL;
+  char *text = point_yaml(s, k);
+  if (!text) {
+    snprintf(err, errlen, "%s: out of memory", s->source);
+    return DR_FAIL;
+  }
+  dr_rc rc = point_campaign(s, k, text, yaml_path, out, err, errlen);
+  free(text);
   return rc;
 }
 
@@ -779,9 +786,10 @@ static dr_rc sweep_run(const dr_study *s, const dr_study_run_opts *o, FILE *log,
         break;
       }
     }
-    free(want);
     dr_campaign *c;
-    if ((rc = dr_study_point_campaign(s, k, yaml, &c, err, errlen)) != DR_CAMPAIGN_OK) break; /* 1: a write */
+    rc = point_campaign(s, k, want, yaml, &c, err, errlen); /* the text just compared, not made again */
+    free(want);
+    if (rc != DR_CAMPAIGN_OK) break; /* 1: a write */
     /* a point killed mid-run leaves its journal (OUT.journal) and perhaps no HDF5 yet: resume it */
     char jr[4200];
     snprintf(jr, sizeof jr, "%s.journal", h5);
