@@ -72,9 +72,9 @@ void dr_imu_integrate(dr_imu *imu, const dr_spec_si *si, double t0, double h, co
   imu->win_t = fmax(t, t1);
 }
 
-int dr_imu_deliver(dr_imu *imu, const dr_spec_si *si, double t, dr_imu_reading *out) {
-  DR_ASSERT(imu && si && out);
-  double tol = 1e-6 / si->imu_rate;
+/* hands over the newest reading whose latency has come by t (s) into *out (older due ones are
+   dropped); tol absorbs the caller's round-off */
+static int imu_hand_over(dr_imu *imu, const dr_spec_si *si, double t, double tol, dr_imu_reading *out) {
   int found = 0;
   while (imu->count > 0 && imu->ring[imu->head].t + si->imu_latency <= t + tol) {
     *out = imu->ring[imu->head];
@@ -89,41 +89,24 @@ int dr_imu_deliver(dr_imu *imu, const dr_spec_si *si, double t, dr_imu_reading *
   return 1;
 }
 
+int dr_imu_deliver(dr_imu *imu, const dr_spec_si *si, double t, dr_imu_reading *out) {
+  DR_ASSERT(imu && si && out);
+  return imu_hand_over(imu, si, t, 1e-6 / si->imu_rate, out);
+}
+
 int dr_imu_sample(dr_imu *imu, const dr_spec_si *si, double t, const double omega_body[3],
                   const double specific_force_body[3], dr_imu_reading *out) {
   DR_ASSERT(imu && si && omega_body && specific_force_body && out);
   double period = 1.0 / si->imu_rate;
   double tol = 1e-6 * period; /* absorbs round-off of the caller's accumulated time */
   if (t >= imu->t_next - tol) {
-    /* per-sample white noise std from the density: sigma = density sqrt(bandwidth = rate) */
-    double sg = si->imu_gyro_noise * sqrt(si->imu_rate);
-    double sa = si->imu_accel_noise * sqrt(si->imu_rate);
     DR_ASSERT(imu->count < DR_IMU_BUF);
-    dr_imu_reading *r = &imu->ring[(imu->head + imu->count) % DR_IMU_BUF];
-    r->t = t;
-    r->dt = 0.0;
-    for (int i = 0; i < 3; i++)
-      r->gyro[i] = omega_body[i] + si->imu_gyro_bias[i] + sg * dr_rng_normal(&imu->rng);
-    for (int i = 0; i < 3; i++)
-      r->accel[i] = specific_force_body[i] + si->imu_accel_bias[i] + sa * dr_rng_normal(&imu->rng);
-    imu->count++;
-    imu->n_taken++;
+    imu_take(imu, si, t, omega_body, specific_force_body);
     imu->t_next = (double)imu->n_taken * period;
     if (imu->t_next <= t + tol) { /* the caller stepped past sample times: resynchronise */
       imu->n_taken = (long)floor(t * si->imu_rate + 1e-6) + 1;
       imu->t_next = (double)imu->n_taken * period;
     }
   }
-  int found = 0;
-  while (imu->count > 0 && imu->ring[imu->head].t + si->imu_latency <= t + tol) {
-    *out = imu->ring[imu->head];
-    imu->head = (imu->head + 1) % DR_IMU_BUF;
-    imu->count--;
-    found = 1;
-  }
-  if (!found) return 0;
-  out->dt = imu->has_delivered ? out->t - imu->t_delivered : 0.0;
-  imu->has_delivered = 1;
-  imu->t_delivered = out->t;
-  return 1;
+  return imu_hand_over(imu, si, t, tol, out);
 }
