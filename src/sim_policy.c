@@ -74,6 +74,41 @@ static int slack_exit(const dr_model *m, const dr_state *s, const dr_part *p, do
   return k * x - sp->ground_damping * vz <= 0;
 }
 
+/* L1 bounds on the bodies' rates and speeds (w1, v1) and the bound this returns on any point's
+ * speed along z (m/s): no point of body b moves along z faster than |v_z| + |w|_1 |d|_inf, d its
+ * offset from the CoM (|(w x d)_z| <= |w_x d_y| + |w_y d_x|), |d|_inf <= |d| <= part_reach */
+static double speed_bounds(const dr_model *m, const dr_state *s, double w1[DR_NBODY], double v1[DR_NBODY]) {
+  double vtop = 0;
+  for (int b = 0; b < DR_NBODY; b++) {
+    w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
+    v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
+    vtop = fmax(vtop, fabs(s->vel[b][2]) + w1[b] * m->part_reach[b]);
+  }
+  return vtop;
+}
+
+/* part k's lowest point: its height *z above the ground (m) and the normal speed *vz (m/s) of
+ * the material point there; 0 without computing them when its centre is higher above the ground
+ * than its size (bound, an L1 radius) plus window (s) times a bound on any of its points' speed
+ * (L1 norms: |v| + |w| (|r| + bound)) plus margin (m) */
+static int part_low_speed(const dr_model *m, const dr_state *s, int k, const double w1[DR_NBODY],
+                          const double v1[DR_NBODY], double window, double margin, double *z, double *vz) {
+  const dr_part *p = &m->parts[k];
+  int b = p->body;
+  double c[3], r[3], low[3], v[3];
+  m3_apply(r, s->R, m->part_rel[k]); /* the carriages keep the frame's attitude */
+  v3_add(c, s->pos[b], r);
+  double bound = p->shape == DR_SHAPE_BOX ? p->half[0] + p->half[1] + p->half[2] : p->half[0] + p->half[2];
+  double vbound = v1[b] + w1[b] * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + bound);
+  if (c[2] - s->ground_z - bound > window * vbound + margin) return 0;
+  part_lowest_point(p, s->R, c, low);
+  *z = low[2] - s->ground_z;
+  v3_sub(r, low, s->pos[b]);
+  v3_cross(v, s->omega[b], r);
+  *vz = v[2] + s->vel[b][2];
+  return 1;
+}
+
 /* sub-steps for the next step: 1 (the base step) or, while a contact loads or unloads fast,
  * n = ceil(v / v_fine) up to sim.contact_substeps, v the fastest normal speed found: the
  * peak-force error (pi / 2) k (dt / n) v then stays below the vehicle's weight, the bound the
@@ -98,36 +133,16 @@ int dr_sim_want_substeps(const dr_model *m, const dr_state *s, double gap, doubl
      sub-stepped slow approaches before their contact (2 steps + 2 mm: a foot at 0.4 m/s was
      sub-stepped 7 ms before it touched) */
   double vf = fine_speed(m), reach = m->dt, margin = 0.001, vmax = 0;
-  /* a part whose centre is higher above the ground than its size (bound, an L1 radius) plus
-     reach times a bound on any of its points' speed (L1 norms: |v| + |w| (|r| + bound)) plus
-     margin meets neither (a) nor (b): skip it without its lowest point (same decisions) */
-  double w1[DR_NBODY], v1[DR_NBODY], vtop = 0;
-  for (int b = 0; b < DR_NBODY; b++) {
-    w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
-    v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
-    /* no point of body b moves along z faster than |v_z| + |w|_1 |d|_inf, d its offset from the
-       CoM (|(w x d)_z| <= |w_x d_y| + |w_y d_x|), |d|_inf <= |d| <= part_reach */
-    vtop = fmax(vtop, fabs(s->vel[b][2]) + w1[b] * m->part_reach[b]);
-  }
+  /* a part that can meet neither (a) nor (b) is skipped without its lowest point (part_low_speed:
+     the same decisions) */
+  double w1[DR_NBODY], v1[DR_NBODY], vtop = speed_bounds(m, s, w1, v1);
   /* then neither (a) nor (b) can find a normal speed above v_fine: the same decision without the
      parts (1e-9 to spare for the rounding of the speeds the loop would compute) */
   if (vtop * (1 + 1e-9) <= vf) return 1;
   for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
-    int b = p->body;
-    double c[3], r[3], low[3], v[3];
-    m3_apply(r, s->R, m->part_rel[k]); /* the carriages keep the frame's attitude */
-    v3_add(c, s->pos[b], r);
-    double bound = p->shape == DR_SHAPE_BOX ? p->half[0] + p->half[1] + p->half[2] : p->half[0] + p->half[2];
-    double vbound = v1[b] + w1[b] * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + bound);
-    if (c[2] - s->ground_z - bound > reach * vbound + margin) continue;
-    part_lowest_point(p, s->R, c, low);
-    double z = low[2] - s->ground_z;
-    /* normal speed of the material point there */
-    v3_sub(r, low, s->pos[b]);
-    v3_cross(v, s->omega[b], r);
-    double vz = v[2] + s->vel[b][2];
-    if (z < 0 && fabs(vz) > vf && fabs(vz) > vmax && !slack_exit(m, s, p, -z, vz)) vmax = fabs(vz); /* (b) */
+    double z, vz;
+    if (!part_low_speed(m, s, k, w1, v1, reach, margin, &z, &vz)) continue;
+    if (z < 0 && fabs(vz) > vf && fabs(vz) > vmax && !slack_exit(m, s, &m->parts[k], -z, vz)) vmax = fabs(vz); /* (b) */
     if (-vz > vf && z < -vz * reach + margin && -vz > vmax) vmax = -vz;    /* (a) */
   }
   if (vmax <= vf) return 1;
@@ -226,28 +241,12 @@ double dr_sim_touchdown_time(const dr_model *m, const dr_state *s, double window
   const dr_spec *sp = &m->spec;
   if (!sp->ground_enabled || s->coasting) return INFINITY;
   double vf = fine_speed(m), margin = 0.001, tc = INFINITY;
-  double w1[DR_NBODY], v1[DR_NBODY], vtop = 0;
-  for (int b = 0; b < DR_NBODY; b++) {
-    w1[b] = fabs(s->omega[b][0]) + fabs(s->omega[b][1]) + fabs(s->omega[b][2]);
-    v1[b] = fabs(s->vel[b][0]) + fabs(s->vel[b][1]) + fabs(s->vel[b][2]);
-    vtop = fmax(vtop, fabs(s->vel[b][2]) + w1[b] * m->part_reach[b]);
-  }
+  double w1[DR_NBODY], v1[DR_NBODY], vtop = speed_bounds(m, s, w1, v1);
   if (vtop * (1 + 1e-9) <= vf) return INFINITY; /* no point is fast enough (as in dr_sim_want_substeps) */
   for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
-    int b = p->body;
-    double c[3], r[3], low[3], v[3];
-    m3_apply(r, s->R, m->part_rel[k]);
-    v3_add(c, s->pos[b], r);
-    double bound = p->shape == DR_SHAPE_BOX ? p->half[0] + p->half[1] + p->half[2] : p->half[0] + p->half[2];
-    double vbound = v1[b] + w1[b] * (fabs(r[0]) + fabs(r[1]) + fabs(r[2]) + bound);
-    if (c[2] - s->ground_z - bound > window * vbound + margin) continue;
-    part_lowest_point(p, s->R, c, low);
-    double z = low[2] - s->ground_z;
+    double z, vz;
+    if (!part_low_speed(m, s, k, w1, v1, window, margin, &z, &vz)) continue;
     if (z <= 0) continue; /* in the ground already */
-    v3_sub(r, low, s->pos[b]);
-    v3_cross(v, s->omega[b], r);
-    double vz = v[2] + s->vel[b][2];
     if (-vz <= vf || z + vz * window >= -DR_TOUCH_DEPTH) continue; /* slow, or stays out */
     double t = (z + DR_TOUCH_DEPTH) / -vz;
     if (t < tc) tc = t;
