@@ -298,25 +298,3 @@ dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen)
   dr_aero_table(m);
   return DR_OK;
 }
-
-void dr_model_print(const dr_model *m, FILE *f) {
-  fprintf(f, "parts (position of the part centre relative to the hub centre, body FLU, stage centred):\n");
-  fprintf(f, "  %-11s %-6s %-10s %9s %9s %9s %9s\n", "part", "class", "body", "mass kg", "x m", "y m", "z m");
-  for (int k = 0; k < m->n_parts; k++) {
-    const dr_part *p = &m->parts[k];
-    fprintf(f, "  %-11s %-6s %-10s %9.4f %9.4f %9.4f %9.4f\n", p->name, dr_class_names[p->cls],
-            m->body[p->body].name, p->mass, p->pos[0], p->pos[1], p->pos[2]);
-  }
-  fprintf(f, "bodies (CoM relative to the hub centre; principal inertia about the body CoM):\n");
-  for (int b = 0; b < DR_NBODY; b++) {
-    const dr_body_model *bm = &m->body[b];
-    fprintf(f, "  %-10s mass %.4f kg  com [%.4f %.4f %.4f] m  inertia [%.6f %.6f %.6f] kg m^2\n", bm->name,
-            bm->mass, bm->com[0], bm->com[1], bm->com[2], bm->inertia[0], bm->inertia[1], bm->inertia[2]);
-  }
-  fprintf(f, "total mass %.4f kg\n", m->total_mass);
-  fprintf(f, "system CoM [%.5f %.5f %.5f] m (relative to the hub centre, stage centred)\n", m->com[0], m->com[1],
-          m->com[2]);
-  fprintf(f, "system inertia about the CoM (kg m^2, body axes):\n");
-  for (int r = 0; r < 3; r++)
-    fprintf(f, "  [% .6f % .6f % .6f]\n", m->inertia[r * 3], m->inertia[r * 3 + 1], m->inertia[r * 3 + 2]);
-}

@@ -124,8 +124,6 @@ typedef struct dr_model {
 /* build the model; returns DR_OK, or DR_BAD_INPUT with a message for geometry that cannot
  * work (DR_FAIL: an internal inconsistency) */
 dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen);
-/* masses, CoMs and inertias of the parts and bodies, as `droprig rig` prints them */
-void dr_model_print(const dr_model *m, FILE *f);
 
 /* a scenario file into *spec: defaults, then path (a YAML file; may be NULL), then the nsets
  * `key=value` overrides of sets, then dr_spec_validate. DR_OK; DR_BAD_INPUT with a message
