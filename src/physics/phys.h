@@ -197,9 +197,6 @@ typedef struct dr_phys_alloc_info {
   long heap_blocks_unowned;   /* the same on threads with no arena (all threads) */
 } dr_phys_alloc_info;
 void dr_phys_alloc_stats(dr_phys_alloc_info *info);
-/* the box the broadphase holds for vehicle body b now (world, m; Bullet widens it to the pose
- * predicted one step ahead): 0, or -1 while the body is out of the world (locked in) */
-int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]);
 /* the solver's convergence diagnostic (droprig bench; read-only: results are bit-identical
  * with it on). For every step with contacts, after its last iteration: how far one more
  * iteration would still move a row (m/s, the largest per kind of row), in decade bins

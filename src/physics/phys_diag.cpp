@@ -113,12 +113,4 @@ long dr_phys_convergence(const dr_phys *p, int locked, long counts[3][DR_PHYS_CO
 
 double dr_phys_bullet_seconds(const dr_phys *p) { return p->bullet_seconds; }
 
-int dr_phys_broadphase_box(const dr_phys *p, int body, double lo[3], double hi[3]) {
-  const btBroadphaseProxy *bp = p->bodies[size_t(body)]->getBroadphaseHandle();
-  if (!bp) return -1;
-  out3(lo, bp->m_aabbMin);
-  out3(hi, bp->m_aabbMax);
-  return 0;
-}
-
 }  // extern "C"
