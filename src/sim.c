@@ -30,7 +30,7 @@ static void imu_window(const dr_model *m, dr_state *s, double h) {
   double wb[3], f[3], fb[3];
   double g_vec[3] = {0, 0, -m->spec.sim_gravity};
   m3_apply_t(wb, s->R, s->omega[0]);
-  v3_sub(f, s->accel_prev, g_vec);
+  v3_sub(f, s->accel_prev, g_vec); /* specific force: what an accelerometer measures */
   m3_apply_t(fb, s->R, f);
   dr_imu_integrate(&s->imu, &m->si, s->t, h, wb, fb, wb, fb);
 }
@@ -38,14 +38,10 @@ static void imu_window(const dr_model *m, dr_state *s, double h) {
 /* device on: IMU -> estimator -> controller -> stepper -> slider motors, every physics step */
 static void drive_device(const dr_model *m, dr_state *s, double h) {
   const dr_spec *sp = &m->spec;
-  double wb[3], f[3], fb[3];
-  m3_apply_t(wb, s->R, s->omega[0]);
-  double g_vec[3] = {0, 0, -sp->sim_gravity};
-  v3_sub(f, s->accel_prev, g_vec); /* specific force: what an accelerometer measures */
-  m3_apply_t(fb, s->R, f);
   dr_imu_reading rd;
-  /* the sample at release from the state now; the later ones from the steps' means (imu_window) */
-  if (s->imu.n_taken == 0) dr_imu_integrate(&s->imu, &m->si, s->t, 0.0, wb, fb, wb, fb);
+  /* the sample at release from the state now (an empty window); the later ones from the steps'
+     means (imu_window after each step) */
+  if (s->imu.n_taken == 0) imu_window(m, s, 0.0);
   if (dr_imu_deliver(&s->imu, &m->si, s->t, &rd)) {
     dr_estimator_update(&s->est, &m->si, &rd, rd.dt);
     /* touchdown as the firmware sees it: a specific-force spike (free fall reads ~0, rest 1 g) */
