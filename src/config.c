@@ -54,24 +54,23 @@ static dr_rc add_entry(dr_config_doc *doc, const char *key, const char *value, c
   return 0;
 }
 
-/* a regular file of at most DR_CONFIG_MAX_BYTES without NUL bytes: directories, devices
- * (/dev/zero) and FIFOs are refused before anything is read from them */
-static dr_rc read_file_text(const char *path, char **out, size_t *len, char *err, size_t errlen) {
+/* config.h: directories, devices (/dev/zero) and FIFOs are refused before anything is read */
+dr_rc dr_read_text_file(const char *path, const char *what, char **out, size_t *len, char *err, size_t errlen) {
   *out = NULL;
   int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC); /* O_NONBLOCK: a FIFO must not hang */
   if (fd < 0) {
-    snprintf(err, errlen, "%s: cannot open config file: %s", path, strerror(errno));
+    snprintf(err, errlen, "%s: cannot open %s: %s", path, what, strerror(errno));
     return DR_BAD_INPUT;
   }
   struct stat st;
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    snprintf(err, errlen, "%s: cannot open config file: %s", path,
+    snprintf(err, errlen, "%s: cannot open %s: %s", path, what,
              S_ISDIR(st.st_mode) ? "is a directory" : "not a regular file (a device, FIFO or socket)");
     close(fd);
     return DR_BAD_INPUT;
   }
   if ((size_t)st.st_size > DR_CONFIG_MAX_BYTES) {
-    snprintf(err, errlen, "%s: config file is %lld bytes, more than the %zu allowed", path,
+    snprintf(err, errlen, "%s: %s is %lld bytes, more than the %zu allowed", path, what,
              (long long)st.st_size, DR_CONFIG_MAX_BYTES);
     close(fd);
     return DR_BAD_INPUT;
@@ -87,7 +86,7 @@ static dr_rc read_file_text(const char *path, char **out, size_t *len, char *err
     ssize_t got = read(fd, buf + n, cap - n - 1);
     if (got < 0 && errno == EINTR) continue;
     if (got < 0) {
-      snprintf(err, errlen, "%s: cannot read config file: %s", path, strerror(errno));
+      snprintf(err, errlen, "%s: cannot read %s: %s", path, what, strerror(errno));
       free(buf);
       close(fd);
       return DR_BAD_INPUT;
@@ -95,7 +94,7 @@ static dr_rc read_file_text(const char *path, char **out, size_t *len, char *err
     if (got == 0) break;
     n += (size_t)got;
     if (n > DR_CONFIG_MAX_BYTES) {
-      snprintf(err, errlen, "%s: config file is more than the %zu bytes allowed", path, DR_CONFIG_MAX_BYTES);
+      snprintf(err, errlen, "%s: %s is more than the %zu bytes allowed", path, what, DR_CONFIG_MAX_BYTES);
       free(buf);
       close(fd);
       return DR_BAD_INPUT;
@@ -366,7 +365,7 @@ static dr_rc load_text(const char *path, char *text, size_t len, dr_config_doc *
 static dr_rc load_file(const char *path, dr_config_doc *doc, int depth, char *err, size_t errlen) {
   char *text = NULL;
   size_t len = 0;
-  dr_rc rc = read_file_text(path, &text, &len, err, errlen);
+  dr_rc rc = dr_read_text_file(path, "config file", &text, &len, err, errlen);
   if (rc) return rc;
   return load_text(path, text, len, doc, depth, 1, err, errlen);
 }

@@ -40,6 +40,9 @@ typedef struct dr_config_doc {
   char *text;      /* the top file's text, verbatim */
 } dr_config_doc;
 
+/* the text of a regular file of at most 1 MiB without NUL bytes, NUL-terminated, into *out (malloc;
+ * the caller frees) and its length *len; messages name the file and call it what ("config file") */
+dr_rc dr_read_text_file(const char *path, const char *what, char **out, size_t *len, char *err, size_t errlen);
 dr_rc dr_config_read(const char *path, dr_config_doc *doc, char *err, size_t errlen);
 /* the same reader over a text held in memory (a stored attribute): name stands for the
  * file in entries and messages ("NAME:LINE"); `include:` is refused */

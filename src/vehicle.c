@@ -11,10 +11,10 @@
 #include <sys/stat.h>
 #include <yaml.h>
 
+#include "config.h"
 #include "mathx.h"
 #include "urdf.h"
 
-#define DR_VEHICLE_MAX_BYTES ((size_t)1 << 20)
 /* the device adds its guide (when the file has no place for it) and three parts */
 #define DR_VEHICLE_DEVICE_PARTS 4
 
@@ -51,40 +51,6 @@ static void sphere_inertia(dr_part *p) {
   memset(p->inertia, 0, sizeof p->inertia);
   p->inertia[0] = p->inertia[4] = p->inertia[8] = I;
   p->inertia_given = 1;
-}
-
-static dr_rc read_text(const char *path, char **out, size_t *len, char *err, size_t errlen) {
-  struct stat st;
-  if (stat(path, &st) != 0) {
-    snprintf(err, errlen, "%s: cannot read the vehicle file: %s", path, strerror(errno));
-    return DR_BAD_INPUT;
-  }
-  if (!S_ISREG(st.st_mode) || (size_t)st.st_size > DR_VEHICLE_MAX_BYTES) {
-    snprintf(err, errlen, "%s: not a regular file of at most 1 MiB", path);
-    return DR_BAD_INPUT;
-  }
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    snprintf(err, errlen, "%s: cannot read the vehicle file: %s", path, strerror(errno));
-    return DR_BAD_INPUT;
-  }
-  char *t = malloc((size_t)st.st_size + 1);
-  if (!t) {
-    fclose(f);
-    snprintf(err, errlen, "%s: out of memory", path);
-    return DR_FAIL;
-  }
-  size_t n = fread(t, 1, (size_t)st.st_size, f);
-  fclose(f);
-  t[n] = '\0';
-  if (memchr(t, '\0', n)) {
-    free(t);
-    snprintf(err, errlen, "%s: holds a NUL byte: not a YAML vehicle file", path);
-    return DR_BAD_INPUT;
-  }
-  *out = t;
-  *len = n;
-  return DR_OK;
 }
 
 /* ---- the YAML part list ---- */
@@ -356,7 +322,7 @@ dr_rc dr_vehicle_load(const char *path, dr_vehicle *v, char *err, size_t errlen)
   snprintf(v->source, sizeof v->source, "%s", path);
   char *text;
   size_t len;
-  dr_rc rc = read_text(path, &text, &len, err, errlen);
+  dr_rc rc = dr_read_text_file(path, "vehicle file", &text, &len, err, errlen);
   if (rc) return rc;
   yaml_parser_t parser;
   yaml_document_t doc;
