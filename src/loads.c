@@ -7,13 +7,8 @@
 #include "mathx.h"
 
 int dr_part_of_child(const dr_model *m, int body, int child) {
-  int seen = 0;
-  for (int k = 0; k < m->n_parts; k++) {
-    if (m->parts[k].body != body) continue;
-    if (seen == child) return k;
-    seen++;
-  }
-  return -1;
+  if (body < 0 || body >= DR_NBODY || child < 0 || child >= DR_MAX_PARTS) return -1;
+  return m->child_part[body][child];
 }
 
 /* m/s, world velocity of the battery's centre */

@@ -204,11 +204,20 @@ static dr_rc builtin_parts(const dr_spec *spec, dr_model *m, char *err, size_t e
 }
 
 /* the per-leg and per-prop indices, from the parts' classes and indices, the same for every
- * source of the parts (builtin_parts, a vehicle file, a URDF): gear_part, gear_child and
- * prop_child (-1 where the vehicle has no such part). Frame parts are the frame compound's
- * children, in order (sim_setup.c add_shapes), so a frame part's child index is its index. */
+ * source of the parts (builtin_parts, a vehicle file, a URDF): gear_part, gear_child,
+ * prop_child (-1 where the vehicle has no such part) and child_part. Frame parts are the frame
+ * compound's children, in order (sim_setup.c add_shapes), so a frame part's child index is its
+ * index. */
 static dr_rc part_indices(dr_model *m, char *err, size_t errlen) {
   for (int i = 0; i < DR_NARM; i++) m->gear_part[i] = m->gear_child[i] = m->prop_child[i] = -1;
+  /* a body's compound holds its parts in part order (sim_setup.c add_shapes) */
+  int nchild[DR_NBODY] = {0};
+  for (int b = 0; b < DR_NBODY; b++)
+    for (int c = 0; c < DR_MAX_PARTS; c++) m->child_part[b][c] = -1;
+  for (int k = 0; k < m->n_parts; k++) {
+    int b = m->parts[k].body;
+    if (b >= 0 && b < DR_NBODY) m->child_part[b][nchild[b]++] = k;
+  }
   for (int k = 0; k < m->n_frame_parts; k++) {
     const dr_part *p = &m->parts[k];
     int *slot = p->cls == DR_CLASS_GEAR ? m->gear_part : p->cls == DR_CLASS_PROP ? m->prop_child : NULL;

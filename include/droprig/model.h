@@ -112,6 +112,7 @@ typedef struct dr_model {
   int gear_child[DR_NARM];            /* its child index in the frame compound */
   int battery_part;                   /* part index of the battery */
   int prop_child[DR_NARM];            /* child index of prop disc i in the frame compound (-1: no discs) */
+  int child_part[DR_NBODY][DR_MAX_PARTS]; /* part index of child c of body b's compound (-1: none; dr_part_of_child) */
   int n_drag;                         /* parts with drag (src/aero.c) */
   dr_drag_part drag[DR_MAX_PARTS];
   /* derived simulation constants */
