@@ -112,6 +112,7 @@ typedef struct dr_model {
   int gear_child[DR_NARM];            /* its child index in the frame compound */
   int battery_part;                   /* part index of the battery */
   int prop_child[DR_NARM];            /* child index of prop disc i in the frame compound (-1: no discs) */
+  int child_part[DR_NBODY][DR_MAX_PARTS]; /* part index of child c of body b's compound (-1: none; dr_part_of_child) */
   int n_drag;                         /* parts with drag (src/aero.c) */
   dr_drag_part drag[DR_MAX_PARTS];
   /* derived simulation constants */
@@ -124,8 +125,6 @@ typedef struct dr_model {
 /* build the model; returns DR_OK, or DR_BAD_INPUT with a message for geometry that cannot
  * work (DR_FAIL: an internal inconsistency) */
 dr_rc dr_model_build(const dr_spec *spec, dr_model *m, char *err, size_t errlen);
-/* masses, CoMs and inertias of the parts and bodies, as `droprig rig` prints them */
-void dr_model_print(const dr_model *m, FILE *f);
 
 /* a scenario file into *spec: defaults, then path (a YAML file; may be NULL), then the nsets
  * `key=value` overrides of sets, then dr_spec_validate. DR_OK; DR_BAD_INPUT with a message
