@@ -136,6 +136,15 @@ static inline void cu_write_text(const char *path, const char *text) {
   fclose(f);
 }
 
+/* 1 when the file log (a child's output) contains s; what it holds said otherwise */
+static inline int cu_log_has(const char *log, const char *s) {
+  char *t = cu_read_text(log);
+  int r = strstr(t, s) != NULL;
+  if (!r) fprintf(stderr, "  log lacks '%s': %s\n", s, t);
+  free(t);
+  return r;
+}
+
 static inline int cu_exists(const char *path) {
   struct stat st;
   return stat(path, &st) == 0;

@@ -54,14 +54,6 @@ static void write_study(int trials) {
   cu_write_text(study, text);
 }
 
-static int log_has(const char *s) {
-  char *t = cu_read_text(log_path);
-  int r = strstr(t, s) != NULL;
-  if (!r) fprintf(stderr, "  log lacks '%s': %s\n", s, t);
-  free(t);
-  return r;
-}
-
 /* the names in dir, sorted and joined by spaces (to see that nothing was written) */
 static void listing(const char *d, char *buf, size_t n) {
   char cmd[600];
@@ -137,7 +129,7 @@ static void test_fifo_never_replaced(void) {
     struct stat st;
     int still = stat(fifo, &st) == 0 && S_ISFIFO(st.st_mode);
     if (rc != 2 || !still) fprintf(stderr, "  %s -o FIFO --force: exit %d, %s\n", cases[k][0], rc, still ? "kept" : "replaced");
-    ENSURE(rc == 2 && still && log_has("is a FIFO"));
+    ENSURE(rc == 2 && still && cu_log_has(log_path, "is a FIFO"));
     if (!still) {
       unlink(fifo);
       mkfifo(fifo, 0644);
@@ -153,7 +145,8 @@ static void test_store_timeseries_range(void) {
   cu_write_text(c2, "sim.after_contact: 0.1\nrelease.height: 1.0\ncampaign:\n  trials: 4\n  seed: 2\n"
                    "  store_timeseries: [1, 99999999]\ndispersions:\n  release.roll: uniform(-10, 10)\n");
   ENSURE(cu_run(log_path, "campaign", "-c", c2, "-o", out, "--quiet", NULL) == 2);
-  ENSURE(log_has("campaign.store_timeseries") && log_has("99999999") && log_has("ts.yaml"));
+  ENSURE(cu_log_has(log_path, "campaign.store_timeseries") && cu_log_has(log_path, "99999999") &&
+         cu_log_has(log_path, "ts.yaml"));
   ENSURE(!cu_exists(out));
   ENSURE(cu_run(log_path, "config", "-c", c2, NULL) == 2);
 }
@@ -219,7 +212,7 @@ static void test_sweep_lock(void) {
   fprintf(stderr, "  second sweep: exit %d (the first %s when it started)\n", second,
           running ? "running" : "already finished: nothing to test");
   if (running) {
-    ENSURE(second == 2 && log_has("is locked") && log_has("sweep"));
+    ENSURE(second == 2 && cu_log_has(log_path, "is locked") && cu_log_has(log_path, "sweep"));
     ENSURE(cu_exists(parts)); /* the first one's point files untouched */
     ENSURE(cu_wait(pid) == 0);
     ENSURE(cu_exists(out) && !cu_exists(parts) && !cu_exists(lock));
@@ -235,7 +228,7 @@ static void test_sweep_full_disk(void) {
   const char *args[] = {"sweep", "-c", study, "-o", out, "--quiet", "--threads", "2", NULL};
   int rc = cu_run_limited(log_path, 300000, args);
   fprintf(stderr, "  sweep with 300 kB per file: exit %d\n", rc);
-  ENSURE(rc == 1 && log_has("journal") && !cu_exists(out));
+  ENSURE(rc == 1 && cu_log_has(log_path, "journal") && !cu_exists(out));
   ENSURE(cu_run(log_path, "sweep", "-c", study, "-o", out, "--quiet", "--resume", NULL) == 0);
   ENSURE(cu_exists(out) && !cu_exists(parts));
   /* a full file system for the point files only: the first point file cannot be written */
@@ -256,7 +249,7 @@ static void test_sweep_full_disk(void) {
   snprintf(out2, sizeof out2, "%s/sw.h5", mnt);
   rc = cu_run(log_path, "sweep", "-c", study, "-o", out2, "--quiet", NULL);
   fprintf(stderr, "  sweep into a full tmpfs: exit %d\n", rc);
-  ENSURE(rc == 1 && log_has("point_0.yaml") && log_has("No space left"));
+  ENSURE(rc == 1 && cu_log_has(log_path, "point_0.yaml") && cu_log_has(log_path, "No space left"));
   umount2(mnt, MNT_DETACH);
   rmdir(mnt);
 }

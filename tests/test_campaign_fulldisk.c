@@ -32,14 +32,6 @@ static long file_size(const char *p) {
   return stat(p, &st) == 0 ? (long)st.st_size : -1;
 }
 
-static int log_has(const char *s) {
-  char *t = cu_read_text(log_path);
-  int r = strstr(t, s) != NULL;
-  if (!r) fprintf(stderr, "  log lacks '%s': %s\n", s, t);
-  free(t);
-  return r;
-}
-
 /* trials the last run says it ran ("N trials run"), -1 if not said */
 static int trials_run(void) {
   char *t = cu_read_text(log_path);
@@ -62,8 +54,8 @@ static long limited_campaign(long limit, int expect_all_journalled) {
   const char *args[] = {"campaign", "-c", cfg, "-o", out, "--threads", "2", "--quiet", NULL};
   int st = cu_run_limited(log_path, limit, args);
   ENSURE(st == 1);
-  ENSURE(log_has(out));
-  ENSURE(log_has("File too large"));
+  ENSURE(cu_log_has(log_path, out));
+  ENSURE(cu_log_has(log_path, "File too large"));
   ENSURE(!cu_exists(out) || cu_distinct_rows(out) >= 0);
   long js = file_size(journal);
   ENSURE(js > 0);
@@ -103,7 +95,7 @@ static void test_full_disk_merge(void) {
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", s1, "--shard", "1/2", "--quiet", NULL) == 0);
   const char *args[] = {"merge", s0, s1, "-o", all, NULL};
   ENSURE(cu_run_limited(log_path, file_size(ref) / 2, args) == 1);
-  ENSURE(log_has(all) && log_has("File too large"));
+  ENSURE(cu_log_has(log_path, all) && cu_log_has(log_path, "File too large"));
   ENSURE(!cu_exists(all));
   /* no temporary left either */
   char cmd[1400];
@@ -111,7 +103,7 @@ static void test_full_disk_merge(void) {
   ENSURE(system(cmd) != 0);
   /* a missing shard: exit 1 and nothing written, unless --allow-partial */
   ENSURE(cu_run(log_path, "merge", s0, "-o", all, NULL) == 1);
-  ENSURE(log_has("--allow-partial") && !cu_exists(all));
+  ENSURE(cu_log_has(log_path, "--allow-partial") && !cu_exists(all));
   ENSURE(cu_run(log_path, "merge", s0, "-o", all, "--allow-partial", NULL) == 0);
   ENSURE(cu_distinct_rows(all) == 16);
   double complete = -1;

@@ -44,14 +44,6 @@ static int resume(void) {
   return cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--threads", "2", "--quiet", NULL);
 }
 
-static int log_has(const char *s) {
-  char *t = cu_read_text(log_path);
-  int r = strstr(t, s) != NULL;
-  if (!r) fprintf(stderr, "  log lacks '%s': %s\n", s, t);
-  free(t);
-  return r;
-}
-
 static void phase(const char *name, const char *call, int when, int finishing) {
   const char *sigs[2] = {"INT", "TERM"};
   for (int k = 0; k < 2; k++) {
@@ -60,13 +52,13 @@ static void phase(const char *name, const char *call, int when, int finishing) {
     remove(journal);
     int st = run_signalled(call, sigs[k], when);
     ENSURE(st == (k ? 143 : 130));
-    ENSURE(log_has(k ? "SIGTERM" : "SIGINT"));
+    ENSURE(cu_log_has(log_path, k ? "SIGTERM" : "SIGINT"));
     int rows = cu_exists(out) ? cu_distinct_rows(out) : -1;
     ENSURE(rows >= 0); /* a complete (checkpoint or finished) file */
     if (finishing) {
-      ENSURE(log_has("complete") && !cu_exists(journal) && cu_same_trials(out, ref));
+      ENSURE(cu_log_has(log_path, "complete") && !cu_exists(journal) && cu_same_trials(out, ref));
     } else {
-      ENSURE(log_has("--resume") && cu_exists(journal) && rows < 8);
+      ENSURE(cu_log_has(log_path, "--resume") && cu_exists(journal) && rows < 8);
       ENSURE(resume() == 0);
       ENSURE(cu_same_trials(out, ref) && !cu_exists(journal));
     }
@@ -82,7 +74,7 @@ static void test_signal_phases(void) {
     remove(journal);
     const char *args[] = {"campaign", "-c", cfg, "-o", out, "--quiet", NULL};
     ENSURE(su_run_path(log_path, "/dev/null", cfg, "openat", "openat", sigs[k], 1, args) == (k ? 143 : 130));
-    ENSURE(log_has("nothing was written") && !cu_exists(out) && !cu_exists(journal));
+    ENSURE(cu_log_has(log_path, "nothing was written") && !cu_exists(out) && !cu_exists(journal));
   }
   phase("start", "ftruncate", 1, 0);
   phase("middle", "fsync", 8, 0);
@@ -105,7 +97,7 @@ static void test_refused_resume_writes_nothing(void) {
   snprintf(cmd, sizeof cmd, "cp %s %s && cp %s %s", out, save_out, journal, save_j);
   ENSURE(system(cmd) == 0);
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--seed", "10", NULL) == 2);
-  ENSURE(log_has("seed"));
+  ENSURE(cu_log_has(log_path, "seed"));
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--trials", "7", NULL) == 2);
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, NULL) == 2); /* neither --resume nor --force */
   ENSURE(same_bytes(out, save_out) && same_bytes(journal, save_j));
@@ -116,7 +108,7 @@ static void test_refused_resume_writes_nothing(void) {
   struct stat a, b;
   ENSURE(stat(out, &a) == 0);
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", NULL) == 0);
-  ENSURE(log_has("already complete"));
+  ENSURE(cu_log_has(log_path, "already complete"));
   ENSURE(stat(out, &b) == 0 && a.st_ino == b.st_ino && same_bytes(out, save_out) && !cu_exists(journal));
   remove(save_out);
   remove(save_j);
@@ -140,7 +132,7 @@ static void test_force_takes_the_lock_first(void) {
   }
   ENSURE(cu_exists(journal));
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--force", "--quiet", NULL) == 2);
-  ENSURE(log_has("locked"));
+  ENSURE(cu_log_has(log_path, "locked"));
   ENSURE(cu_run(log_path, "campaign", "-c", cfg, "-o", out, "--resume", "--quiet", NULL) == 2);
   ENSURE(cu_wait(pid) == 0); /* the first one is untouched and finishes */
   ENSURE(cu_same_trials(out, ref) && !cu_exists(journal));
@@ -165,7 +157,7 @@ static void test_max_failed(void) {
   snprintf(lim, sizeof lim, "%d", failed - 1);
   ENSURE(cu_run(log_path, "campaign", "-c", mf_cfg, "-o", mout, "--force", "--threads", "1", "--max-failed", lim,
                 "--quiet", NULL) == 1);
-  ENSURE(log_has("--max-failed"));
+  ENSURE(cu_log_has(log_path, "--max-failed"));
   ENSURE(cu_distinct_rows(mout) >= 1 && cu_distinct_rows(mout) <= 12);
   ENSURE(cu_run(log_path, "campaign", "-c", mf_cfg, "-o", mout, "--resume", "--quiet", NULL) == 0);
   ENSURE(cu_same_trials(mout, mref));
