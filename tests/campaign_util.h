@@ -21,6 +21,20 @@
 
 #define CU_MAX_ARGS 32
 
+/* 1 in an AddressSanitizer build (gcc or clang), where shadow memory and quarantine make a
+ * child's peak RSS meaningless; 0 otherwise. A value, not only #ifdef, so that the tests it
+ * skips still compile. */
+#if defined(__SANITIZE_ADDRESS__)
+#define CU_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CU_SANITIZED 1
+#endif
+#endif
+#ifndef CU_SANITIZED
+#define CU_SANITIZED 0
+#endif
+
 static inline const char *cu_bin(void) {
   const char *b = getenv("DROPRIG_BIN");
   if (!b || !b[0]) {

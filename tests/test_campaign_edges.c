@@ -19,17 +19,6 @@
 
 #include "dr_test.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define DR_MEM_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DR_MEM_SANITIZED 1
-#endif
-#endif
-#ifndef DR_MEM_SANITIZED
-#define DR_MEM_SANITIZED 0
-#endif
-
 static char dir[256], cfg[CU_PATH], study[CU_PATH], log_path[CU_PATH], good[CU_PATH];
 
 static const char *cfg_text =
@@ -298,7 +287,7 @@ static long dry_peak_kb(int n) {
 }
 
 static void test_dry_run_memory(void) {
-  if (DR_MEM_SANITIZED) {
+  if (CU_SANITIZED) {
     fprintf(stderr, "  sanitizer build: RSS meaningless, skipped\n");
     return;
   }

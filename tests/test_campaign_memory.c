@@ -15,17 +15,6 @@
 #define DR_MEM_N 800            /* trials of the small run; the large one runs 4 times as many */
 #define DR_MEM_PER_TRIAL 1024.0 /* bytes of peak RSS per extra trial allowed */
 
-#if defined(__SANITIZE_ADDRESS__)
-#define DR_MEM_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DR_MEM_SANITIZED 1
-#endif
-#endif
-#ifndef DR_MEM_SANITIZED
-#define DR_MEM_SANITIZED 0
-#endif
-
 static const char *cfg_text =
     "release.height: 0.1\n"
     "sim.after_contact: 0.02\n"
@@ -89,7 +78,7 @@ static void test_peak_rss_per_trial(void) {
 
 int main(void) {
   /* a test of the build, not #if: the skipped test still compiles (-DDROPRIG_WERROR=ON) */
-  if (DR_MEM_SANITIZED) {
+  if (CU_SANITIZED) {
     printf("skipped: the sanitizer's shadow memory and quarantine make RSS meaningless\n");
     return 77;
   }
