@@ -46,4 +46,24 @@ static int dr_test_failed = 0;
            dr_test_failed, dr_test_checks),                                            \
    dr_test_failed ? EXIT_FAILURE : EXIT_SUCCESS)
 
+/* the whole file at path, NUL-terminated (free it); NULL when it does not open or reads
+ * short. len (may be NULL) receives its size in bytes, 0 with NULL. */
+static inline char *dr_test_slurp(const char *path, size_t *len) {
+  FILE *f = fopen(path, "rb");
+  if (len) *len = 0;
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *s = n >= 0 ? malloc((size_t)n + 1) : NULL;
+  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
+    free(s);
+    s = NULL;
+  }
+  fclose(f);
+  if (s) s[n] = '\0';
+  if (len && s) *len = (size_t)n;
+  return s;
+}
+
 #endif

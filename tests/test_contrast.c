@@ -24,18 +24,6 @@ static int sh(const char *fmt, const char *a, const char *b, const char *c) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-static char *slurp(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *s = calloc((size_t)n + 1, 1);
-  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) s[0] = 0;
-  fclose(f);
-  return s;
-}
-
 static const char *bin, *src;
 
 static void campaigns_contrast_and_label(void) {
@@ -72,7 +60,7 @@ static void campaigns_contrast_and_label(void) {
 
   /* the contrast, either order; the same model twice is bad input */
   ENSURE(sh("%s contrast ct_red.h5 ct_full.h5 -o ct_out.md%s%s", bin, "", "") == 0);
-  char *md = slurp("ct_out.md");
+  char *md = dr_test_slurp("ct_out.md", NULL);
   ENSURE(md != NULL);
   if (md) {
     ENSURE(strstr(md, "| paper_reduced (eqs. 15-16) | device off") != NULL);
@@ -87,7 +75,7 @@ static void campaigns_contrast_and_label(void) {
 
   /* the report of a reduced campaign says so right after its title; a full one does not */
   ENSURE(sh("%s report ct_red.h5 -o ct_rep --format md --no-render >/dev/null%s%s", bin, "", "") == 0);
-  char *rep = slurp("ct_rep/report.md");
+  char *rep = dr_test_slurp("ct_rep/report.md", NULL);
   ENSURE(rep != NULL);
   if (rep) {
     const char *note = strstr(rep, "Model: paper_reduced.");
@@ -96,7 +84,7 @@ static void campaigns_contrast_and_label(void) {
   }
   free(rep);
   ENSURE(sh("%s report ct_full.h5 -o ct_rep --format md --no-render --force >/dev/null%s%s", bin, "", "") == 0);
-  rep = slurp("ct_rep/report.md");
+  rep = dr_test_slurp("ct_rep/report.md", NULL);
   ENSURE(rep && !strstr(rep, "Model: paper_reduced."));
   free(rep);
 }

@@ -51,23 +51,6 @@ static double urand(int index, int stream) {
   return (double)(mix64(((uint64_t)index << 8) ^ (uint64_t)stream) >> 11) * 0x1.0p-53;
 }
 
-static char *slurp(const char *path, size_t *len) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *s = malloc((size_t)n + 1);
-  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
-    free(s);
-    s = NULL;
-  }
-  fclose(f);
-  if (s) s[n] = '\0';
-  if (len) *len = s ? (size_t)n : 0;
-  return s;
-}
-
 static int file_exists(const char *p) {
   struct stat st;
   return stat(p, &st) == 0;
@@ -581,7 +564,7 @@ static void check_summary_numbers(const char *h5, const char *md) {
 
 static size_t count_lines(const char *path) {
   size_t len = 0, lines = 0;
-  char *s = slurp(path, &len);
+  char *s = dr_test_slurp(path, &len);
   if (!s) return 0;
   for (size_t i = 0; i < len; i++) lines += s[i] == '\n';
   free(s);
@@ -650,9 +633,9 @@ static int html_img(const char *html, const char *file, int w, int h) {
 static void check_report(const char *h5, const char *dir, size_t ntrials, int full) {
   char path[1024];
   snprintf(path, sizeof path, "%s/report.md", dir);
-  char *md = slurp(path, NULL);
+  char *md = dr_test_slurp(path, NULL);
   snprintf(path, sizeof path, "%s/report.html", dir);
-  char *html = slurp(path, NULL);
+  char *html = dr_test_slurp(path, NULL);
   ENSURE(md && html);
   if (!md || !html) {
     free(md);
@@ -713,11 +696,11 @@ static void test_synthetic(void) {
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
   check_report(h5, dir, (size_t)n, 1);
-  char *md = slurp("test_report_syn/report.md", NULL);
+  char *md = dr_test_slurp("test_report_syn/report.md", NULL);
   ENSURE(md && strstr(md, "The filmstrips were not rendered: no renderer was given to the report.\n"));
   free(md);
   /* the CSV header expands arrays and keeps every column */
-  char *csv = slurp("test_report_syn/trials.csv", NULL);
+  char *csv = dr_test_slurp("test_report_syn/trials.csv", NULL);
   ENSURE(csv && strncmp(csv, "index,status,draw,device,cfg_release_height,", 44) == 0);
   ENSURE(csv && strstr(csv, ",com_0,com_1,com_2,inertia_0,") != NULL);
   ENSURE(csv && strstr(csv, ",loads_arm_root_moment_max_3,") != NULL);
@@ -770,7 +753,8 @@ static void test_filmstrip_section(void) {
   ENSURE(rc == DR_REPORT_OK);
   ENSURE(ff.calls == 2 && ff.index[0] == 0 && ff.index[1] == 1);
   ENSURE(!strcmp(ff.label[0], "DEVICE OFF\ntrial 0") && !strcmp(ff.label[1], "DEVICE ON\ntrial 1"));
-  char *md = slurp("test_report_film/report.md", NULL), *html = slurp("test_report_film/report.html", NULL);
+  char *md = dr_test_slurp("test_report_film/report.md", NULL);
+  char *html = dr_test_slurp("test_report_film/report.html", NULL);
   ENSURE(md && strstr(md, "\n## 8. Filmstrips\n") && strstr(md, "### 8.1 Device off") && strstr(md, "### 8.2 Device on"));
   ENSURE(md && strstr(md, "They are the trials of section 5 (one dispersion draw with the device off and on)."));
   ENSURE(md && strstr(md, "![Trial 0, device off (controller mode center), draw 0: release 15 m, tilt at impact "));
@@ -794,7 +778,7 @@ static void test_filmstrip_section(void) {
   ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_BAD_INPUT);
   ENSURE(strstr(err, "filmstrip_on.png") && strstr(err, "--force"));
   ENSURE(ff.calls == 0 && !file_exists("test_report_film2/report.md"));
-  char *old = slurp("test_report_film2/filmstrip_on.png", NULL);
+  char *old = dr_test_slurp("test_report_film2/filmstrip_on.png", NULL);
   ENSURE(old && !strcmp(old, "old"));
   free(old);
 
@@ -803,7 +787,7 @@ static void test_filmstrip_section(void) {
   o.force = 1;
   ff.fail_index = 1;
   ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_OK);
-  md = slurp("test_report_film2/report.md", NULL);
+  md = dr_test_slurp("test_report_film2/report.md", NULL);
   ENSURE(md && strstr(md, "](filmstrip_off.png)") && !strstr(md, "](filmstrip_on.png)"));
   ENSURE(md && strstr(md, "Trial 1 was not rendered: stand-in failure for trial 1.\n"));
   ENSURE(!file_exists("test_report_film2/filmstrip_on.png") && !file_exists("test_report_film2/.filmstrip_on.png.tmp"));
@@ -813,7 +797,7 @@ static void test_filmstrip_section(void) {
   o.filmstrip = NULL;
   o.no_filmstrip_reason = "`--no-render` was given";
   ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_OK);
-  md = slurp("test_report_film2/report.md", NULL);
+  md = dr_test_slurp("test_report_film2/report.md", NULL);
   ENSURE(md && strstr(md, "The filmstrips were not rendered: `--no-render` was given.\n"));
   ENSURE(md && !strstr(md, "### 8.1"));
   ENSURE(!file_exists("test_report_film2/filmstrip_off.png")); /* stale */
@@ -838,10 +822,10 @@ static void test_minimal_file(void) {
   check_report(h5, dir, (size_t)n, 0);
   /* no time series: the first ok device-off trial and its twin */
   ENSURE(ff.calls == 2 && ff.index[0] == 0 && ff.index[1] == 1);
-  char *m0 = slurp("test_report_min/report.md", NULL);
+  char *m0 = dr_test_slurp("test_report_min/report.md", NULL);
   ENSURE(m0 && strstr(m0, "They are the first device-off trial with status ok and its paired twin"));
   free(m0);
-  char *md = slurp("test_report_min/report.md", NULL);
+  char *md = dr_test_slurp("test_report_min/report.md", NULL);
   ENSURE(md && strstr(md, "No `/timeseries` in this file") != NULL);
   ENSURE(md && strstr(md, "`/summary/retention` is not in this file") != NULL);
   ENSURE(md && strstr(md, "computed from `/trials` (`/summary/orientation` is not in this file)") != NULL);
@@ -878,7 +862,7 @@ static void test_unfinished(void) {
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
   ENSURE(count_lines("test_report_unfinished/trials.csv") == 20 + 1);
-  char *md = slurp("test_report_unfinished/report.md", NULL);
+  char *md = dr_test_slurp("test_report_unfinished/report.md", NULL);
   ENSURE(md && strstr(md, "| trials in the file | 20 |") != NULL);
   ENSURE(md && strstr(md, "holds 21 rows that are not sorted by index or repeat an index") != NULL);
   ENSURE(md && strstr(md, "computed from `/trials` (`/summary/retention` is not in this file)") != NULL);
@@ -896,7 +880,7 @@ static void test_paper_not_found(void) {
   char err[2048] = "";
   ENSURE(dr_report_write(&o, err, sizeof err) == DR_REPORT_OK);
   unsetenv("DROPRIG_DATA_DIR");
-  char *md = slurp("test_report_nopaper/report.md", NULL);
+  char *md = dr_test_slurp("test_report_nopaper/report.md", NULL);
   ENSURE(md && strstr(md, "Table 3 could not be read") != NULL);
   ENSURE(md && strstr(md, "/nonexistent/droprig-data") != NULL);
   ENSURE(!file_exists("test_report_nopaper/report.html")); /* md only */
@@ -920,7 +904,7 @@ static void test_cli(void) {
   fclose(f);
   snprintf(cmd, sizeof cmd, "'%s' report test_report_foreign.txt -o test_report_foreign_out 2> test_report_err.txt", b);
   ENSURE(run(cmd) == 2);
-  char *e = slurp("test_report_err.txt", NULL);
+  char *e = dr_test_slurp("test_report_err.txt", NULL);
   ENSURE(e && strstr(e, "test_report_foreign.txt") != NULL);
   free(e);
   ENSURE(!file_exists("test_report_foreign_out/report.md"));
@@ -936,7 +920,7 @@ static void test_cli(void) {
   H5Fclose(h);
   snprintf(cmd, sizeof cmd, "'%s' report test_report_foreign.h5 -o test_report_foreign_out 2> test_report_err.txt", b);
   ENSURE(run(cmd) == 2);
-  e = slurp("test_report_err.txt", NULL);
+  e = dr_test_slurp("test_report_err.txt", NULL);
   ENSURE(e && strstr(e, "test_report_foreign.h5") != NULL && strstr(e, "/trials") != NULL);
   free(e);
   /* missing file, bad options */
@@ -954,17 +938,17 @@ static void test_cli(void) {
   ENSURE(run(cmd) == 0);
   /* the synthetic file has no stored scenario to re-run (no campaign_resolved): section 8 and
    * one warning say so, and the report is written */
-  char *m0 = slurp("test_report_cli/report.md", NULL);
+  char *m0 = dr_test_slurp("test_report_cli/report.md", NULL);
   ENSURE(m0 && strstr(m0, "\n## 8. Filmstrips\n"));
   ENSURE(m0 && strstr(m0, "The filmstrips were not rendered: the trial cannot be re-run from this file ("));
   ENSURE(m0 && strstr(m0, "campaign_resolved"));
   free(m0);
-  e = slurp("test_report_err.txt", NULL);
+  e = dr_test_slurp("test_report_err.txt", NULL);
   ENSURE(e && strstr(e, "warning: filmstrip of trial 0 not rendered") && !strstr(e, "trial 1 not rendered"));
   free(e);
   ENSURE(!file_exists("test_report_cli/filmstrip_off.png") && !file_exists("test_report_cli/.filmstrip_off.png.tmp"));
   size_t len0 = 0;
-  char *before = slurp("test_report_cli/report.md", &len0);
+  char *before = dr_test_slurp("test_report_cli/report.md", &len0);
   FILE *g = fopen("test_report_cli/report.md", "a"); /* mark it: a rewrite would drop this */
   fputs("MARKER\n", g);
   fclose(g);
@@ -972,18 +956,18 @@ static void test_cli(void) {
   stat("test_report_cli/report.md", &st0);
   snprintf(cmd, sizeof cmd, "'%s' report test_report_syn.h5 -o %s 2> test_report_err.txt", b, dir);
   ENSURE(run(cmd) == 2);
-  e = slurp("test_report_err.txt", NULL);
+  e = dr_test_slurp("test_report_err.txt", NULL);
   ENSURE(e && strstr(e, "--force") != NULL && strstr(e, dir) != NULL);
   free(e);
   stat("test_report_cli/report.md", &st1);
-  char *after = slurp("test_report_cli/report.md", NULL);
+  char *after = dr_test_slurp("test_report_cli/report.md", NULL);
   ENSURE(after && strstr(after, "MARKER") != NULL);
   ENSURE(st0.st_mtime == st1.st_mtime && st0.st_size == st1.st_size);
   free(after);
   /* --force rewrites it */
   snprintf(cmd, sizeof cmd, "'%s' report test_report_syn.h5 -o %s --force -q", b, dir);
   ENSURE(run(cmd) == 0);
-  after = slurp("test_report_cli/report.md", NULL);
+  after = dr_test_slurp("test_report_cli/report.md", NULL);
   ENSURE(after && !strstr(after, "MARKER") && before && !strcmp(after, before));
   free(after);
   free(before);
@@ -993,7 +977,8 @@ static void test_cli(void) {
  * (or, without EGL, the reason); then --no-render, no EGL, and --force over filmstrips */
 static void check_smoke_filmstrips(const char *b) {
   char cmd[4096];
-  char *md = slurp("test_report_smoke/report.md", NULL), *html = slurp("test_report_smoke/report.html", NULL);
+  char *md = dr_test_slurp("test_report_smoke/report.md", NULL);
+  char *html = dr_test_slurp("test_report_smoke/report.html", NULL);
   ENSURE(md && html);
   if (!md || !html) {
     free(md);
@@ -1021,10 +1006,10 @@ static void check_smoke_filmstrips(const char *b) {
   rm_rf("test_report_smoke_nr");
   snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr -q --no-render", b);
   ENSURE(run(cmd) == 0);
-  md = slurp("test_report_smoke_nr/report.md", NULL);
+  md = dr_test_slurp("test_report_smoke_nr/report.md", NULL);
   ENSURE(md && strstr(md, "The filmstrips were not rendered: `--no-render` was given.\n"));
   free(md);
-  html = slurp("test_report_smoke_nr/report.html", NULL);
+  html = dr_test_slurp("test_report_smoke_nr/report.html", NULL);
   ENSURE(html && strstr(html, "The filmstrips were not rendered: <code>--no-render</code> was given."));
   free(html);
   ENSURE(!file_exists("test_report_smoke_nr/filmstrip_off.png") && !file_exists("test_report_smoke_nr/filmstrip_on.png"));
@@ -1036,13 +1021,13 @@ static void check_smoke_filmstrips(const char *b) {
            "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json '%s' report test_report_smoke.h5 -o test_report_smoke_noegl -q "
            "2> test_report_err.txt", b);
   ENSURE(run(cmd) == 0);
-  md = slurp("test_report_smoke_noegl/report.md", NULL);
+  md = dr_test_slurp("test_report_smoke_noegl/report.md", NULL);
   if (md && strstr(md, "](filmstrip_off.png)")) fprintf(stderr, "  (EGL is not glvnd: no-EGL path not exercised)\n");
   else {
     ENSURE(md && strstr(md, "The filmstrips were not rendered: the headless EGL renderer could not be opened (") &&
            strstr(md, "EGL"));
     ENSURE(!file_exists("test_report_smoke_noegl/filmstrip_off.png"));
-    char *e = slurp("test_report_err.txt", NULL);
+    char *e = dr_test_slurp("test_report_err.txt", NULL);
     ENSURE(e && strstr(e, "warning: filmstrip of trial"));
     free(e);
   }
@@ -1058,10 +1043,10 @@ static void check_smoke_filmstrips(const char *b) {
   fclose(g);
   snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr 2> test_report_err.txt", b);
   ENSURE(run(cmd) == 2);
-  char *e = slurp("test_report_err.txt", NULL);
+  char *e = dr_test_slurp("test_report_err.txt", NULL);
   ENSURE(e && strstr(e, "filmstrip_off.png") && strstr(e, "--force"));
   free(e);
-  char *old = slurp("test_report_smoke_nr/filmstrip_off.png", NULL);
+  char *old = dr_test_slurp("test_report_smoke_nr/filmstrip_off.png", NULL);
   ENSURE(old && !strcmp(old, "old") && !file_exists("test_report_smoke_nr/report.md"));
   free(old);
   snprintf(cmd, sizeof cmd, "'%s' report test_report_smoke.h5 -o test_report_smoke_nr -q --force --no-render", b);
@@ -1087,7 +1072,7 @@ static void check_conclusion(const char *h5, const char *md_path, int expect_gai
   free(rows);
   double chi2, p;
   dr_mcnemar(bsum, csum, &chi2, &p);
-  char *md = slurp(md_path, NULL);
+  char *md = dr_test_slurp(md_path, NULL);
   ENSURE(md != NULL);
   if (!md) return;
   int says_gain = strstr(md, "a statistically significant gain") != NULL;
@@ -1151,7 +1136,7 @@ static void test_smoke(void) {
   /* 3.5: the worst trial by peak force re-runs bit for bit, and its recorded peak force and CoM
      peak are the stored loads_<class>_peak_force maximum and peak_accel_g of that trial */
   {
-    char *m5 = slurp("test_report_smoke/report.md", NULL);
+    char *m5 = dr_test_slurp("test_report_smoke/report.md", NULL);
     const char *w = m5 ? strstr(m5, "| peak force | ") : NULL;
     int idx = -1;
     double pf = NAN, pc = NAN;
@@ -1181,7 +1166,7 @@ static void test_smoke(void) {
   /* the smoke campaign carries the whole contract */
   char path[256];
   snprintf(path, sizeof path, "test_report_smoke/report.md");
-  char *md = slurp(path, NULL);
+  char *md = dr_test_slurp(path, NULL);
   int full = md && !strstr(md, "`/summary/retention` is not in this file") &&
              !strstr(md, "`/summary/paired` is not in this file") &&
              !strstr(md, "`/summary/loads` is not in this file") &&
@@ -1194,7 +1179,7 @@ static void test_smoke(void) {
     check_report("test_report_smoke.h5", "test_report_smoke", n, 1);
     check_conclusion("test_report_smoke.h5", "test_report_smoke/report.md", 0);
   } else {
-    char *m2 = slurp(path, NULL);
+    char *m2 = dr_test_slurp(path, NULL);
     for (int i = 0; i < DR_REPORT_NSECTIONS; i++) ENSURE(m2 && strstr(m2, dr_report_section_title(i)));
     if (m2) check_figures("test_report_smoke", m2);
     free(m2);
@@ -1208,7 +1193,7 @@ static void test_smoke(void) {
 static void test_summary_recomputed(void) {
   const char *b = bin();
   size_t len = 0;
-  char *bytes = slurp("test_report_smoke.h5", &len);
+  char *bytes = dr_test_slurp("test_report_smoke.h5", &len);
   ENSURE(b && bytes); /* test_smoke ran first */
   if (!b || !bytes) {
     free(bytes);
@@ -1225,7 +1210,7 @@ static void test_summary_recomputed(void) {
   char cmd[2048];
   snprintf(cmd, sizeof cmd, "'%s' report test_report_nosummary.h5 -o test_report_nosummary -q --no-render", b);
   ENSURE(run(cmd) == 0);
-  char *md = slurp("test_report_nosummary/report.md", NULL);
+  char *md = dr_test_slurp("test_report_nosummary/report.md", NULL);
   ENSURE(md && strstr(md, "computed from `/trials` (`/summary/retention` is not in this file)"));
   ENSURE(md && strstr(md, "computed from `/trials` (`/summary/loads` is not in this file)"));
   ENSURE(md && strstr(md, "computed from `/trials` (`/summary/paired` is not in this file)"));

@@ -21,22 +21,6 @@
 #include "plot.h"
 #include "report.h"
 
-static char *slurp(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *s = malloc((size_t)n + 1);
-  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
-    free(s);
-    s = NULL;
-  }
-  fclose(f);
-  if (s) s[n] = '\0';
-  return s;
-}
-
 enum { NPER = 20 }; /* trials per height */
 
 /* height 15 m: i % 4 == 0 tipped, == 1 did not rest, else upright; 25 m: none rested */
@@ -97,7 +81,7 @@ static void test_tip_undetermined(void) {
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
-  char *md = slurp("rep_outcomes_out/report.md");
+  char *md = dr_test_slurp("rep_outcomes_out/report.md", NULL);
   ENSURE(md != NULL);
   if (!md) return;
   /* 15 m: 5 tipped of the 15 determined (33.3 %), 5 undetermined */
@@ -184,7 +168,7 @@ static void test_labels_from_file(void) {
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
-  char *md = slurp("rep_gearcfg_out/report.md");
+  char *md = dr_test_slurp("rep_gearcfg_out/report.md", NULL);
   ENSURE(md != NULL);
   if (!md) return;
   ENSURE(strstr(md, "| compliant gear | 40 |") != NULL);
@@ -199,7 +183,7 @@ static void test_labels_from_file(void) {
 
 /* continuous heights (the gear file: 40 distinct) give binned paired / orientation tables */
 static void test_continuous_binned(void) {
-  char *md = slurp("rep_gearcfg_out/report.md");
+  char *md = dr_test_slurp("rep_gearcfg_out/report.md", NULL);
   ENSURE(md != NULL);
   if (!md) return;
   ENSURE(strstr(md, "Per exact height") == NULL);
@@ -260,7 +244,7 @@ static void test_sweep_pairs(void) {
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
-  char *md = slurp("rep_sweeppairs_out/report.md");
+  char *md = dr_test_slurp("rep_sweeppairs_out/report.md", NULL);
   ENSURE(md != NULL);
   if (!md) return;
   /* 2 points x 10 draws: 20 pairs, b = 5 (point 1, even draws), c = 5 (point 0, odd draws) */
@@ -334,7 +318,7 @@ static void test_flight_section(void) {
   int rc = dr_report_write(&o, err, sizeof err);
   if (rc) fprintf(stderr, "  %s\n", err);
   ENSURE(rc == DR_REPORT_OK);
-  char *md = slurp("rep_flight_out/report.md");
+  char *md = dr_test_slurp("rep_flight_out/report.md", NULL);
   ENSURE(md != NULL);
   if (!md) return;
   const char *f = strstr(md, "## Flight after the failure");
@@ -353,7 +337,8 @@ static void test_flight_section(void) {
   ENSURE(strstr(md, "no load") == NULL && strstr(md, "No load") == NULL);
   free(md);
   /* the flight figure as SVG beside the PNG, and its data: 20 values of the largest tilt */
-  char *svg = slurp("rep_flight_out/flight_max_tilt.svg"), *csv = slurp("rep_flight_out/flight_max_tilt.csv");
+  char *svg = dr_test_slurp("rep_flight_out/flight_max_tilt.svg", NULL);
+  char *csv = dr_test_slurp("rep_flight_out/flight_max_tilt.csv", NULL);
   ENSURE(svg && strncmp(svg, "<?xml", 5) == 0 && strstr(svg, "<svg") != NULL);
   ENSURE(csv && strstr(csv, "# Largest tilt after the failure; x: tilt (deg)") == csv && strstr(csv, "\nseries,value\n"));
   int rows = 0;
