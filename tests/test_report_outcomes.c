@@ -21,6 +21,44 @@
 #include "plot.h"
 #include "report.h"
 
+/* a campaign file at path with schema s (finished) and the meta of a test campaign: config
+ * campaign.yaml text, seed, n_trials planned; NULL (a failed check) when it cannot be made */
+static dr_h5 *create_file(const char *path, const dr_schema *s, const char *config_yaml, uint64_t seed, int n_trials) {
+  dr_h5_meta m;
+  memset(&m, 0, sizeof m);
+  m.version = "0.1.0-test";
+  m.config_yaml = config_yaml;
+  m.seed = seed;
+  m.n_trials = n_trials;
+  m.shard = "0/1";
+  m.created = "2024-05-01T12:34:56Z";
+  dr_h5 *h = NULL;
+  char err[1024] = "";
+  ENSURE(dr_h5_create(path, 1, &m, s, &h, err, sizeof err) == 0);
+  return h;
+}
+
+/* the report of the campaign file h5 into dir (removed first), vector figures as vector
+ * says (0: none); its report.md (free it), NULL (a failed check) when there is none */
+static char *report_md(const char *h5, const char *dir, int vector) {
+  char cmd[600];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  ENSURE(system(cmd) == 0);
+  dr_report_opts o = dr_default_report_opts();
+  o.input = h5;
+  o.out_dir = dir;
+  o.vector = vector;
+  char err[2048] = "";
+  int rc = dr_report_write(&o, err, sizeof err);
+  if (rc) fprintf(stderr, "  %s\n", err);
+  ENSURE(rc == DR_REPORT_OK);
+  char md_path[600];
+  snprintf(md_path, sizeof md_path, "%s/report.md", dir);
+  char *md = dr_test_slurp(md_path, NULL);
+  ENSURE(md != NULL);
+  return md;
+}
+
 enum { NPER = 20 }; /* trials per height */
 
 /* height 15 m: i % 4 == 0 tipped, == 1 did not rest, else upright; 25 m: none rested */
@@ -41,17 +79,8 @@ static void write_file(const char *path) {
   int c_rest = dr_schema_add(&s, "rested", DR_COL_I32, 1, "-", NULL);
   int c_tip = dr_schema_add(&s, "tipped_over", DR_COL_I32, 1, "-", NULL);
   dr_schema_finish(&s);
-  dr_h5_meta m;
-  memset(&m, 0, sizeof m);
-  m.version = "0.1.0-test";
-  m.config_yaml = "campaign:\n  trials: 40\n";
-  m.seed = 3;
-  m.n_trials = 2 * NPER;
-  m.shard = "0/1";
-  m.created = "2024-05-01T12:34:56Z";
-  dr_h5 *h = NULL;
+  dr_h5 *h = create_file(path, &s, "campaign:\n  trials: 40\n", 3, 2 * NPER);
   char err[1024] = "";
-  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
   char *rows = calloc(2 * NPER, s.row_size);
   for (int k = 0; k < 2 * NPER; k++) {
     void *r = rows + (size_t)k * s.row_size;
@@ -73,16 +102,7 @@ static void write_file(const char *path) {
 static void test_tip_undetermined(void) {
   const char *h5 = "test_report_outcomes.h5", *dir = "rep_outcomes_out";
   write_file(h5);
-  ENSURE(system("rm -rf rep_outcomes_out") == 0);
-  dr_report_opts o = dr_default_report_opts();
-  o.input = h5;
-  o.out_dir = dir;
-  char err[2048] = "";
-  int rc = dr_report_write(&o, err, sizeof err);
-  if (rc) fprintf(stderr, "  %s\n", err);
-  ENSURE(rc == DR_REPORT_OK);
-  char *md = dr_test_slurp("rep_outcomes_out/report.md", NULL);
-  ENSURE(md != NULL);
+  char *md = report_md(h5, dir, 0);
   if (!md) return;
   /* 15 m: 5 tipped of the 15 determined (33.3 %), 5 undetermined */
   const char *row15 = strstr(md, "| 15 m |");
@@ -114,17 +134,8 @@ static void write_gear_file(const char *path) {
   int c_im = dr_schema_add(&s, "loads_motor_impulse", DR_COL_F64, 1, "N s", NULL);
   int c_ip = dr_schema_add(&s, "loads_prop_impulse", DR_COL_F64, 1, "N s", NULL);
   dr_schema_finish(&s);
-  dr_h5_meta m;
-  memset(&m, 0, sizeof m);
-  m.version = "0.1.0-test";
-  m.config_yaml = "gear.model: compliant\ncampaign:\n  trials: 20\n  paired: true\n";
-  m.seed = 4;
-  m.n_trials = 2 * NPER;
-  m.shard = "0/1";
-  m.created = "2024-05-01T12:34:56Z";
-  dr_h5 *h = NULL;
+  dr_h5 *h = create_file(path, &s, "gear.model: compliant\ncampaign:\n  trials: 20\n  paired: true\n", 4, 2 * NPER);
   char err[1024] = "";
-  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
   char *rows = calloc(2 * NPER, s.row_size);
   for (int k = 0; k < 2 * NPER; k++) {
     void *r = rows + (size_t)k * s.row_size;
@@ -160,16 +171,7 @@ static void write_gear_file(const char *path) {
 static void test_labels_from_file(void) {
   const char *h5 = "test_report_gearcfg.h5", *dir = "rep_gearcfg_out";
   write_gear_file(h5);
-  ENSURE(system("rm -rf rep_gearcfg_out") == 0);
-  dr_report_opts o = dr_default_report_opts();
-  o.input = h5;
-  o.out_dir = dir;
-  char err[2048] = "";
-  int rc = dr_report_write(&o, err, sizeof err);
-  if (rc) fprintf(stderr, "  %s\n", err);
-  ENSURE(rc == DR_REPORT_OK);
-  char *md = dr_test_slurp("rep_gearcfg_out/report.md", NULL);
-  ENSURE(md != NULL);
+  char *md = report_md(h5, dir, 0);
   if (!md) return;
   ENSURE(strstr(md, "| compliant gear | 40 |") != NULL);
   ENSURE(strstr(md, "rigid gear") == NULL);
@@ -204,17 +206,8 @@ static void write_sweep_file(const char *path) {
   int c_ret = dr_schema_add(&s, "retained", DR_COL_I32, 1, "-", NULL);
   int c_des = dr_schema_add(&s, "design", DR_COL_I32, 1, "-", NULL);
   dr_schema_finish(&s);
-  dr_h5_meta m;
-  memset(&m, 0, sizeof m);
-  m.version = "0.1.0-test";
-  m.config_yaml = "campaign:\n  trials: 10\n  paired: true\n";
-  m.seed = 5;
-  m.n_trials = 40;
-  m.shard = "0/1";
-  m.created = "2024-05-01T12:34:56Z";
-  dr_h5 *h = NULL;
+  dr_h5 *h = create_file(path, &s, "campaign:\n  trials: 10\n  paired: true\n", 5, 40);
   char err[1024] = "";
-  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
   char *rows = calloc(40, s.row_size);
   for (int k = 0; k < 40; k++) {
     void *r = rows + (size_t)k * s.row_size;
@@ -236,16 +229,7 @@ static void write_sweep_file(const char *path) {
 static void test_sweep_pairs(void) {
   const char *h5 = "test_report_sweeppairs.h5";
   write_sweep_file(h5);
-  ENSURE(system("rm -rf rep_sweeppairs_out") == 0);
-  dr_report_opts o = dr_default_report_opts();
-  o.input = h5;
-  o.out_dir = "rep_sweeppairs_out";
-  char err[2048] = "";
-  int rc = dr_report_write(&o, err, sizeof err);
-  if (rc) fprintf(stderr, "  %s\n", err);
-  ENSURE(rc == DR_REPORT_OK);
-  char *md = dr_test_slurp("rep_sweeppairs_out/report.md", NULL);
-  ENSURE(md != NULL);
+  char *md = report_md(h5, "rep_sweeppairs_out", 0);
   if (!md) return;
   /* 2 points x 10 draws: 20 pairs, b = 5 (point 1, even draws), c = 5 (point 0, odd draws) */
   ENSURE(strstr(md, "over 20 paired draws b = 5 pairs kept their attitude only with the device off and c = 5") != NULL);
@@ -268,17 +252,8 @@ static void write_flight_file(const char *path) {
   int c_mt = dr_schema_add(&s, "flight_max_tilt_after_failure", DR_COL_F64, 1, "deg", NULL);
   int c_re = dr_schema_add(&s, "flight_rotor_energy", DR_COL_F64, 1, "J", NULL);
   dr_schema_finish(&s);
-  dr_h5_meta m;
-  memset(&m, 0, sizeof m);
-  m.version = "0.1.0-test";
-  m.config_yaml = "campaign:\n  trials: 10\n  paired: true\n";
-  m.seed = 6;
-  m.n_trials = 20;
-  m.shard = "0/1";
-  m.created = "2024-05-01T12:34:56Z";
-  dr_h5 *h = NULL;
+  dr_h5 *h = create_file(path, &s, "campaign:\n  trials: 10\n  paired: true\n", 6, 20);
   char err[1024] = "";
-  ENSURE(dr_h5_create(path, 1, &m, &s, &h, err, sizeof err) == 0);
   char *rows = calloc(20, s.row_size);
   for (int k = 0; k < 20; k++) {
     void *r = rows + (size_t)k * s.row_size;
@@ -309,17 +284,7 @@ static void write_flight_file(const char *path) {
 static void test_flight_section(void) {
   const char *h5 = "test_report_flight.h5";
   write_flight_file(h5);
-  ENSURE(system("rm -rf rep_flight_out") == 0);
-  dr_report_opts o = dr_default_report_opts();
-  o.input = h5;
-  o.out_dir = "rep_flight_out";
-  o.vector = DR_PLOT_SVG; /* every figure also as SVG with its data as CSV */
-  char err[2048] = "";
-  int rc = dr_report_write(&o, err, sizeof err);
-  if (rc) fprintf(stderr, "  %s\n", err);
-  ENSURE(rc == DR_REPORT_OK);
-  char *md = dr_test_slurp("rep_flight_out/report.md", NULL);
-  ENSURE(md != NULL);
+  char *md = report_md(h5, "rep_flight_out", DR_PLOT_SVG); /* every figure also as SVG with its data as CSV */
   if (!md) return;
   const char *f = strstr(md, "## Flight after the failure");
   ENSURE(f != NULL);
