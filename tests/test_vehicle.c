@@ -326,37 +326,14 @@ static void campaign_and_replay(void) {
          stat("veh_camp_bad.h5", &sb) != 0);
 }
 
+/* droprig with args, stderr after stdout in out (vf_fuzz_rig) */
+static int run_rig(const char *args) { return run(args, 1); }
+
 /* seeded mutations of quad7-parts.yaml (vehicle_fuzz.h): exit 0 or 2 naming the file, never a signal */
 static void fuzzed_part_lists(void) {
   char path[1200];
   snprintf(path, sizeof path, "%s/config/rig/quad7-parts.yaml", src_dir());
-  FILE *f = fopen(path, "r");
-  static char base[65536], buf[140000];
-  size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
-  if (f) fclose(f);
-  base[n] = '\0';
-  ENSURE(n > 1000);
-  vf_rng r = {0x2545F4914F6CDD1Dull};
-  int counts[3] = {0, 0, 0};
-  for (int t = 0; t < 300; t++) {
-    memcpy(buf, base, n + 1);
-    size_t len = vf_mutate(&r, buf, n, sizeof buf);
-    FILE *g = fopen("veh_fuzz.yaml", "w");
-    fwrite(buf, 1, len, g);
-    fclose(g);
-    int st = run("rig --set rig.vehicle=veh_fuzz.yaml", 1);
-    int k = st == 0 ? 0 : st == 2 ? 1 : 2;
-    counts[k]++;
-    if (k == 2 || (k == 1 && !strstr(out, "veh_fuzz.yaml"))) {
-      fprintf(stderr, "   mutant %d: exit %d: %.300s\n", t, st, out);
-      char keep[64];
-      snprintf(keep, sizeof keep, "veh_fuzz_fail_%d.yaml", t);
-      rename("veh_fuzz.yaml", keep);
-      ENSURE(0);
-    }
-  }
-  fprintf(stderr, "   300 mutants: %d still valid (exit 0), %d refused (exit 2), %d other\n", counts[0], counts[1], counts[2]);
-  ENSURE(counts[2] == 0 && counts[1] > 100);
+  vf_fuzz_rig(path, 0x2545F4914F6CDD1Dull, "veh_fuzz.yaml", "rig.vehicle", run_rig, out);
 }
 
 int main(void) {

@@ -324,33 +324,7 @@ static void hostile_corpus(void) {
 static void fuzzed_corpus(void) {
   char path[1200];
   snprintf(path, sizeof path, "%s/config/rig/x500.urdf", src_dir());
-  FILE *f = fopen(path, "r");
-  static char base[65536], buf[140000];
-  size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
-  if (f) fclose(f);
-  base[n] = '\0';
-  ENSURE(n > 1000);
-  vf_rng r = {0x9E3779B97F4A7C15ull};
-  int counts[3] = {0, 0, 0}; /* exit 0, exit 2, other */
-  for (int t = 0; t < 300; t++) {
-    memcpy(buf, base, n + 1);
-    size_t len = vf_mutate(&r, buf, n, sizeof buf);
-    FILE *g = fopen("urdf_fuzz.urdf", "w");
-    fwrite(buf, 1, len, g);
-    fclose(g);
-    int st = run("rig --set rig.urdf=urdf_fuzz.urdf");
-    int k = st == 0 ? 0 : st == 2 ? 1 : 2;
-    counts[k]++;
-    if (k == 2 || (k == 1 && !strstr(out, "urdf_fuzz.urdf"))) {
-      fprintf(stderr, "   mutant %d: exit %d: %.300s\n", t, st, out);
-      char keep[64];
-      snprintf(keep, sizeof keep, "urdf_fuzz_fail_%d.urdf", t);
-      rename("urdf_fuzz.urdf", keep);
-      ENSURE(0);
-    }
-  }
-  fprintf(stderr, "   300 mutants: %d still valid (exit 0), %d refused (exit 2), %d other\n", counts[0], counts[1], counts[2]);
-  ENSURE(counts[2] == 0 && counts[1] > 100);
+  vf_fuzz_rig(path, 0x9E3779B97F4A7C15ull, "urdf_fuzz.urdf", "rig.urdf", run, out);
 }
 
 int main(void) {

@@ -4,7 +4,10 @@
 #ifndef DR_VEHICLE_FUZZ_H
 #define DR_VEHICLE_FUZZ_H
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
+
+#include "dr_test.h"
 
 typedef struct vf_rng {
   uint64_t s;
@@ -56,6 +59,45 @@ static inline size_t vf_mutate(vf_rng *r, char *buf, size_t len, size_t cap) {
     }
   }
   return len;
+}
+
+/* the tests' one fuzz loop: 300 mutants (seeded by seed) of the vehicle file at path (more
+ * than 1000 bytes) written to name (NAME.EXT) and loaded by rig("rig --set KEY=name"), whose
+ * output is then in out. Each must exit 0 or exit 2 naming name, never another status (a
+ * signal); a failing mutant is kept as NAME_fail_T.EXT. More than 100 must be refused. */
+static inline void vf_fuzz_rig(const char *path, uint64_t seed, const char *name, const char *key,
+                               int (*rig)(const char *args), const char *out) {
+  FILE *f = fopen(path, "r");
+  static char base[65536], buf[140000];
+  size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
+  if (f) fclose(f);
+  base[n] = '\0';
+  ENSURE(n > 1000);
+  vf_rng r = {seed};
+  int counts[3] = {0, 0, 0}; /* exit 0, exit 2, other */
+  const char *ext = strrchr(name, '.');
+  int stem = ext ? (int)(ext - name) : (int)strlen(name);
+  char args[600];
+  snprintf(args, sizeof args, "rig --set %s=%s", key, name);
+  for (int t = 0; t < 300; t++) {
+    memcpy(buf, base, n + 1);
+    size_t len = vf_mutate(&r, buf, n, sizeof buf);
+    FILE *g = fopen(name, "w");
+    fwrite(buf, 1, len, g);
+    fclose(g);
+    int st = rig(args);
+    int k = st == 0 ? 0 : st == 2 ? 1 : 2;
+    counts[k]++;
+    if (k == 2 || (k == 1 && !strstr(out, name))) {
+      fprintf(stderr, "   mutant %d: exit %d: %.300s\n", t, st, out);
+      char keep[600];
+      snprintf(keep, sizeof keep, "%.*s_fail_%d%s", stem, name, t, ext ? ext : "");
+      rename(name, keep);
+      ENSURE(0);
+    }
+  }
+  fprintf(stderr, "   300 mutants: %d still valid (exit 0), %d refused (exit 2), %d other\n", counts[0], counts[1], counts[2]);
+  ENSURE(counts[2] == 0 && counts[1] > 100);
 }
 
 #endif
