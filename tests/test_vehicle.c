@@ -18,6 +18,7 @@
 
 #include "dr_test.h"
 #include "mathx.h"
+#include "trial_util.h"
 #include "vehicle.h"
 #include "vehicle_fuzz.h"
 
@@ -49,21 +50,6 @@ static void write_file(const char *path, const char *text) {
   }
   fputs(text, f);
   fclose(f);
-}
-
-static dr_model *build(const char *const *sets, int n) {
-  dr_spec sp;
-  char err[1024];
-  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
-    fprintf(stderr, "config: %s\n", err);
-    exit(3);
-  }
-  dr_model *m = malloc(sizeof *m);
-  if (dr_model_build(&sp, m, err, sizeof err) != 0) {
-    fprintf(stderr, "model: %s\n", err);
-    exit(3);
-  }
-  return m;
 }
 
 /* every byte of the two models but the spec text that named the file */
@@ -100,7 +86,7 @@ static void quad7_file_is_the_builtin(void) {
   for (int over = 0; over < 2; over++) {
     const char *a_sets[] = {over ? "stage.mount=over" : "stage.mount=under"};
     const char *b_sets[] = {a_sets[0], vset};
-    dr_model *a = build(a_sets, 1), *b = build(b_sets, 2);
+    dr_model *a = tu_build(a_sets, 1), *b = tu_build(b_sets, 2);
     fprintf(stderr, "   %s: %d parts, total %.4f kg, CoM z %.6f m, Ixx %.6e kg m^2 (file: %.4f kg, %.6f m, %.6e)\n",
             a_sets[0], a->n_parts, a->total_mass, a->com[2], a->inertia[0], b->total_mass, b->com[2], b->inertia[0]);
     ENSURE(b->total_mass == a->total_mass && b->com[2] == a->com[2] && b->inertia[0] == a->inertia[0] &&
@@ -130,7 +116,7 @@ static void parts_sum_by_parallel_axis(void) {
              "  - {name: m2, class: motor, arm: 2, shape: cylinder, radius: 0.01, length: 0.02, mass: 0.01, xyz: [-0.14, -0.14, 0]}\n"
              "  - {name: m3, class: motor, arm: 3, shape: cylinder, radius: 0.01, length: 0.02, mass: 0.01, xyz: [0.14, -0.14, 0]}\n");
   const char *sets[] = {"rig.vehicle=veh_two.yaml"};
-  dr_model *m = build(sets, 1);
+  dr_model *m = tu_build(sets, 1);
   const dr_body_model *f = &m->body[DR_BODY_FRAME];
   /* hand sums: masses, CoM z, and Izz about the frame CoM */
   double M = 0.5 + 0.1 + 0.2 + 4 * 0.01 + 4 * 0.01 + m->spec.rig_stage_mass;
@@ -168,7 +154,7 @@ static void parts_sum_by_parallel_axis(void) {
   memmove(hub + 9, hub + 8, strlen(hub + 8) + 1);
   memcpy(hub, "mass: 0.55}", 11);
   write_file("veh_two.yaml", text);
-  m = build(sets, 1);
+  m = tu_build(sets, 1);
   ENSURE_NEAR(m->body[DR_BODY_FRAME].mass, M + 0.05, 1e-12);
   free(m);
 }

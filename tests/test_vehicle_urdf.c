@@ -15,6 +15,7 @@
 
 #include "dr_test.h"
 #include "mathx.h"
+#include "trial_util.h"
 #include "vehicle.h"
 #include "vehicle_fuzz.h"
 
@@ -37,27 +38,12 @@ static int run(const char *args) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
 }
 
-static dr_model *build(const char *const *sets, int n) {
-  dr_spec sp;
-  char err[1024];
-  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
-    fprintf(stderr, "config: %s\n", err);
-    exit(3);
-  }
-  dr_model *m = malloc(sizeof *m);
-  if (dr_model_build(&sp, m, err, sizeof err) != 0) {
-    fprintf(stderr, "model: %s\n", err);
-    exit(3);
-  }
-  return m;
-}
-
 /* the numbers written in x500.urdf's comments, summed by hand */
 static void x500_against_hand_sums(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set};
-  dr_model *m = build(sets, 1);
+  dr_model *m = tu_build(sets, 1);
   const dr_spec *s = &m->spec;
   /* base box 0.45 kg; arm tubes 0.035 kg at r 0.16; motors 0.075 kg at r 0.25, z 0.023;
      skids 0.04 kg at y +-0.10, z -0.18; the device's guide under the base (z -0.025) */
@@ -117,7 +103,7 @@ static void class_patterns(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set, "rig.urdf_classes=[skid_l*=hub, stage_mount=hub]"};
-  dr_model *m = build(sets, 2);
+  dr_model *m = tu_build(sets, 2);
   ENSURE(m->gear_part[0] >= 0 && !strcmp(m->parts[m->gear_part[0]].name, "skid_right"));
   ENSURE(m->gear_part[1] == -1);
   int hubs = 0;
@@ -223,7 +209,7 @@ static void landing_data(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set};
-  dr_model *m = build(sets, 1);
+  dr_model *m = tu_build(sets, 1);
   for (int i = 0; i < 4; i++) {
     int k = m->prop_child[i];
     ENSURE(k >= 0 && k < m->n_frame_parts && m->parts[k].cls == DR_CLASS_PROP && m->parts[k].arm == i);
@@ -254,7 +240,7 @@ static void landing_data(void) {
   snprintf(sl, sizeof sl, "rig.urdf=%s", level);
   snprintf(st, sizeof st, "rig.urdf=%s", turned);
   const char *s1[] = {sl, "gear.model=compliant"}, *s2[] = {st, "gear.model=compliant"};
-  dr_model *a = build(s1, 2), *b = build(s2, 2);
+  dr_model *a = tu_build(s1, 2), *b = tu_build(s2, 2);
   for (int i = 0; i < 4; i++) {
     const dr_part *p = &b->parts[b->gear_part[i]];
     ENSURE(b->gear_child[i] >= 0 && p->cls == DR_CLASS_GEAR && p->arm == i);

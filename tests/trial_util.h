@@ -13,15 +13,12 @@
  * passes aero.enabled=true, which overrides it. */
 static const char *const tu_base_sets[] = {"aero.enabled=false"};
 
-/* builds the model from defaults + base + sets; aborts the test on bad input (a test bug) */
-static inline dr_model *tu_model(const char *const *sets, int n) {
+/* builds the model from the defaults + sets alone (no base sets: air as configured); aborts
+ * the test on bad input (a test bug) */
+static inline dr_model *tu_build(const char *const *sets, int n) {
   dr_spec sp;
   char err[1024];
-  const char *all[64];
-  int na = 0;
-  for (size_t i = 0; i < sizeof tu_base_sets / sizeof tu_base_sets[0]; i++) all[na++] = tu_base_sets[i];
-  for (int i = 0; i < n && na < 64; i++) all[na++] = sets[i];
-  if (dr_config_load_spec(NULL, all, na, &sp, err, sizeof err) != 0) {
+  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
     fprintf(stderr, "test config error: %s\n", err);
     exit(3);
   }
@@ -31,6 +28,15 @@ static inline dr_model *tu_model(const char *const *sets, int n) {
     exit(3);
   }
   return m;
+}
+
+/* builds the model from defaults + base + sets; aborts the test on bad input (a test bug) */
+static inline dr_model *tu_model(const char *const *sets, int n) {
+  const char *all[64];
+  int na = 0;
+  for (size_t i = 0; i < sizeof tu_base_sets / sizeof tu_base_sets[0]; i++) all[na++] = tu_base_sets[i];
+  for (int i = 0; i < n && na < 64; i++) all[na++] = sets[i];
+  return tu_build(all, na);
 }
 
 /* runs one trial (seed 1, index 0) with the observer obs (may be NULL); model_out (may be
