@@ -10,24 +10,19 @@ beside every paired effect.
    differs between dt and dt / 2 (measured here with `droprig trial`), with
    loads.allowable_arm_moment put half-way between the two: its arms-over-allowable outcome must
    flip (1 of 1), and a campaign whose allowable is far above both must not flip (0 of 1)."""
-import glob, json, os, subprocess, sys, tempfile
+import glob, json, os, tempfile
 
 import h5py
 import numpy as np
 
-exe = os.environ["DROPRIG_BIN"]
-src = os.environ["DROPRIG_SOURCE_DIR"]
-fails = 0
+import drtest
+from drtest import BIN as exe, SRC as src, check, finish
 
-
-def check(cond, what):
-    global fails
-    print(("ok:   " if cond else "FAIL: ") + what)
-    fails += 0 if cond else 1
+drtest.SAY_OK = True  # the measured numbers are in the checks' texts
 
 
 def run(*args):
-    r = subprocess.run([exe] + list(args), capture_output=True, text=True)
+    r = drtest.run(*args)
     return r.returncode, r.stdout, r.stderr
 
 
@@ -109,5 +104,4 @@ with tempfile.TemporaryDirectory() as d:
         check(r1.get((2, 0)) == (1, expect), "allowable %.3f N m: arms over allowable flips %s (want (1, %d))" %
               (allow, r1.get((2, 0)), expect))
 
-print("campaign_floor: %d failures" % fails)
-sys.exit(1 if fails else 0)
+finish("campaign_floor")

@@ -19,8 +19,15 @@ def workdir(name, chdir=False, sub=None):
     return work
 
 
+SAY_OK = False  # a script that sets it True has its passing checks printed too ("ok:   what")
+
+
 def check(cond, what):
-    if not cond:
+    """records what as a failure unless cond (printed "FAIL: what")"""
+    if cond:
+        if SAY_OK:
+            print("ok:  ", what)
+    else:
         fails.append(what)
         print("FAIL:", what)
 

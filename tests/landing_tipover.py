@@ -3,19 +3,14 @@
 of the paper's free fall (15 and 25 m, 2-3 deg perturbations): every device-on trial sees its
 touchdown within a few ms of first contact, and device-on does not tip over more often than
 device-off (exact one-sided McNemar on the discordant pairs, p > 0.05)."""
-import math, os, subprocess, sys, tempfile
+import math, os, tempfile
 
 import h5py
 
-exe = os.environ["DROPRIG_BIN"]
-src = os.environ["DROPRIG_SOURCE_DIR"]
-fails = 0
+import drtest
+from drtest import BIN as exe, SRC as src, check, finish
 
-
-def check(cond, what):
-    global fails
-    print(("ok:   " if cond else "FAIL: ") + what)
-    fails += 0 if cond else 1
+drtest.SAY_OK = True  # the measured numbers are in the checks' texts
 
 
 with tempfile.TemporaryDirectory() as d:
@@ -23,7 +18,7 @@ with tempfile.TemporaryDirectory() as d:
     with open(cfg, "w") as f:
         f.write("include: %s/config/paper-table3.yaml\ncampaign:\n  trials: 60\n  store_timeseries: 0\n" % src)
     out = os.path.join(d, "land.h5")
-    r = subprocess.run([exe, "campaign", "-c", cfg, "-o", out, "--quiet"], capture_output=True, text=True)
+    r = drtest.run("campaign", "-c", cfg, "-o", out, "--quiet")
     check(r.returncode == 0, "campaign runs (%s)" % r.stderr.strip()[-200:])
     t = h5py.File(out, "r")["trials"][:]
     on = t["device"] == 1
@@ -45,5 +40,4 @@ with tempfile.TemporaryDirectory() as d:
     print("tip-over off %d, on %d of %d pairs; b = %d, c = %d, one-sided McNemar p = %.3f" % (tip_off, tip_on, len(pairs), b, c, p))
     check(p > 0.05, "device-on does not tip over significantly more often than device-off")
 
-print("landing_tipover: %d failures" % fails)
-sys.exit(1 if fails else 0)
+finish("landing_tipover")
