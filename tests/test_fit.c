@@ -102,19 +102,32 @@ static int grid(double *t, double t0, double rate, double dur) {
 
 static const char *const KC[2] = {"ground.stiffness", "ground.damping"};
 
+/* the start of the force-plate fits: the 2 m drop with k and c at 1.5x / 0.7x the truth */
+static dr_spec plate_start(void) {
+  dr_spec start = drop_spec(2.0);
+  start.ground_stiffness = 1.5 * K_TRUE;
+  start.ground_damping = 0.7 * C_TRUE;
+  return start;
+}
+
+/* the 2 m drop on a force plate at rate Hz (0.2 s from 0.56 s, at most 1000 samples), 10 N of
+ * noise (seed), its clock shift s ahead: written to path and k and c fitted from start */
+static int fit_plate(const char *path, double rate, double shift, uint64_t seed, const dr_spec *start,
+                     dr_fit_result *r) {
+  static double t[1000], y[1000];
+  dr_spec truth = drop_spec(2.0);
+  int n = grid(t, 0.56, rate, 0.2);
+  ENSURE(n <= 1000 && clean_force(&truth, t, n, y) == 0);
+  write_trace(path, "force_N", t, y, n, shift, 10, seed);
+  return fit_file(path, start, KC, 2, r);
+}
+
 /* a 2 m drop, 2 kHz force plate, 10 N noise, clock offset 12.3 ms: both keys back within
  * their intervals from 1.5x / 0.7x, the contact time found, nothing flagged */
 static void test_recovers_force(void) {
-  static double t[1000], y[1000];
-  dr_spec truth = drop_spec(2.0);
-  int n = grid(t, 0.56, 2000, 0.2);
-  ENSURE(clean_force(&truth, t, n, y) == 0);
-  write_trace("fit_force.csv", "force_N", t, y, n, 0.0123, 10, 7);
-  dr_spec start = truth;
-  start.ground_stiffness = 1.5 * K_TRUE;
-  start.ground_damping = 0.7 * C_TRUE;
+  dr_spec start = plate_start();
   dr_fit_result r;
-  ENSURE(fit_file("fit_force.csv", &start, KC, 2, &r) == DR_OK);
+  ENSURE(fit_plate("fit_force.csv", 2000, 0.0123, 7, &start, &r) == DR_OK);
   fprintf(stderr, "  k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], rms %.2f N, %d trials, corr %.3f\n", r.value[0],
           r.lo[0], r.hi[0], r.value[1], r.lo[1], r.hi[1], r.rms, r.trials, r.corr[0][1]);
   ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
@@ -130,10 +143,7 @@ static void test_recovers_force(void) {
   dr_fit_result_free(&r);
   /* 1 kHz: the found onset is off by up to a sample, and the damper's jump at touch misplaced by
      a sample is a local minimum (k 71000, c 64, RMS 170 N) unless the start is aligned first */
-  n = grid(t, 0.56, 1000, 0.2);
-  ENSURE(clean_force(&truth, t, n, y) == 0);
-  write_trace("fit_force_1k.csv", "force_N", t, y, n, 0.0123, 10, 2);
-  ENSURE(fit_file("fit_force_1k.csv", &start, KC, 2, &r) == DR_OK);
+  ENSURE(fit_plate("fit_force_1k.csv", 1000, 0.0123, 2, &start, &r) == DR_OK);
   fprintf(stderr, "  1 kHz: k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], rms %.2f N\n", r.value[0], r.lo[0], r.hi[0],
           r.value[1], r.lo[1], r.hi[1], r.rms);
   ENSURE(r.lo[0] <= K_TRUE && K_TRUE <= r.hi[0]);
@@ -230,16 +240,9 @@ static void test_coverage(void) {
 /* a force plate at 200 Hz sees the 5 ms impact in one or two samples: their means fix the impulse,
  * not how stiffness and damping share it; both are flagged */
 static void test_slow_sampling_flagged(void) {
-  static double t[200], y[200];
-  dr_spec truth = drop_spec(2.0);
-  int n = grid(t, 0.56, 200, 0.2);
-  ENSURE(clean_force(&truth, t, n, y) == 0);
-  write_trace("fit_slow.csv", "force_N", t, y, n, 0.0031, 10, 11);
-  dr_spec start = truth;
-  start.ground_stiffness = 1.5 * K_TRUE;
-  start.ground_damping = 0.7 * C_TRUE;
+  dr_spec start = plate_start();
   dr_fit_result r;
-  ENSURE(fit_file("fit_slow.csv", &start, KC, 2, &r) == DR_OK);
+  ENSURE(fit_plate("fit_slow.csv", 200, 0.0031, 11, &start, &r) == DR_OK);
   fprintf(stderr, "  200 Hz: k %.1f [%.1f, %.1f], c %.2f [%.2f, %.2f], corr %.4f; %s / %s\n", r.value[0], r.lo[0],
           r.hi[0], r.value[1], r.lo[1], r.hi[1], r.corr[0][1], r.why[0], r.why[1]);
   ENSURE(r.poor[0] && r.poor[1]);
