@@ -21,6 +21,20 @@
 
 #define CU_MAX_ARGS 32
 
+/* 1 in an AddressSanitizer build (gcc or clang), where shadow memory and quarantine make a
+ * child's peak RSS meaningless; 0 otherwise. A value, not only #ifdef, so that the tests it
+ * skips still compile. */
+#if defined(__SANITIZE_ADDRESS__)
+#define CU_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CU_SANITIZED 1
+#endif
+#endif
+#ifndef CU_SANITIZED
+#define CU_SANITIZED 0
+#endif
+
 static inline const char *cu_bin(void) {
   const char *b = getenv("DROPRIG_BIN");
   if (!b || !b[0]) {
@@ -134,6 +148,15 @@ static inline void cu_write_text(const char *path, const char *text) {
   }
   fputs(text, f);
   fclose(f);
+}
+
+/* 1 when the file log (a child's output) contains s; what it holds said otherwise */
+static inline int cu_log_has(const char *log, const char *s) {
+  char *t = cu_read_text(log);
+  int r = strstr(t, s) != NULL;
+  if (!r) fprintf(stderr, "  log lacks '%s': %s\n", s, t);
+  free(t);
+  return r;
 }
 
 static inline int cu_exists(const char *path) {

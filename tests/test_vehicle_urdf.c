@@ -15,6 +15,7 @@
 
 #include "dr_test.h"
 #include "mathx.h"
+#include "trial_util.h"
 #include "vehicle.h"
 #include "vehicle_fuzz.h"
 
@@ -37,27 +38,12 @@ static int run(const char *args) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
 }
 
-static dr_model *build(const char *const *sets, int n) {
-  dr_spec sp;
-  char err[1024];
-  if (dr_config_load_spec(NULL, sets, n, &sp, err, sizeof err) != 0) {
-    fprintf(stderr, "config: %s\n", err);
-    exit(3);
-  }
-  dr_model *m = malloc(sizeof *m);
-  if (dr_model_build(&sp, m, err, sizeof err) != 0) {
-    fprintf(stderr, "model: %s\n", err);
-    exit(3);
-  }
-  return m;
-}
-
 /* the numbers written in x500.urdf's comments, summed by hand */
 static void x500_against_hand_sums(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set};
-  dr_model *m = build(sets, 1);
+  dr_model *m = tu_build(sets, 1);
   const dr_spec *s = &m->spec;
   /* base box 0.45 kg; arm tubes 0.035 kg at r 0.16; motors 0.075 kg at r 0.25, z 0.023;
      skids 0.04 kg at y +-0.10, z -0.18; the device's guide under the base (z -0.025) */
@@ -117,7 +103,7 @@ static void class_patterns(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set, "rig.urdf_classes=[skid_l*=hub, stage_mount=hub]"};
-  dr_model *m = build(sets, 2);
+  dr_model *m = tu_build(sets, 2);
   ENSURE(m->gear_part[0] >= 0 && !strcmp(m->parts[m->gear_part[0]].name, "skid_right"));
   ENSURE(m->gear_part[1] == -1);
   int hubs = 0;
@@ -223,7 +209,7 @@ static void landing_data(void) {
   char set[1200];
   snprintf(set, sizeof set, "rig.urdf=%s/config/rig/x500.urdf", src_dir());
   const char *sets[] = {set};
-  dr_model *m = build(sets, 1);
+  dr_model *m = tu_build(sets, 1);
   for (int i = 0; i < 4; i++) {
     int k = m->prop_child[i];
     ENSURE(k >= 0 && k < m->n_frame_parts && m->parts[k].cls == DR_CLASS_PROP && m->parts[k].arm == i);
@@ -254,7 +240,7 @@ static void landing_data(void) {
   snprintf(sl, sizeof sl, "rig.urdf=%s", level);
   snprintf(st, sizeof st, "rig.urdf=%s", turned);
   const char *s1[] = {sl, "gear.model=compliant"}, *s2[] = {st, "gear.model=compliant"};
-  dr_model *a = build(s1, 2), *b = build(s2, 2);
+  dr_model *a = tu_build(s1, 2), *b = tu_build(s2, 2);
   for (int i = 0; i < 4; i++) {
     const dr_part *p = &b->parts[b->gear_part[i]];
     ENSURE(b->gear_child[i] >= 0 && p->cls == DR_CLASS_GEAR && p->arm == i);
@@ -324,33 +310,7 @@ static void hostile_corpus(void) {
 static void fuzzed_corpus(void) {
   char path[1200];
   snprintf(path, sizeof path, "%s/config/rig/x500.urdf", src_dir());
-  FILE *f = fopen(path, "r");
-  static char base[65536], buf[140000];
-  size_t n = f ? fread(base, 1, sizeof base - 1, f) : 0;
-  if (f) fclose(f);
-  base[n] = '\0';
-  ENSURE(n > 1000);
-  vf_rng r = {0x9E3779B97F4A7C15ull};
-  int counts[3] = {0, 0, 0}; /* exit 0, exit 2, other */
-  for (int t = 0; t < 300; t++) {
-    memcpy(buf, base, n + 1);
-    size_t len = vf_mutate(&r, buf, n, sizeof buf);
-    FILE *g = fopen("urdf_fuzz.urdf", "w");
-    fwrite(buf, 1, len, g);
-    fclose(g);
-    int st = run("rig --set rig.urdf=urdf_fuzz.urdf");
-    int k = st == 0 ? 0 : st == 2 ? 1 : 2;
-    counts[k]++;
-    if (k == 2 || (k == 1 && !strstr(out, "urdf_fuzz.urdf"))) {
-      fprintf(stderr, "   mutant %d: exit %d: %.300s\n", t, st, out);
-      char keep[64];
-      snprintf(keep, sizeof keep, "urdf_fuzz_fail_%d.urdf", t);
-      rename("urdf_fuzz.urdf", keep);
-      ENSURE(0);
-    }
-  }
-  fprintf(stderr, "   300 mutants: %d still valid (exit 0), %d refused (exit 2), %d other\n", counts[0], counts[1], counts[2]);
-  ENSURE(counts[2] == 0 && counts[1] > 100);
+  vf_fuzz_rig(path, 0x9E3779B97F4A7C15ull, "urdf_fuzz.urdf", "rig.urdf", run, out);
 }
 
 int main(void) {
